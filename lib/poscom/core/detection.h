@@ -1,0 +1,38 @@
+// What the detector reports for one image: the contract of DESIGN.md
+// "JSON lines / Detections". Pixel coordinates are OpenCV's: (0,0) is the
+// centre of the top-left pixel, x right, y down.
+#pragma once
+
+#include "poscom/core/target.h"
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+namespace poscom {
+
+/// One target found in one image.
+struct TargetDetection {
+  int id = -1;
+  /// Brightness ratio measured over all edge points of the target.
+  double ratio = 0.0;
+  /// The 8 vertices in contract order (DESIGN.md), pixels.
+  std::array<Eigen::Vector2d, TargetGeometry::kVertexCount> vertices_px{};
+  /// Image of the target centre P0 (through the homography, not the mean).
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  /// Confidence in [0, 1]: how well the hypothesis fits the target model.
+  double score = 0.0;
+  /// RMS distance of the vertices from the model homography (px).
+  double homography_rms_px = 0.0;
+  /// Edge points that support the target's lines.
+  int edge_points = 0;
+};
+
+/// Everything found in one image.
+struct ViewDetections {
+  int image_width = 0;
+  int image_height = 0;
+  std::vector<TargetDetection> targets;
+};
+
+} // namespace poscom

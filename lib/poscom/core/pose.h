@@ -1,0 +1,47 @@
+// 6-DoF results for one stereo frame: the contract of DESIGN.md
+// "JSON lines / Poses". Transforms follow lib/CONVENTIONS.md: T_a_b maps
+// points of frame b into frame a; millimetres.
+#pragma once
+
+#include "poscom/core/target.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace poscom {
+
+/// Pose of one target in the reference frame.
+struct TargetPose {
+  int id = -1;
+  /// T_reference_target: translation is the target centre P0.
+  Eigen::Isometry3d T_ref_target = Eigen::Isometry3d::Identity();
+  /// The 8 triangulated vertices in the reference frame, contract order.
+  std::array<Eigen::Vector3d, TargetGeometry::kVertexCount> vertices_mm{};
+  /// The thesis's in-plane angle (5.3): direction of the line P1 -> P2
+  /// (v0 -> v5) in the reference x-y plane, degrees.
+  double angle_deg = 0.0;
+  /// RMS distance of the triangulated vertices from the fitted model (mm).
+  double rms_mm = 0.0;
+  /// RMS reprojection error of the fitted model in both views (px).
+  double reprojection_px = 0.0;
+  /// How the half-turn symmetry of the plain target was resolved.
+  std::string symmetry = "yaw-mod-180";
+
+  Eigen::Vector3d position_mm() const { return T_ref_target.translation(); }
+  Eigen::Matrix3d rotation() const { return T_ref_target.linear(); }
+};
+
+/// All poses of one stereo frame.
+struct FramePoses {
+  /// "left-camera", "world" or "target:<id>".
+  std::string reference = "left-camera";
+  std::vector<TargetPose> targets;
+  /// T_world_left when a world map placed the rig in the cell.
+  std::optional<Eigen::Isometry3d> T_world_left;
+};
+
+} // namespace poscom

@@ -1,0 +1,44 @@
+#include "poscom/core/target.h"
+
+#include <cmath>
+
+namespace poscom {
+
+std::array<Eigen::Vector2d, TargetGeometry::kVertexCount>
+TargetGeometry::vertices_2d_mm() const {
+  const double w = stripe_width_mm, h = stripe_length_mm / 2, g = gap_mm / 2;
+  return {Eigen::Vector2d(-g - w, -h), Eigen::Vector2d(-g, -h),
+          Eigen::Vector2d(-g, h),      Eigen::Vector2d(-g - w, h),
+          Eigen::Vector2d(g, -h),      Eigen::Vector2d(g + w, -h),
+          Eigen::Vector2d(g + w, h),   Eigen::Vector2d(g, h)};
+}
+
+std::array<Eigen::Vector3d, TargetGeometry::kVertexCount>
+TargetGeometry::vertices_mm() const {
+  std::array<Eigen::Vector3d, kVertexCount> out;
+  const auto v2 = vertices_2d_mm();
+  for (int i = 0; i < kVertexCount; ++i)
+    out[i] = Eigen::Vector3d(v2[i].x(), v2[i].y(), 0.0);
+  return out;
+}
+
+bool TargetGeometry::valid() const {
+  auto ok = [](double v) { return std::isfinite(v) && v > 0; };
+  return ok(stripe_width_mm) && ok(stripe_length_mm) && ok(gap_mm) &&
+         std::isfinite(margin_mm) && margin_mm >= 0;
+}
+
+TargetRegion classify_target_point(const TargetGeometry &g, double x_mm,
+                                   double y_mm) {
+  const double half_w = g.total_width_mm() / 2, half_l = g.stripe_length_mm / 2;
+  if (std::abs(x_mm) > half_w + g.margin_mm ||
+      std::abs(y_mm) > half_l + g.margin_mm)
+    return TargetRegion::kOffCard;
+  if (std::abs(y_mm) > half_l || std::abs(x_mm) > half_w)
+    return TargetRegion::kSurround;
+  if (std::abs(x_mm) < g.gap_mm / 2)
+    return TargetRegion::kGap;
+  return TargetRegion::kStripe;
+}
+
+} // namespace poscom

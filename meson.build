@@ -1,0 +1,41 @@
+project('poscom', 'cpp',
+  version : '0.1.0',
+  license : 'LGPL-2.1-or-later',
+  meson_version : '>= 1.0',
+  default_options : ['cpp_std=c++17', 'warning_level=2', 'buildtype=release',
+                     'b_ndebug=if-release'])
+
+fs = import('fs')
+cxx = meson.get_compiler('cpp')
+
+opencv_dep = dependency('opencv4')
+eigen_dep = dependency('eigen3')
+json_dep = dependency('nlohmann_json')
+thread_dep = dependency('threads')
+gtest_dep = dependency('gtest', main : true, required : get_option('tests'))
+gst_req = get_option('gst')
+gst_dep = dependency('gstreamer-1.0', version : '>= 1.22', required : gst_req)
+gstbase_dep = dependency('gstreamer-base-1.0', version : '>= 1.22', required : gst_req)
+gstvideo_dep = dependency('gstreamer-video-1.0', version : '>= 1.22', required : gst_req)
+gstcheck_dep = dependency('gstreamer-check-1.0', version : '>= 1.22', required : false)
+apriltag_dep = dependency('apriltag', required : false)
+
+# Where tests find the shared thesis data and real photographs without hard-coding a checkout layout.
+shared_dir = get_option('shared_dir')
+if shared_dir == ''
+  shared_dir = meson.project_source_root() / '..' / 'shared'
+endif
+photo_dir = get_option('photo_dir')
+
+subdir('lib')
+subdir('tools')
+if gst_dep.found() and gstbase_dep.found() and gstvideo_dep.found() and fs.exists('gst/meson.build')
+  subdir('gst')
+  if fs.exists('plugins/meson.build')
+    subdir('plugins')
+  endif
+endif
+if get_option('tests')
+  subdir('tests')
+endif
+subdir('pipelines')

@@ -1,0 +1,1 @@
+# Runnable pipelines; installed as scripts, tested from tests/.
