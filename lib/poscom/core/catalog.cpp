@@ -44,8 +44,7 @@ double number_field(const json &t, size_t index, const char *field,
 CatalogEntry parse_entry(const json &t, size_t index,
                          const std::string &source) {
   if (!t.is_object())
-    fail(source, "targets[" + std::to_string(index) + "]",
-         "must be an object");
+    fail(source, "targets[" + std::to_string(index) + "]", "must be an object");
   CatalogEntry e;
   if (!t.contains("id"))
     fail(source, field_name(index, "id"), "missing");
@@ -98,8 +97,7 @@ void Catalog::validate(const std::vector<CatalogEntry> &entries,
     if (e.id < 0)
       fail(source, field_name(i, "id"), "must be >= 0");
     if (!ids.insert(e.id).second)
-      fail(source, field_name(i, "id"),
-           "duplicate id " + std::to_string(e.id));
+      fail(source, field_name(i, "id"), "duplicate id " + std::to_string(e.id));
     if (!(e.ratio > 0 && e.ratio < 1))
       fail(source, field_name(i, "ratio"), "must be in (0, 1)");
     if (!(e.tolerance > 0 && e.tolerance < 0.5))
@@ -163,9 +161,8 @@ double Catalog::ratio_ceiling() const {
 
 Catalog Catalog::thesis_default() {
   // Table 4.3, "overall avr." row.
-  const std::pair<int, double> table[] = {{1, 0.146},  {4, 0.218},
-                                          {6, 0.336},  {8, 0.400},
-                                          {10, 0.558}, {12, 0.686},
+  const std::pair<int, double> table[] = {{1, 0.146}, {4, 0.218},  {6, 0.336},
+                                          {8, 0.400}, {10, 0.558}, {12, 0.686},
                                           {14, 0.816}};
   const double min_gradient[] = {145.829, 147.497, 119.096, 119.574,
                                  64.722,  21.889,  14.283};

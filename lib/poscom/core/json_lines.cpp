@@ -20,7 +20,9 @@ json header(int64_t frame, int64_t pts_ns) {
 double r6(double v) { return std::round(v * 1e6) / 1e6; }
 double r4(double v) { return std::round(v * 1e4) / 1e4; }
 
-json point(const Eigen::Vector2d &p) { return json::array({r4(p.x()), r4(p.y())}); }
+json point(const Eigen::Vector2d &p) {
+  return json::array({r4(p.x()), r4(p.y())});
+}
 json point(const Eigen::Vector3d &p) {
   return json::array({r4(p.x()), r4(p.y()), r4(p.z())});
 }

@@ -1,3 +1,12 @@
 # Sources of this area; each file is one idea.
-poscom_sources += files(
+poscom_stereo_sources = files(
 )
+poscom_stereo_deps = [poscom_core_dep]
+if poscom_stereo_sources.length() > 0
+  poscom_stereo_dep = declare_dependency(
+    link_with : static_library('poscom_stereo', poscom_stereo_sources,
+      include_directories : poscom_inc, dependencies : poscom_stereo_deps, pic : true),
+    include_directories : poscom_inc, dependencies : poscom_stereo_deps)
+else
+  poscom_stereo_dep = declare_dependency(dependencies : poscom_stereo_deps)
+endif

@@ -1,0 +1,36 @@
+// Pinhole camera with OpenCV's distortion model (k1, k2, p1, p2, k3), shared
+// by the renderer and the stereo code so both project a point the same way.
+// Pixel convention: lib/CONVENTIONS.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+namespace poscom {
+
+struct PinholeCamera {
+  int width = 0;
+  int height = 0;
+  /// Camera matrix [fx 0 cx; 0 fy cy; 0 0 1].
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
+  /// OpenCV order: k1, k2, p1, p2, k3.
+  Eigen::Matrix<double, 5, 1> D = Eigen::Matrix<double, 5, 1>::Zero();
+
+  /// Normalised undistorted coordinates (x/z, y/z) -> distorted normalised.
+  Eigen::Vector2d distort(const Eigen::Vector2d &xn) const;
+  /// Inverse of distort() by Newton iteration to 1e-12; nullopt when it does
+  /// not converge (far outside the image, where the model folds over).
+  std::optional<Eigen::Vector2d> undistort(const Eigen::Vector2d &xd) const;
+
+  /// Camera-frame point (mm, z > 0) -> pixel. nullopt behind the camera.
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d &X_cam) const;
+  /// Pixel -> normalised undistorted coordinates (a ray (x, y, 1)).
+  std::optional<Eigen::Vector2d>
+  pixel_to_normalized(const Eigen::Vector2d &px) const;
+  /// Normalised coordinates -> pixel of the distortion-free camera (same K).
+  Eigen::Vector2d normalized_to_ideal_pixel(const Eigen::Vector2d &xn) const;
+
+  bool has_distortion() const { return !D.isZero(0.0); }
+};
+
+} // namespace poscom

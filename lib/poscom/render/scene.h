@@ -1,0 +1,114 @@
+// The synthetic cell: cameras, targets on their cards, and the conditions
+// they are seen under. The test bench for everything downstream, so its
+// geometry must be exact (edges within 0.005 px of where projection puts
+// them on a noise-free render).
+#pragma once
+
+#include "poscom/core/detection.h"
+#include "poscom/core/pinhole.h"
+#include "poscom/core/target.h"
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace poscom {
+
+/// One camera of the cell.
+struct RenderCamera {
+  PinholeCamera intrinsics;
+  /// Camera from world: X_cam = T_cam_world * X_world.
+  Eigen::Isometry3d T_cam_world = Eigen::Isometry3d::Identity();
+};
+
+/// A target printed on a white card, placed in the world.
+struct RenderTarget {
+  int id = 0;
+  /// True brightness ratio stripe / surround (linear).
+  double ratio = 0.5;
+  TargetGeometry geometry;
+  /// Reflectance of the card (surround and gap); stripes are ratio * this.
+  double card_reflectance = 0.85;
+  /// Target frame in the world: X_world = T_world_target * X_target.
+  Eigen::Isometry3d T_world_target = Eigen::Isometry3d::Identity();
+  /// Optional surface texture (a generated target PNG, linear reflectance
+  /// 0..1 after decoding) covering the card; mm per texture pixel.
+  cv::Mat texture;
+  double texture_mm_per_px = 0.0;
+};
+
+/// A polygon in image pixels of one view that multiplies brightness (shadow)
+/// or replaces it (occluder: a paper strip of another reflectance).
+struct ImagePolygon {
+  int view = 0;
+  std::vector<Eigen::Vector2d> vertices_px;
+  double factor = 0.5; // shadow: multiplier; occluder: reflectance
+};
+
+/// How the scene is lit and how the sensor turns light into numbers.
+struct RenderConditions {
+  /// Irradiance scale: 1 puts a reflectance-1 surface at full scale.
+  double lighting_gain = 1.0;
+  /// Linear lighting gradient across the image: gain multiplies
+  /// (1 + gradient . (px - centre) / half-diagonal); 0.3 = +-30 %.
+  Eigen::Vector2d lighting_gradient = Eigen::Vector2d::Zero();
+  std::vector<ImagePolygon> shadows;
+  std::vector<ImagePolygon> occluders;
+  /// Gaussian defocus blur sigma (px); 0 = none.
+  double blur_sigma_px = 0.0;
+  /// Camera response: value = black + (white - black) * linear^gamma.
+  double gamma = 1.0;
+  double black_level = 0.0; // in output DN
+  /// Shot noise: electrons per output DN (0 = none); read noise sigma (DN).
+  double electrons_per_dn = 0.0;
+  double read_noise_dn = 0.0;
+  /// 8 or 16 bits per pixel (16-bit uses the full 0..65535 range).
+  int bit_depth = 8;
+  /// Background: mean reflectance, procedural clutter (edges, rectangles of
+  /// random reflectance) and an optional photograph, scaled to the image.
+  double background_reflectance = 0.35;
+  int clutter_count = 0;
+  std::string background_image;
+  /// Samples per pixel edge where the renderer integrates coverage.
+  int supersampling = 8;
+  uint64_t seed = 1;
+};
+
+struct Scene {
+  std::vector<RenderCamera> cameras; // 0 = left, 1 = right
+  std::vector<RenderTarget> targets;
+  RenderConditions conditions;
+};
+
+/// Where a target truly is in one view.
+struct TargetTruth {
+  int id = 0;
+  std::array<Eigen::Vector2d, TargetGeometry::kVertexCount> vertices_px{};
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  /// All 8 vertices inside the image and the target facing the camera.
+  bool in_view = false;
+};
+
+struct RenderedView {
+  cv::Mat image; // CV_8UC1 or CV_16UC1
+  std::vector<TargetTruth> truth;
+};
+
+/// Render one view; the same scene and seed give the same pixels.
+RenderedView render_view(const Scene &scene, int view);
+
+/// Ground truth of one view without rendering pixels.
+std::vector<TargetTruth> project_truth(const Scene &scene, int view);
+
+/// The default cell: two 1280x1024 cameras, f about 1500 px, baseline
+/// 300 mm converging on a point 1 m away, the seven thesis targets
+/// (table 4.3) on cards spread over the common field of view.
+Scene make_default_cell();
+
+/// Ground truth JSON: cameras, target ids, poses, 3D vertices and the
+/// projected vertices per view.
+std::string truth_json(const Scene &scene);
+
+} // namespace poscom
