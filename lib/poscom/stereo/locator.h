@@ -1,0 +1,124 @@
+// Detections of both views -> 6-DoF poses (thesis 5.3, DESIGN.md
+// "Triangulation", "Cell calibration"): pair targets and vertices between
+// the views, triangulate, fit the target model, place everything in the
+// requested reference frame.
+#pragma once
+
+#include "poscom/core/catalog.h"
+#include "poscom/core/detection.h"
+#include "poscom/core/pose.h"
+#include "poscom/stereo/stereo_model.h"
+#include "poscom/stereo/world_map.h"
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace poscom {
+
+/// One target seen in both views, with its vertex labelling.
+struct StereoPair {
+  int id = -1;
+  /// Indices into left.targets / right.targets.
+  int left_index = -1;
+  int right_index = -1;
+  /// right_vertex[i] = index of the right-view vertex that images left
+  /// vertex i: identity, or TargetGeometry::kHalfTurn when the detector
+  /// labelled the two views half a turn apart.
+  std::array<int, TargetGeometry::kVertexCount> right_vertex{0, 1, 2, 3,
+                                                             4, 5, 6, 7};
+  bool half_turn = false;
+  /// RMS epipolar distance of the 8 vertex pairs (ideal px).
+  double epipolar_rms_px = 0.0;
+  /// RMS reprojection error after triangulating the 8 vertices (px).
+  double reprojection_px = 0.0;
+};
+
+struct MatchOptions {
+  /// A vertex pair farther than this from its epipolar line rejects the
+  /// pairing (px); a few px tolerates calibration error, much more pairs
+  /// stacked instances of one id wrongly.
+  double max_epipolar_px = 3.0;
+};
+
+struct MatchStats {
+  int left_targets = 0;
+  int right_targets = 0;
+  int pairs = 0;
+  /// Left targets whose id has no partner within max_epipolar_px.
+  int unmatched_left = 0;
+  int unmatched_right = 0;
+  /// Pairs whose labelling needed the half turn.
+  int half_turns = 0;
+};
+
+/// Pair targets by id; several instances of one id are paired by the
+/// epipolar constraint (greedy on the smallest RMS distance, one-to-one).
+/// Vertices: identity or half-turn labelling, whichever triangulates with
+/// the smaller reprojection error.
+std::vector<StereoPair> match_stereo(const StereoModel &model,
+                                     const ViewDetections &left,
+                                     const ViewDetections &right,
+                                     const MatchOptions &opts = {},
+                                     MatchStats *stats = nullptr);
+
+struct LocatorOptions {
+  MatchOptions match;
+  TriangulationOptions triangulation;
+  /// Refine the rigid fit on the reprojection error of the 8 vertices in
+  /// both views (Gauss-Newton on 6-DoF); off = Kabsch fit only.
+  bool refine_on_reprojection = true;
+  /// Reject a target whose triangulated vertices are farther than this from
+  /// the fitted model (RMS, mm): a wrong id or a wrong vertex.
+  double max_rms_mm = 3.0;
+  /// Reject a target whose fitted model reprojects worse than this (px).
+  double max_reprojection_px = 3.0;
+  /// Frame of the output: "" = automatic ("world" when the world map placed
+  /// the rig or the calibration has world_from_left, else the model's
+  /// frame), "left-camera", "world", "model" or "target:<id>".
+  std::string reference;
+  /// Fixed targets of the cell; when at least one is visible the rig is
+  /// placed in the cell frame by a rigid fit to all their vertices.
+  std::optional<WorldMap> world_map;
+  /// A mapped target whose vertices miss the map by more than this after
+  /// the fit is dropped and the fit repeated (mm): a moved target.
+  double world_outlier_mm = 5.0;
+};
+
+struct LocateStats {
+  MatchStats match;
+  int located = 0;
+  int rejected_unknown_id = 0;
+  int rejected_triangulation = 0;
+  int rejected_rms = 0;
+  int rejected_reprojection = 0;
+  /// Mapped targets used / dropped as outliers for the rig pose.
+  int world_targets_used = 0;
+  int world_targets_dropped = 0;
+  /// RMS of the mapped vertices after the rig fit (mm).
+  double world_fit_rms_mm = 0.0;
+  /// Why the requested reference could not be used (empty when it was).
+  std::string reference_problem;
+};
+
+class Locator {
+public:
+  Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
+          LocatorOptions opts = {});
+
+  /// Poses of every paired target; rejected ones are counted in stats.
+  FramePoses locate(const ViewDetections &left, const ViewDetections &right,
+                    LocateStats *stats = nullptr) const;
+
+  const StereoModel &model() const { return *model_; }
+  const LocatorOptions &options() const { return opts_; }
+
+private:
+  std::shared_ptr<const StereoModel> model_;
+  Catalog catalog_;
+  LocatorOptions opts_;
+};
+
+} // namespace poscom

@@ -1,0 +1,111 @@
+// The two-camera model behind one interface: OpenCV's pinhole stereo pair or
+// the thesis's DLT with polynomial lens correction (thesis 5.1-5.3).
+//
+// Every model reduces to the same linear core: an "ideal" (corrected) pixel
+// per view and a 3x4 projection matrix P from the reference frame (mm) to it.
+// Triangulation, the epipolar constraint and the linear stage are written
+// once on that core; only distortion/correction and project() differ.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace poscom {
+
+/// Result of triangulating one pixel pair.
+struct Triangulation {
+  /// Refined point in the model's reference frame (mm).
+  Eigen::Vector3d point_mm = Eigen::Vector3d::Zero();
+  /// The linear stage (thesis 5.3 equations, SVD) before refinement (mm).
+  Eigen::Vector3d linear_mm = Eigen::Vector3d::Zero();
+  /// RMS reprojection error of point_mm over the 4 pixel coordinates (px).
+  double reprojection_px = 0.0;
+  /// Angle between the two viewing rays at the point (deg): near 0 the
+  /// rays are close to parallel and depth is ill-conditioned.
+  double parallax_deg = 0.0;
+};
+
+/// Limits of triangulate(); defaults suit f ~ 500..3000 px rigs.
+struct TriangulationOptions {
+  /// Below this ray angle (deg) depth is too ill-conditioned to trust.
+  double min_parallax_deg = 0.2;
+  /// Gauss-Newton iterations of the reprojection refinement (0 = linear).
+  int refine_iterations = 10;
+  /// Refinement stops when the step is below this (mm).
+  double step_tolerance_mm = 1e-9;
+};
+
+/// Immutable after load; all methods are const and thread-safe.
+class StereoModel {
+public:
+  virtual ~StereoModel();
+
+  /// "pinhole" | "dlt".
+  virtual std::string model_name() const = 0;
+  virtual int image_width() const = 0;
+  virtual int image_height() const = 0;
+  /// Frame of all 3D results: "left-camera" for pinhole (X_right = R X_left
+  /// + T), "world" for dlt (the calibration's world, mm).
+  virtual std::string reference_frame() const = 0;
+
+  /// Reference-frame point (mm) -> measured (distorted) pixel in view 0
+  /// (left) or 1 (right); nullopt when behind the camera or off the model.
+  virtual std::optional<Eigen::Vector2d>
+  project(int view, const Eigen::Vector3d &X) const = 0;
+
+  /// Measured pixel -> ideal pixel: distortion removed (pinhole, same K) or
+  /// the thesis polynomial correction applied (dlt). nullopt when the
+  /// correction does not converge.
+  virtual std::optional<Eigen::Vector2d>
+  undistort(int view, const Eigen::Vector2d &px) const = 0;
+
+  /// Linear projection reference (mm, homogeneous) -> ideal pixel.
+  virtual Eigen::Matrix<double, 3, 4> projection_matrix(int view) const = 0;
+
+  /// T_reference_left: pose of the left camera's optical frame in the
+  /// reference frame (identity for pinhole; from the RQ decomposition of the
+  /// camera-1 DLT for dlt).
+  virtual Eigen::Isometry3d reference_from_left() const = 0;
+
+  /// Optional cell frame of the calibration file (`world_from_left`).
+  virtual std::optional<Eigen::Isometry3d> world_from_left() const {
+    return std::nullopt;
+  }
+
+  /// Thesis 5.3: four linear equations in (x, y, z) from the two corrected
+  /// pixels, solved by SVD (homogeneous form, as cv::triangulatePoints), then
+  /// Gauss-Newton on the reprojection error of the measured pixels. nullopt
+  /// (never (0,0,0)) when ill-conditioned, at infinity, behind a camera, or
+  /// a pixel cannot be corrected.
+  virtual std::optional<Triangulation>
+  triangulate(const Eigen::Vector2d &px_left, const Eigen::Vector2d &px_right,
+              const TriangulationOptions &opts = {}) const;
+
+  /// The linear stage alone on already-ideal pixels (no refinement).
+  std::optional<Eigen::Vector3d>
+  triangulate_linear_ideal(const Eigen::Vector2d &ideal_left,
+                           const Eigen::Vector2d &ideal_right,
+                           double *parallax_deg = nullptr) const;
+
+  /// Distance (ideal px) of the right pixel from the epipolar line of the
+  /// left pixel in the right view; +inf when a pixel cannot be corrected.
+  double epipolar_distance_px(const Eigen::Vector2d &px_left,
+                              const Eigen::Vector2d &px_right) const;
+};
+
+/// Load by extension: .yml/.yaml/.json -> cv::FileStorage with `model:
+/// pinhole|dlt` (pinhole keys as cv::stereoCalibrate writes them; a file
+/// without `model` but with K1..T is taken as pinhole); .txt -> the thesis
+/// 15-row coefficient file (appendix C, see dlt_model.h). Throws
+/// poscom::Error("<path>: <field>: <problem>").
+std::shared_ptr<const StereoModel>
+load_stereo_calibration(const std::string &path);
+
+/// Write a model to FileStorage (.yml/.yaml/.json) or, for dlt, the thesis
+/// text layout (.txt). Throws poscom::Error when it cannot.
+void save_stereo_calibration(const StereoModel &model, const std::string &path);
+
+} // namespace poscom
