@@ -1,5 +1,7 @@
 # Sources of this area; each file is one idea.
 poscom_detect_sources = files(
+  'camera_response.cpp',
+  'detector.cpp',
 )
 poscom_detect_deps = [poscom_core_dep]
 if poscom_detect_sources.length() > 0

@@ -1,0 +1,152 @@
+// The two-stripe target detector (thesis chapter 4.3, DESIGN.md
+// "Algorithms"): coarse search on scan lines, fine search along each edge,
+// target graph from the lines, verification against the target model and
+// identification by the brightness ratio.
+//
+// Vertex labelling rule (the plain target is symmetric under a half turn):
+// the printed face is always the one seen, so the model -> image map is
+// orientation-reversing (target y points "up" when target x points right);
+// of the two half-turn labellings the detector reports the one whose
+// stripe 0 centre has the smaller image x (ties: the smaller image y).
+// The stereo code resolves the half turn in 3D.
+#pragma once
+
+#include "poscom/core/catalog.h"
+#include "poscom/core/detection.h"
+#include "poscom/core/pinhole.h"
+
+#include <array>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+namespace poscom {
+
+/// How pixel values relate to light (CONVENTIONS.md "Brightness"):
+/// linear = ((value - black) / (white - black)) ^ (1 / gamma).
+struct CameraResponse {
+  /// Camera gamma; 0.45 for a camera in "video" mode, 1 for linear.
+  double gamma = 1.0;
+  /// Black level (DN): the value of no light.
+  double black_level_dn = 0.0;
+  /// White level (DN); 0 = full scale of the image type (255 or 65535).
+  /// Set 1023 / 4095 for 10 / 12-bit data in 16-bit words.
+  double white_level_dn = 0.0;
+};
+
+struct DetectorOptions {
+  CameraResponse response;
+  /// Intrinsics of the camera: edge points are undistorted before the line
+  /// fit (edges are straight only there) and vertices mapped back to
+  /// distorted pixels. Without it lines are fitted in raw pixels.
+  std::optional<PinholeCamera> camera;
+
+  // Coarse search.
+  /// Every k-th row and column is scanned: smaller finds smaller targets,
+  /// larger is faster (an edge needs ~2 scan-line hits).
+  int scan_spacing_px = 6;
+  /// N of the N x 1 window in which a seed must be the gradient maximum.
+  int gradient_window_px = 5;
+  /// Minimum central-difference gradient (linear intensity, full scale 1)
+  /// of a seed. Lower finds dim, low-contrast targets, costs more traces.
+  double min_gradient = 0.016;
+  /// Distance (px) from the seed at which the two side brightnesses are
+  /// probed.
+  int probe_offset_px = 4;
+  /// Seed ratio may lie this far outside the catalog's ratio span; one
+  /// probe is noisy.
+  double seed_ratio_slack = 0.08;
+
+  // Fine search.
+  /// Half width (px, along the normal) of the blurred edge transition;
+  /// profile levels are taken beyond it. Covers blur sigma up to ~0.9 px.
+  double edge_halfwidth_px = 2.5;
+  /// Minimum step between the side levels (linear intensity).
+  double min_contrast = 0.012;
+  /// A traced point may be this far (px) from the position predicted by
+  /// the edge so far.
+  double trace_max_deviation_px = 1.0;
+  /// A traced point's ratio may differ this much from the seed's.
+  double trace_ratio_tolerance = 0.12;
+  /// Consecutive failed steps that end a trace (bridges small defects).
+  int trace_max_gap = 2;
+  /// Segments with fewer points are dropped.
+  int min_segment_points = 8;
+  /// Side levels are averaged over this many neighbouring points (each
+  /// way) before the sub-pixel position is computed: less noise.
+  int level_smoothing_points = 4;
+  /// Linear level above which a pixel counts as saturated (no ratio).
+  double saturation_level = 0.985;
+
+  // Target graph and verification.
+  /// Lines of one set may differ this much in direction (perspective).
+  double max_parallel_deg = 20.0;
+  /// Points farther than this from a model line are not its support.
+  double support_distance_px = 0.8;
+  /// Each of the 6 model lines needs support over this fraction of its
+  /// visible length, else the hypothesis is rejected (hidden edge).
+  double min_edge_coverage = 0.25;
+  /// RMS distance of the 8 vertices from the best model homography.
+  double max_homography_rms_px = 0.35;
+  /// Fraction of the photometric samples (stripes dark, gap and surround
+  /// bright, through the homography) that must agree.
+  double min_photometric_agreement = 0.85;
+  /// Smallest accepted stripe width in the image (px).
+  double min_stripe_width_px = 8.0;
+};
+
+/// Why a hypothesis was not reported.
+enum class DetectorRejection {
+  kMissingEdge,        ///< a model line has too little support
+  kBadGeometry,        ///< degenerate or mirrored vertex layout
+  kHomographyResidual, ///< vertices do not fit the model
+  kPhotometric,        ///< stripes/gap/surround not dark/bright as modelled
+  kRatioUnmatched,     ///< measured ratio fits no catalog entry
+  kSaturated,          ///< bright side saturated: ratio unusable
+  kDuplicate,          ///< same target found from another stripe
+  kOutsideImage,       ///< vertices outside the image
+};
+constexpr int kDetectorRejectionCount = 8;
+const char *to_string(DetectorRejection r);
+
+struct DetectorStats {
+  int scan_lines = 0;
+  int seeds = 0;
+  /// Seeds on an edge already traced from another seed.
+  int seeds_already_traced = 0;
+  int edge_points = 0;
+  int segments = 0;
+  int stripe_candidates = 0;
+  int hypotheses = 0;
+  std::array<int, kDetectorRejectionCount> rejections{};
+  int targets = 0;
+  double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;
+
+  int rejected(DetectorRejection r) const {
+    return rejections[static_cast<int>(r)];
+  }
+  void reject(DetectorRejection r) { ++rejections[static_cast<int>(r)]; }
+};
+
+class Detector {
+public:
+  /// Throws poscom::Error for an empty catalog or bad options.
+  explicit Detector(Catalog catalog, DetectorOptions options = {});
+
+  /// image: CV_8UC1 or CV_16UC1, any stride; never modified or copied.
+  /// Throws poscom::Error for an empty image or an unsupported type.
+  /// Thread-safe: const, no shared mutable state.
+  ViewDetections detect(const cv::Mat &image,
+                        DetectorStats *stats = nullptr) const;
+
+  const Catalog &catalog() const { return catalog_; }
+  const DetectorOptions &options() const { return options_; }
+
+private:
+  Catalog catalog_;
+  DetectorOptions options_;
+  /// Linearisation tables for 8-bit and 16-bit values (camera response).
+  std::vector<float> lut8_, lut16_;
+};
+
+} // namespace poscom
