@@ -1,5 +1,14 @@
 # Sources of this area; each file is one idea.
 poscom_render_sources = files(
+  'background.cpp',
+  'calibration_file.cpp',
+  'default_cell.cpp',
+  'image_polygon_paint.cpp',
+  'polygon_clip.cpp',
+  'render_view.cpp',
+  'sensor.cpp',
+  'target_raster.cpp',
+  'truth_json.cpp',
 )
 poscom_render_deps = [poscom_core_dep]
 if poscom_render_sources.length() > 0

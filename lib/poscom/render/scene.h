@@ -71,6 +71,9 @@ struct RenderConditions {
   double background_reflectance = 0.35;
   int clutter_count = 0;
   std::string background_image;
+  /// Explicit background polygons (factor = reflectance), drawn over the
+  /// clutter and under the targets, e.g. clutter of a target-like ratio.
+  std::vector<ImagePolygon> background_polygons;
   /// Samples per pixel edge where the renderer integrates coverage.
   int supersampling = 8;
   uint64_t seed = 1;
@@ -89,14 +92,36 @@ struct TargetTruth {
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
   /// All 8 vertices inside the image and the target facing the camera.
   bool in_view = false;
+  /// The printed face (+z) is toward the camera.
+  bool facing = false;
+};
+
+/// Counts of one render_view call, to see where the time goes.
+struct RenderStats {
+  int targets_drawn = 0;
+  /// Pixels whose footprint was mapped to a target plane.
+  long pixels_visited = 0;
+  /// Of those, pixels on a region boundary (polygon clipping needed).
+  long pixels_clipped = 0;
+  /// Pixels whose footprint crossed a card's horizon (drawn as background).
+  long pixels_horizon = 0;
+  /// Pixels hidden behind a nearer card.
+  long pixels_occluded = 0;
+  double seconds = 0.0;
 };
 
 struct RenderedView {
   cv::Mat image; // CV_8UC1 or CV_16UC1
+  /// Linear intensity (CV_32FC1) after lighting, shadows and blur, before
+  /// the response, noise and quantisation: irradiance x reflectance, where
+  /// 1 is full scale. Noise-free, so tests can measure geometry exactly.
+  cv::Mat linear;
   std::vector<TargetTruth> truth;
+  RenderStats stats;
 };
 
 /// Render one view; the same scene and seed give the same pixels.
+/// Throws poscom::Error on a bad view index, camera or condition.
 RenderedView render_view(const Scene &scene, int view);
 
 /// Ground truth of one view without rendering pixels.
@@ -107,8 +132,30 @@ std::vector<TargetTruth> project_truth(const Scene &scene, int view);
 /// (table 4.3) on cards spread over the common field of view.
 Scene make_default_cell();
 
+/// Frame `frame` of a sequence from `base` (usually the default cell): the
+/// "effector" target (kEffectorTargetId) moves on a smooth closed path
+/// around its base pose (+-40 mm in x, +-25 mm in y, +-30 mm in z, in-plane
+/// +-12 deg, tilt +-8 deg; periods 60..90 frames), the others stay put, and
+/// the noise seed becomes base seed + frame. Frame 0 equals `base`.
+Scene cell_at_frame(const Scene &base, int frame);
+
+/// Id of the target cell_at_frame() moves.
+constexpr int kEffectorTargetId = 10;
+
+/// Stereo extrinsics as cv::stereoCalibrate gives them: X_right = R X_left
+/// + T, from cameras 0 and 1. Throws poscom::Error without two cameras.
+Eigen::Isometry3d right_from_left(const Scene &scene);
+
+/// Write the rig's true calibration as OpenCV FileStorage (YAML or JSON by
+/// extension) in the DESIGN.md pinhole layout (model, image_width,
+/// image_height, K1, D1, K2, D2, R, T in mm, world_from_left). Throws
+/// poscom::Error naming the file when it cannot be written.
+void save_calibration(const Scene &scene, const std::string &path);
+
 /// Ground truth JSON: cameras, target ids, poses, 3D vertices and the
 /// projected vertices per view.
 std::string truth_json(const Scene &scene);
+/// The same with a "frame" field, one element of a sequence.
+std::string truth_json(const Scene &scene, int frame);
 
 } // namespace poscom

@@ -1,0 +1,77 @@
+#include "poscom/render/background.h"
+
+#include "poscom/core/error.h"
+#include "poscom/render/image_polygon_paint.h"
+
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+namespace poscom {
+
+namespace {
+
+cv::Mat photo_reflectance(const std::string &path, int width, int height) {
+  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
+  if (img.empty())
+    throw Error(path + ": background_image: cannot read as an image");
+  cv::Mat f;
+  img.convertTo(f, CV_32F, img.depth() == CV_16U ? 1.0 / 65535 : 1.0 / 255);
+  cv::Mat out;
+  cv::resize(f, out, cv::Size(width, height), 0, 0,
+             f.cols > width ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
+
+} // namespace
+
+std::vector<ImagePolygon> make_clutter(int count, int view, int width,
+                                       int height, uint64_t seed) {
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 7919 * (view + 1));
+  std::uniform_real_distribution<double> u(0, 1);
+  const double diag = std::hypot(width, height);
+  std::vector<ImagePolygon> out;
+  for (int k = 0; k < count; ++k) {
+    ImagePolygon p;
+    p.view = view;
+    p.factor = 0.05 + 0.9 * u(rng);
+    const Eigen::Vector2d c(u(rng) * width, u(rng) * height);
+    const double angle = u(rng) * M_PI;
+    const int kind = int(u(rng) * 3);
+    if (kind == 0) // rectangle
+      p.vertices_px =
+          rotated_rectangle(c, 15 + 185 * u(rng), 15 + 185 * u(rng), angle);
+    else if (kind == 1) // stripe
+      p.vertices_px =
+          rotated_rectangle(c, 100 + 500 * u(rng), 3 + 37 * u(rng), angle);
+    else { // edge: one side of a huge square passes through c
+      const Eigen::Vector2d n(std::cos(angle), std::sin(angle));
+      p.vertices_px =
+          rotated_rectangle(c + n * diag, 2 * diag, 2 * diag, angle);
+    }
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+cv::Mat background_reflectance(const RenderConditions &c, int view, int width,
+                               int height) {
+  if (!(c.background_reflectance >= 0 && c.background_reflectance <= 1))
+    throw Error("conditions: background_reflectance: must be in [0, 1]");
+  if (c.clutter_count < 0)
+    throw Error("conditions: clutter_count: must be >= 0");
+  cv::Mat refl =
+      c.background_image.empty()
+          ? cv::Mat(height, width, CV_32F, cv::Scalar(c.background_reflectance))
+          : photo_reflectance(c.background_image, width, height);
+  for (const auto &p :
+       make_clutter(c.clutter_count, view, width, height, c.seed))
+    paint_polygon(refl, p.vertices_px, p.factor, PaintMode::kReplace);
+  for (const auto &p : c.background_polygons)
+    if (p.view == view)
+      paint_polygon(refl, p.vertices_px, p.factor, PaintMode::kReplace);
+  return refl;
+}
+
+} // namespace poscom

@@ -1,0 +1,264 @@
+#include "poscom/render/target_raster.h"
+
+#include "poscom/core/error.h"
+#include "poscom/render/polygon_clip.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+
+namespace poscom {
+
+namespace {
+
+/// The regions of one card in target-plane mm.
+struct CardRegions {
+  AxisRect card, stripe0, stripe1;
+};
+
+CardRegions card_regions(const TargetGeometry &g) {
+  const double hw = g.total_width_mm() / 2, hl = g.stripe_length_mm / 2;
+  const double m = g.margin_mm, gap = g.gap_mm / 2, w = g.stripe_width_mm;
+  return {{-hw - m, -hl - m, hw + m, hl + m},
+          {-gap - w, -hl, -gap, hl},
+          {gap, -hl, gap + w, hl}};
+}
+
+/// Plane of the target in one camera: target (u, v) = dehomog(Hinv * ray).
+struct PlaneMap {
+  Eigen::Matrix3d H_inv;
+  Eigen::Isometry3d T_cam_target;
+  bool facing = false;
+};
+
+/// Pixel rectangle [x0, x1] x [y0, y1] (inclusive) that may show the card.
+cv::Rect card_pixel_box(const PlaneMap &map, const CardRegions &r,
+                        const PinholeCamera &cam) {
+  const cv::Rect full(0, 0, cam.width, cam.height);
+  // Sample the card outline: distortion bends its edges between corners.
+  const int kSamples = 16;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  const Eigen::Vector2d c[4] = {{r.card.x0, r.card.y0},
+                                {r.card.x1, r.card.y0},
+                                {r.card.x1, r.card.y1},
+                                {r.card.x0, r.card.y1}};
+  for (int side = 0; side < 4; ++side) {
+    for (int k = 0; k < kSamples; ++k) {
+      const Eigen::Vector2d p =
+          c[side] + (c[(side + 1) % 4] - c[side]) * (double(k) / kSamples);
+      const Eigen::Vector3d X =
+          map.T_cam_target * Eigen::Vector3d(p.x(), p.y(), 0);
+      const auto px = cam.project(X);
+      if (!px)
+        return full; // part of the card is behind the camera: scan it all
+      x0 = std::min(x0, px->x());
+      x1 = std::max(x1, px->x());
+      y0 = std::min(y0, px->y());
+      y1 = std::max(y1, px->y());
+    }
+  }
+  const int margin = 2;
+  const int ix0 = std::max(0, int(std::floor(x0)) - margin);
+  const int iy0 = std::max(0, int(std::floor(y0)) - margin);
+  const int ix1 = std::min(cam.width - 1, int(std::ceil(x1)) + margin);
+  const int iy1 = std::min(cam.height - 1, int(std::ceil(y1)) + margin);
+  if (ix1 < ix0 || iy1 < iy0)
+    return {};
+  return {ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1};
+}
+
+/// Pixel corners of `box` mapped to the target plane; valid = false where
+/// the ray misses the plane (behind the camera or past the horizon).
+struct CornerGrid {
+  int cols = 0;
+  std::vector<Eigen::Vector2d> uv;
+  std::vector<float> z_mm;
+  std::vector<char> valid;
+};
+
+CornerGrid map_corners(const PlaneMap &map, const PinholeCamera &cam,
+                       const cv::Rect &box) {
+  CornerGrid g;
+  g.cols = box.width + 1;
+  const size_t n = size_t(g.cols) * (box.height + 1);
+  g.uv.resize(n);
+  g.z_mm.resize(n);
+  g.valid.assign(n, 0);
+  for (int j = 0; j <= box.height; ++j) {
+    for (int i = 0; i <= box.width; ++i) {
+      const size_t k = size_t(j) * g.cols + i;
+      const auto xn =
+          cam.pixel_to_normalized({box.x + i - 0.5, box.y + j - 0.5});
+      if (!xn)
+        continue;
+      const Eigen::Vector3d q =
+          map.H_inv * Eigen::Vector3d(xn->x(), xn->y(), 1);
+      if (!(q.z() > 1e-12))
+        continue; // ray parallel to or away from the plane
+      g.uv[k] = q.head<2>() / q.z();
+      g.z_mm[k] = float(1.0 / q.z());
+      g.valid[k] = 1;
+    }
+  }
+  return g;
+}
+
+/// Texture reflectance at target-plane (u, v) mm by bilinear sampling; row 0
+/// of the texture is at +y (the top of the card seen from +z, x right).
+/// Returns false off the texture.
+bool sample_texture(const cv::Mat &tex, double mm_per_px, double u, double v,
+                    float *out) {
+  const double tx = u / mm_per_px + tex.cols / 2.0 - 0.5;
+  const double ty = -v / mm_per_px + tex.rows / 2.0 - 0.5;
+  if (tx < -0.5 || ty < -0.5 || tx > tex.cols - 0.5 || ty > tex.rows - 0.5)
+    return false;
+  const double cx = std::clamp(tx, 0.0, tex.cols - 1.0);
+  const double cy = std::clamp(ty, 0.0, tex.rows - 1.0);
+  const int x0 = std::min(int(cx), tex.cols - 2 < 0 ? 0 : tex.cols - 2);
+  const int y0 = std::min(int(cy), tex.rows - 2 < 0 ? 0 : tex.rows - 2);
+  const int x1 = std::min(x0 + 1, tex.cols - 1),
+            y1 = std::min(y0 + 1, tex.rows - 1);
+  const double fx = cx - x0, fy = cy - y0;
+  const float *r0 = tex.ptr<float>(y0), *r1 = tex.ptr<float>(y1);
+  *out = float((1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x1]) +
+               fy * ((1 - fx) * r1[x0] + fx * r1[x1]));
+  return true;
+}
+
+/// Mean texture reflectance over the pixel footprint (corners q[0..3] in
+/// pixel order 00, 10, 11, 01), by n x n samples bilinear in the quad.
+float texture_over_footprint(const cv::Mat &tex, double mm_per_px,
+                             const Eigen::Vector2d *q, int n,
+                             float card_reflectance) {
+  double sum = 0;
+  int count = 0;
+  for (int sj = 0; sj < n; ++sj) {
+    const double b = (sj + 0.5) / n;
+    for (int si = 0; si < n; ++si) {
+      const double a = (si + 0.5) / n;
+      const Eigen::Vector2d p = (1 - b) * ((1 - a) * q[0] + a * q[1]) +
+                                b * ((1 - a) * q[3] + a * q[2]);
+      float r;
+      sum += sample_texture(tex, mm_per_px, p.x(), p.y(), &r)
+                 ? r
+                 : card_reflectance;
+      ++count;
+    }
+  }
+  return float(sum / count);
+}
+
+cv::Mat texture_as_float(const RenderTarget &t) {
+  if (t.texture.empty())
+    return {};
+  if (t.texture.channels() != 1)
+    throw Error("target " + std::to_string(t.id) +
+                ": texture: must be single-channel");
+  cv::Mat f;
+  const double scale = t.texture.depth() == CV_8U    ? 1.0 / 255
+                       : t.texture.depth() == CV_16U ? 1.0 / 65535
+                                                     : 1.0;
+  t.texture.convertTo(f, CV_32F, scale);
+  return f;
+}
+
+} // namespace
+
+double target_depth_mm(const RenderTarget &target, const RenderCamera &camera) {
+  return (camera.T_cam_world * target.T_world_target).translation().z();
+}
+
+void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
+                      int supersampling, cv::Mat &reflectance, cv::Mat &depth,
+                      RenderStats &stats) {
+  if (!target.geometry.valid())
+    throw Error("target " + std::to_string(target.id) +
+                ": geometry: sizes must be positive and finite");
+  const PinholeCamera &cam = camera.intrinsics;
+  PlaneMap map;
+  map.T_cam_target = camera.T_cam_world * target.T_world_target;
+  Eigen::Matrix3d H;
+  H << map.T_cam_target.linear().col(0), map.T_cam_target.linear().col(1),
+      map.T_cam_target.translation();
+  if (std::abs(H.determinant()) < 1e-9 * map.T_cam_target.translation().norm())
+    return; // seen exactly edge-on: the card has no area in the image
+  map.H_inv = H.inverse();
+  map.facing = map.T_cam_target.inverse().translation().z() > 0;
+
+  const CardRegions r = card_regions(target.geometry);
+  const cv::Rect box = card_pixel_box(map, r, cam);
+  if (box.empty())
+    return;
+  const CornerGrid grid = map_corners(map, cam, box);
+  const cv::Mat tex = map.facing ? texture_as_float(target) : cv::Mat();
+  const double tex_mm_per_px = tex.empty() ? 0
+                               : target.texture_mm_per_px > 0
+                                   ? target.texture_mm_per_px
+                                   : (r.card.x1 - r.card.x0) / tex.cols;
+  const bool stripes = map.facing && tex.empty();
+  const float card = float(target.card_reflectance);
+  const float stripe = float(target.card_reflectance * target.ratio);
+  std::vector<Eigen::Vector2d> sa, sb;
+  sa.reserve(16);
+  sb.reserve(16);
+  ++stats.targets_drawn;
+
+  for (int j = 0; j < box.height; ++j) {
+    float *row = reflectance.ptr<float>(box.y + j) + box.x;
+    float *zrow = depth.ptr<float>(box.y + j) + box.x;
+    for (int i = 0; i < box.width; ++i) {
+      const size_t k[4] = {
+          size_t(j) * grid.cols + i, size_t(j) * grid.cols + i + 1,
+          size_t(j + 1) * grid.cols + i + 1, size_t(j + 1) * grid.cols + i};
+      if (!(grid.valid[k[0]] && grid.valid[k[1]] && grid.valid[k[2]] &&
+            grid.valid[k[3]])) {
+        ++stats.pixels_horizon;
+        continue;
+      }
+      const Eigen::Vector2d q[4] = {grid.uv[k[0]], grid.uv[k[1]], grid.uv[k[2]],
+                                    grid.uv[k[3]]};
+      const AxisRect qb = bounding_box(q, 4);
+      if (qb.x1 <= r.card.x0 || qb.x0 >= r.card.x1 || qb.y1 <= r.card.y0 ||
+          qb.y0 >= r.card.y1)
+        continue; // footprint misses the card
+      ++stats.pixels_visited;
+      const float z = 0.25f * (grid.z_mm[k[0]] + grid.z_mm[k[1]] +
+                               grid.z_mm[k[2]] + grid.z_mm[k[3]]);
+      if (z > zrow[i]) {
+        ++stats.pixels_occluded;
+        continue;
+      }
+      const double area = std::abs(polygon_area(q, 4));
+      if (!(area > 0))
+        continue;
+      bool clipped = false;
+      const double f_card =
+          covered_fraction(q, 4, area, qb, r.card, sa, sb, &clipped);
+      if (f_card <= 0)
+        continue;
+      float surface;
+      if (stripes) {
+        const double f_stripe =
+            covered_fraction(q, 4, area, qb, r.stripe0, sa, sb, &clipped) +
+            covered_fraction(q, 4, area, qb, r.stripe1, sa, sb, &clipped);
+        // Mean over the covered card part, so the blend below is exact.
+        surface =
+            float((card * (f_card - f_stripe) + stripe * f_stripe) / f_card);
+      } else if (!tex.empty()) {
+        surface =
+            texture_over_footprint(tex, tex_mm_per_px, q, supersampling, card);
+      } else {
+        surface = card; // the back of the card
+      }
+      if (clipped)
+        ++stats.pixels_clipped;
+      row[i] = float(row[i] * (1 - f_card) + surface * f_card);
+      if (f_card >= 1)
+        zrow[i] = std::min(zrow[i], z);
+    }
+  }
+}
+
+} // namespace poscom

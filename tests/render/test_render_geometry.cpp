@@ -1,0 +1,280 @@
+// Geometry of the renderer: edges exactly where projection puts them,
+// truth equal to cv::projectPoints, back sides, occlusion, horizons.
+#include "render_test_util.h"
+
+#include "poscom/core/error.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <cstdio>
+
+namespace poscom {
+namespace {
+
+using test::clean_conditions;
+using test::facing_pose;
+using test::test_camera;
+using test::test_target;
+
+struct EdgeCase {
+  const char *name;
+  double k1;
+  Eigen::Vector3d position_mm;
+  double inplane_deg, tilt_x_deg, tilt_y_deg;
+};
+
+/// Pixel x where the target-plane line u = u0 crosses image row `row`.
+double analytic_crossing(const RenderCamera &cam, const Eigen::Isometry3d &T,
+                         double u0, double v_lo, double v_hi, double row) {
+  auto y_at = [&](double v) {
+    return cam.intrinsics.project(T * Eigen::Vector3d(u0, v, 0))->y() - row;
+  };
+  double a = v_lo, b = v_hi, fa = y_at(a);
+  for (int it = 0; it < 200 && b - a > 1e-13; ++it) {
+    const double m = 0.5 * (a + b), fm = y_at(m);
+    if ((fm < 0) == (fa < 0)) {
+      a = m;
+      fa = fm;
+    } else {
+      b = m;
+    }
+  }
+  return cam.intrinsics.project(T * Eigen::Vector3d(u0, 0.5 * (a + b), 0))->x();
+}
+
+struct EdgeErrors {
+  double rms = 0, max = 0;
+  int rows = 0;
+};
+
+/// Row integrals across the four near-vertical stripe edges of the target,
+/// from `image` normalised by the bright and dark levels.
+template <typename Pixel>
+EdgeErrors measure_edges(const Scene &s, const cv::Mat &image, double bright,
+                         double dark) {
+  const RenderTarget &t = s.targets[0];
+  const RenderCamera &cam = s.cameras[0];
+  const Eigen::Isometry3d T = cam.T_cam_world * t.T_world_target;
+  const TargetGeometry &g = t.geometry;
+  const double w = g.stripe_width_mm, gap = g.gap_mm / 2,
+               hl = g.stripe_length_mm / 2;
+  // Edge abscissa and whether the bright side is on the left in the image.
+  const std::pair<double, bool> edges[4] = {
+      {-gap - w, true}, {-gap, false}, {gap, true}, {gap + w, false}};
+  EdgeErrors e;
+  double sum2 = 0;
+  const int half_window = 12;
+  for (const auto &[u0, bright_left] : edges) {
+    const double ya =
+        cam.intrinsics.project(T * Eigen::Vector3d(u0, -0.8 * hl, 0))->y();
+    const double yb =
+        cam.intrinsics.project(T * Eigen::Vector3d(u0, 0.8 * hl, 0))->y();
+    for (int row = int(std::ceil(std::min(ya, yb)));
+         row <= int(std::floor(std::max(ya, yb))); ++row) {
+      const double x_true = analytic_crossing(cam, T, u0, -hl, hl, row);
+      const int a = int(std::lround(x_true)) - half_window;
+      const int b = int(std::lround(x_true)) + half_window;
+      double sum = 0;
+      for (int i = a; i <= b; ++i) {
+        const double n =
+            (double(image.at<Pixel>(row, i)) - dark) / (bright - dark);
+        sum += bright_left ? n : 1 - n;
+      }
+      const double err = (a - 0.5 + sum) - x_true;
+      sum2 += err * err;
+      e.max = std::max(e.max, std::abs(err));
+      ++e.rows;
+    }
+  }
+  e.rms = std::sqrt(sum2 / std::max(1, e.rows));
+  return e;
+}
+
+class EdgePlacement : public ::testing::TestWithParam<EdgeCase> {};
+
+TEST_P(EdgePlacement, RowIntegralFindsProjectedEdgeWithin5mpx) {
+  const EdgeCase &c = GetParam();
+  Scene s;
+  s.cameras = {test_camera(c.k1)};
+  s.targets = {test_target(
+      1, 0.4,
+      facing_pose(c.position_mm, c.inplane_deg, c.tilt_x_deg, c.tilt_y_deg))};
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  const double card = s.targets[0].card_reflectance;
+  const EdgeErrors lin = measure_edges<float>(s, v.linear, card, card * 0.4);
+  const EdgeErrors q16 =
+      measure_edges<uint16_t>(s, v.image, 65535 * card, 65535 * card * 0.4);
+  std::printf(
+      "[edge %s] rows %d  float: rms %.6f max %.6f px  16-bit: rms %.6f "
+      "max %.6f px\n",
+      c.name, lin.rows, lin.rms, lin.max, q16.rms, q16.max);
+  EXPECT_GT(lin.rows, 100);
+  EXPECT_LE(lin.max, 0.005);
+  EXPECT_LE(q16.max, 0.005);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, EdgePlacement,
+    ::testing::Values(
+        EdgeCase{"plain", 0.0, {30, -20, 1000}, 3, 0, 0},
+        EdgeCase{"distorted_tilted", -0.2, {260, -190, 900}, 6, 15, 25},
+        EdgeCase{"distorted_corner", -0.2, {-380, 300, 1100}, -8, -20, -30}),
+    [](const auto &info) { return std::string(info.param.name); });
+
+TEST(ProjectTruth, MatchesCvProjectPoints) {
+  Scene s;
+  s.cameras = {test_camera(-0.2)};
+  s.cameras[0].intrinsics.D << -0.2, 0.05, 0.001, -0.0015, 0.01;
+  s.cameras[0].T_cam_world.translation() = Eigen::Vector3d(12, -7, 30);
+  s.cameras[0].T_cam_world.linear() =
+      Eigen::AngleAxisd(0.1, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  s.targets = {
+      test_target(1, 0.3, facing_pose({-200, 150, 950}, 40, 20, -25)),
+      test_target(2, 0.5, facing_pose({250, -100, 1100}, -70, -10, 30))};
+  const auto truth = project_truth(s, 0);
+  ASSERT_EQ(truth.size(), 2u);
+  cv::Mat K, D;
+  cv::eigen2cv(s.cameras[0].intrinsics.K, K);
+  cv::eigen2cv(Eigen::Matrix<double, 5, 1>(s.cameras[0].intrinsics.D), D);
+  double worst = 0;
+  for (size_t i = 0; i < 2; ++i) {
+    const Eigen::Isometry3d T =
+        s.cameras[0].T_cam_world * s.targets[i].T_world_target;
+    cv::Mat R, rvec, tvec;
+    cv::eigen2cv(Eigen::Matrix3d(T.linear()), R);
+    cv::Rodrigues(R, rvec);
+    cv::eigen2cv(Eigen::Vector3d(T.translation()), tvec);
+    std::vector<cv::Point3d> obj;
+    for (const auto &v : s.targets[i].geometry.vertices_mm())
+      obj.emplace_back(v.x(), v.y(), v.z());
+    obj.emplace_back(0, 0, 0);
+    std::vector<cv::Point2d> img;
+    cv::projectPoints(obj, rvec, tvec, K, D, img);
+    for (int k = 0; k < 8; ++k)
+      worst = std::max(
+          worst, (truth[i].vertices_px[k] - Eigen::Vector2d(img[k].x, img[k].y))
+                     .norm());
+    worst = std::max(
+        worst,
+        (truth[i].center_px - Eigen::Vector2d(img[8].x, img[8].y)).norm());
+    EXPECT_TRUE(truth[i].in_view);
+    EXPECT_TRUE(truth[i].facing);
+    EXPECT_EQ(truth[i].id, s.targets[i].id);
+  }
+  std::printf("[truth] max |project_truth - cv::projectPoints| = %.3g px\n",
+              worst);
+  EXPECT_LE(worst, 1e-6);
+}
+
+TEST(ProjectTruth, OutOfImageAndBackFacingAreNotInView) {
+  Scene s;
+  s.cameras = {test_camera()};
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = Eigen::Vector3d(0, 0, 1000); // +z away from the camera
+  s.targets = {test_target(1, 0.3, facing_pose({420, 0, 1000}, 0)),
+               test_target(2, 0.3, back)};
+  const auto truth = project_truth(s, 0);
+  EXPECT_FALSE(truth[0].in_view); // right stripe leaves the image
+  EXPECT_TRUE(truth[0].facing);
+  EXPECT_FALSE(truth[1].in_view);
+  EXPECT_FALSE(truth[1].facing);
+}
+
+TEST(RenderView, InteriorLevelsAreExactReflectances) {
+  Scene s;
+  s.cameras = {test_camera()};
+  s.targets = {test_target(1, 0.25, facing_pose({0, 0, 1000}, 0))};
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  const auto &tr = v.truth[0];
+  // Stripe 0 centre, gap centre, surround above the stripes, background.
+  const Eigen::Vector2d s0 = 0.25 * (tr.vertices_px[0] + tr.vertices_px[1] +
+                                     tr.vertices_px[2] + tr.vertices_px[3]);
+  auto at = [&](const Eigen::Vector2d &p) {
+    return v.linear.at<float>(int(std::lround(p.y())), int(std::lround(p.x())));
+  };
+  EXPECT_NEAR(at(s0), 0.85 * 0.25, 1e-6);
+  EXPECT_NEAR(at(tr.center_px), 0.85, 1e-6);
+  EXPECT_NEAR(at(tr.center_px + Eigen::Vector2d(0, -60)), 0.85, 1e-6);
+  EXPECT_NEAR(v.linear.at<float>(5, 5), 0.35, 1e-6);
+  EXPECT_EQ(v.image.type(), CV_16UC1);
+  EXPECT_GT(v.stats.pixels_clipped, 0);
+  EXPECT_GT(v.stats.pixels_visited, v.stats.pixels_clipped);
+}
+
+TEST(RenderView, BackOfCardIsUniformCard) {
+  Scene s;
+  s.cameras = {test_camera()};
+  Eigen::Isometry3d back = Eigen::Isometry3d::Identity();
+  back.translation() = Eigen::Vector3d(0, 0, 1000);
+  s.targets = {test_target(1, 0.2, back)};
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  // The card spans +-63.5 mm x +-50.8 mm: +-95 x +-76 px at f 1500, 1 m.
+  const cv::Rect inner(640 - 85, 512 - 66, 170, 132);
+  double lo, hi;
+  cv::minMaxLoc(v.linear(inner), &lo, &hi);
+  EXPECT_NEAR(lo, 0.85, 1e-6);
+  EXPECT_NEAR(hi, 0.85, 1e-6);
+  EXPECT_FALSE(v.truth[0].in_view);
+}
+
+TEST(RenderView, NearerCardWinsRegardlessOfOrder) {
+  Scene s;
+  s.cameras = {test_camera()};
+  RenderTarget far = test_target(1, 0.5, facing_pose({0, 0, 1000}, 0));
+  RenderTarget near = test_target(2, 0.2, facing_pose({20, 10, 700}, 90));
+  s.conditions = clean_conditions();
+  for (int order = 0; order < 2; ++order) {
+    s.targets = order == 0 ? std::vector<RenderTarget>{far, near}
+                           : std::vector<RenderTarget>{near, far};
+    const RenderedView v = render_view(s, 0);
+    const auto &tn = v.truth[order == 0 ? 1 : 0];
+    const auto &tf = v.truth[order == 0 ? 0 : 1];
+    const Eigen::Vector2d s0 = 0.25 * (tn.vertices_px[0] + tn.vertices_px[1] +
+                                       tn.vertices_px[2] + tn.vertices_px[3]);
+    const Eigen::Vector2d f0 = 0.25 * (tf.vertices_px[0] + tf.vertices_px[1] +
+                                       tf.vertices_px[2] + tf.vertices_px[3]);
+    auto at = [&](const Eigen::Vector2d &p) {
+      return v.linear.at<float>(int(std::lround(p.y())),
+                                int(std::lround(p.x())));
+    };
+    EXPECT_NEAR(at(s0), 0.85 * 0.2, 1e-6) << "order " << order;
+    // The far target's stripe 0 centre lies under the near card.
+    EXPECT_NEAR(at(f0), 0.85, 1e-6) << "order " << order;
+  }
+}
+
+TEST(RenderView, CardCrossingTheCameraPlaneStaysFinite) {
+  Scene s;
+  s.cameras = {test_camera(-0.05)};
+  RenderTarget t = test_target(1, 0.4, facing_pose({0, 0, 40}, 0, 0, 80));
+  t.geometry.margin_mm = 400; // a big card reaching behind the camera
+  s.targets = {t};
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  double lo, hi;
+  cv::minMaxLoc(v.linear, &lo, &hi);
+  EXPECT_TRUE(cv::checkRange(v.linear));
+  EXPECT_GE(lo, 0.85 * 0.4 - 1e-6);
+  EXPECT_LE(hi, 0.85 + 1e-6);
+  EXPECT_GT(v.stats.pixels_visited, 0);
+}
+
+TEST(RenderView, BadViewIndexThrows) {
+  Scene s;
+  s.cameras = {test_camera()};
+  try {
+    render_view(s, 1);
+    FAIL() << "no throw";
+  } catch (const Error &e) {
+    EXPECT_NE(std::string(e.what()).find("cameras[1]"), std::string::npos);
+  }
+}
+
+} // namespace
+} // namespace poscom
