@@ -11,7 +11,9 @@ inline std::string env_or(const char *name, const char *fallback) {
   return v && *v ? v : fallback;
 }
 /// Folder with thesis-data/ (../shared by default).
-inline std::string shared_dir() { return env_or("POSCOM_SHARED_DIR", "../shared"); }
+inline std::string shared_dir() {
+  return env_or("POSCOM_SHARED_DIR", "../shared");
+}
 /// Real photographs (Debian's opencv-doc examples).
 inline std::string photo_dir() {
   return env_or("POSCOM_PHOTO_DIR", "/usr/share/doc/opencv-doc/examples/data");
