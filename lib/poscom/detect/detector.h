@@ -118,6 +118,8 @@ struct DetectorStats {
   int segments = 0;
   int stripe_candidates = 0;
   int hypotheses = 0;
+  /// Hypotheses dropped by the cheap photometric test before the refit.
+  int quick_rejected = 0;
   std::array<int, kDetectorRejectionCount> rejections{};
   int targets = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;

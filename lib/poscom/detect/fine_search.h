@@ -1,0 +1,73 @@
+// Fine search (thesis 4.3): from a seed, walk along the edge both ways one
+// row (or column) at a time, locate each edge point to sub-pixel precision
+// and keep the points that share the seed's brightness ratio and polarity.
+//
+// Sub-pixel location: on the row (or column) crossing the edge, the sum of
+// the normalised intensities (v - left) / (right - left) over a window
+// equals the distance from the window's far end to the edge. Unlike a
+// parabola on the gradient peak this has no sub-pixel phase bias for a
+// blurred step, and it needs no interpolation.
+#pragma once
+
+#include "poscom/detect/coarse_search.h"
+#include "poscom/detect/line_fit.h"
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace poscom {
+
+struct EdgePoint {
+  /// Edge position in raw image pixels.
+  Eigen::Vector2d px = Eigen::Vector2d::Zero();
+  /// The same in fit coordinates (undistorted ideal pixels when the
+  /// intrinsics are known, else raw pixels).
+  Eigen::Vector2d fit = Eigen::Vector2d::Zero();
+  float dark = 0, bright = 0; // side levels (linear, smoothed)
+  /// Half extent (px, raw) of the profile window along the scan axis.
+  float window_half_px = 0;
+};
+
+/// A traced edge piece: points, their line and brightness attributes.
+struct EdgeSegment {
+  std::vector<EdgePoint> points;
+  int axis = 0;        // 0: profiles along rows, 1: along columns
+  bool rising = false; // brighter toward +x (axis 0) or +y (axis 1)
+  Line2 line;          // in fit coordinates; line.normal points dark -> bright
+  float ratio = 0;     // median dark / bright of the points
+  double t_min = 0, t_max = 0; // extent of the points along line.dir
+  Eigen::Vector2d centre() const {
+    return line.point + 0.5 * (t_min + t_max) * line.dir;
+  }
+  double length() const { return t_max - t_min; }
+};
+
+/// Cells of 4x4 pixels already traced; seeds there are skipped.
+class TraceMask {
+public:
+  TraceMask(int width, int height)
+      : w_((width >> 2) + 1),
+        cells_(static_cast<size_t>(w_) * ((height >> 2) + 1), 0) {}
+  bool used(int x, int y) const { return cells_[index(x, y)] != 0; }
+  void mark(int x, int y) { cells_[index(x, y)] = 1; }
+
+private:
+  size_t index(int x, int y) const {
+    return static_cast<size_t>(y >> 2) * w_ + (x >> 2);
+  }
+  int w_;
+  std::vector<uint8_t> cells_;
+};
+
+/// Fits the segment's line (normal dark -> bright), ratio and extent;
+/// false when too few points are consistent.
+bool finish_segment(const DetectorOptions &options, EdgeSegment &seg);
+
+/// Trace the edge through `seed`; nullopt if it is too short or not a
+/// clean step. Marks the traced pixels in `mask`.
+std::optional<EdgeSegment> trace_edge(const LinearImage &img,
+                                      const EdgeSeed &seed,
+                                      const DetectorOptions &options,
+                                      TraceMask &mask);
+
+} // namespace poscom

@@ -1,0 +1,23 @@
+// Fit coordinates: where lines are fitted. With intrinsics these are ideal
+// (undistorted) pixels of the same K, where straight edges are straight;
+// without, raw pixels.
+#pragma once
+
+#include "poscom/detect/detector.h"
+
+#include <Eigen/Core>
+
+namespace poscom {
+
+/// Fit coordinates -> raw (distorted) image pixels.
+inline Eigen::Vector2d fit_to_raw(const DetectorOptions &o,
+                                  const Eigen::Vector2d &fit) {
+  if (!o.camera || !o.camera->has_distortion())
+    return fit;
+  const Eigen::Matrix3d &K = o.camera->K;
+  const double y = (fit.y() - K(1, 2)) / K(1, 1);
+  const double x = (fit.x() - K(0, 2) - K(0, 1) * y) / K(0, 0);
+  return o.camera->normalized_to_ideal_pixel(o.camera->distort({x, y}));
+}
+
+} // namespace poscom

@@ -1,0 +1,71 @@
+#include "poscom/detect/homography.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace poscom {
+namespace {
+
+// Similarity that moves the points' centroid to 0 and their mean distance
+// to sqrt(2): keeps the DLT well conditioned.
+Eigen::Matrix3d normaliser(const std::vector<Eigen::Vector2d> &pts) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto &p : pts)
+    c += p;
+  c /= static_cast<double>(pts.size());
+  double d = 0;
+  for (const auto &p : pts)
+    d += (p - c).norm();
+  d /= static_cast<double>(pts.size());
+  const double s = d > 0 ? std::sqrt(2.0) / d : 1.0;
+  Eigen::Matrix3d T;
+  T << s, 0, -s * c.x(), 0, s, -s * c.y(), 0, 0, 1;
+  return T;
+}
+
+} // namespace
+
+std::optional<Eigen::Matrix3d>
+fit_homography(const std::vector<Eigen::Vector2d> &model,
+               const std::vector<Eigen::Vector2d> &image) {
+  const size_t n = model.size();
+  if (n < 4 || image.size() != n)
+    return std::nullopt;
+  const Eigen::Matrix3d Tm = normaliser(model), Ti = normaliser(image);
+  Eigen::MatrixXd A(2 * n, 9);
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d m = Tm * model[i].homogeneous();
+    const Eigen::Vector3d q = Ti * image[i].homogeneous();
+    A.row(2 * i) << 0, 0, 0, -m.transpose(), q.y() * m.transpose();
+    A.row(2 * i + 1) << m.transpose(), 0, 0, 0, -q.x() * m.transpose();
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
+  const Eigen::VectorXd h = svd.matrixV().col(8);
+  Eigen::Matrix3d Hn;
+  Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
+  Eigen::Matrix3d H = Ti.inverse() * Hn * Tm;
+  if (!H.allFinite() || std::abs(H(2, 2)) < 1e-12)
+    return std::nullopt;
+  H /= H(2, 2);
+  return H;
+}
+
+Eigen::Vector2d apply_homography(const Eigen::Matrix3d &H,
+                                 const Eigen::Vector2d &p) {
+  const Eigen::Vector3d q = H * p.homogeneous();
+  if (!(q.z() > 1e-12) && !(q.z() < -1e-12))
+    return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return q.hnormalized();
+}
+
+double signed_area(const std::vector<Eigen::Vector2d> &poly) {
+  double a = 0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    const auto &p = poly[i], &q = poly[(i + 1) % poly.size()];
+    a += p.x() * q.y() - q.x() * p.y();
+  }
+  return 0.5 * a;
+}
+
+} // namespace poscom

@@ -1,0 +1,25 @@
+// Plane homography target model (mm) -> image (px), the model that every
+// hypothesis is verified against.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+namespace poscom {
+
+/// Normalised DLT (Hartley) on >= 4 correspondences; nullopt when
+/// degenerate.
+std::optional<Eigen::Matrix3d>
+fit_homography(const std::vector<Eigen::Vector2d> &model,
+               const std::vector<Eigen::Vector2d> &image);
+
+/// H applied to a model point; NaN behind the horizon.
+Eigen::Vector2d apply_homography(const Eigen::Matrix3d &H,
+                                 const Eigen::Vector2d &p);
+
+/// Signed area of a polygon (shoelace); < 0 means clockwise in x-right /
+/// y-up coordinates, which is counter-clockwise as seen in an image.
+double signed_area(const std::vector<Eigen::Vector2d> &poly);
+
+} // namespace poscom

@@ -1,0 +1,53 @@
+// A non-owning view of a gray image that reads linear intensity through the
+// camera-response table, so no linearised copy of the frame is ever made.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <opencv2/core.hpp>
+
+namespace poscom {
+
+struct LinearImage {
+  const uchar *data = nullptr;
+  size_t step = 0;
+  int width = 0, height = 0;
+  bool is16 = false;
+  const float *lut = nullptr;
+
+  LinearImage(const cv::Mat &image, const float *table)
+      : data(image.data), step(image.step[0]), width(image.cols),
+        height(image.rows), is16(image.depth() == CV_16U), lut(table) {}
+
+  float at(int x, int y) const {
+    const uchar *row = data + static_cast<size_t>(y) * step;
+    return is16 ? lut[reinterpret_cast<const uint16_t *>(row)[x]] : lut[row[x]];
+  }
+  bool inside(int x, int y, int margin = 0) const {
+    return x >= margin && y >= margin && x < width - margin &&
+           y < height - margin;
+  }
+  /// Mean of the 2x2 pixels around a sub-pixel position (bilinear); NaN
+  /// outside the image.
+  float bilinear(double x, double y) const {
+    const int x0 = static_cast<int>(std::floor(x)),
+              y0 = static_cast<int>(std::floor(y));
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height)
+      return std::numeric_limits<float>::quiet_NaN();
+    const float fx = static_cast<float>(x - x0),
+                fy = static_cast<float>(y - y0);
+    return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+           fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+  }
+  // Axis-generic access: axis 0 walks a row (a = x, b = y), axis 1 a column
+  // (a = y, b = x). The fine search is written once for both.
+  float at_ab(int axis, int a, int b) const {
+    return axis == 0 ? at(a, b) : at(b, a);
+  }
+  int size_a(int axis) const { return axis == 0 ? width : height; }
+  int size_b(int axis) const { return axis == 0 ? height : width; }
+};
+
+} // namespace poscom

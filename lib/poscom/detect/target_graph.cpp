@@ -1,0 +1,156 @@
+#include "poscom/detect/target_graph.h"
+
+#include "poscom/detect/homography.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace poscom {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct SegmentPair {
+  int a = 0, b = 0;
+};
+
+// Dark between a and b: each lies on the other's dark side (normals point
+// dark -> bright, so outward of the stripe).
+bool is_stripe_pair(const EdgeSegment &a, const EdgeSegment &b,
+                    const DetectorOptions &o, double cos_parallel) {
+  if (a.line.normal.dot(b.line.normal) > -cos_parallel)
+    return false;
+  if (std::abs(a.ratio - b.ratio) > o.trace_ratio_tolerance)
+    return false;
+  const double da = a.line.distance(b.centre()),
+               db = b.line.distance(a.centre());
+  if (da > -o.min_stripe_width_px || db > -o.min_stripe_width_px)
+    return false;
+  // Overlap along a's direction: both sides of one stripe face each other.
+  const double b0 = a.line.along(b.line.point + b.t_min * b.line.dir);
+  const double b1 = a.line.along(b.line.point + b.t_max * b.line.dir);
+  const double lo = std::max(a.t_min, std::min(b0, b1));
+  const double hi = std::min(a.t_max, std::max(b0, b1));
+  return hi - lo > 0.2 * std::min(a.length(), b.length());
+}
+
+// Segment s must lie on its quad side (corners p, q) within slack.
+bool within_side(const EdgeSegment &s, const Eigen::Vector2d &p,
+                 const Eigen::Vector2d &q, double slack) {
+  const double tp = s.line.along(p), tq = s.line.along(q);
+  const double lo = std::min(tp, tq), hi = std::max(tp, tq);
+  return s.t_min >= lo - slack && s.t_max <= hi + slack &&
+         s.length() >= 0.15 * (hi - lo);
+}
+
+bool make_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
+               const SegmentPair &Q, const DetectorOptions &o,
+               StripeCandidate &out) {
+  const EdgeSegment &a = segs[P.a], &b = segs[P.b], &c = segs[Q.a],
+                    &d = segs[Q.b];
+  const auto ac = intersect(a.line, c.line), bc = intersect(b.line, c.line),
+             bd = intersect(b.line, d.line), ad = intersect(a.line, d.line);
+  if (!ac || !bc || !bd || !ad)
+    return false;
+  const double slack = 3.0;
+  if (!within_side(a, *ac, *ad, slack) || !within_side(b, *bc, *bd, slack) ||
+      !within_side(c, *ac, *bc, slack) || !within_side(d, *ad, *bd, slack))
+    return false;
+  std::vector<Eigen::Vector2d> poly = {*ac, *bc, *bd, *ad};
+  const double area = signed_area(poly);
+  if (std::abs(area) < o.min_stripe_width_px * o.min_stripe_width_px)
+    return false;
+  if (area > 0)
+    std::reverse(poly.begin(), poly.end());
+  const float rmin = std::min({a.ratio, b.ratio, c.ratio, d.ratio});
+  const float rmax = std::max({a.ratio, b.ratio, c.ratio, d.ratio});
+  if (rmax - rmin > o.trace_ratio_tolerance)
+    return false;
+  out.segments = {P.a, P.b, Q.a, Q.b};
+  std::copy(poly.begin(), poly.end(), out.corners.begin());
+  // Median-ish ratio of the four sides, weighted by nothing: robust enough
+  // to choose a geometry; identification uses all edge points later.
+  std::array<float, 4> r = {a.ratio, b.ratio, c.ratio, d.ratio};
+  std::sort(r.begin(), r.end());
+  out.ratio = 0.5f * (r[1] + r[2]);
+  out.points = static_cast<int>(a.points.size() + b.points.size() +
+                                c.points.size() + d.points.size());
+  return true;
+}
+
+bool same_quad(const StripeCandidate &x, const StripeCandidate &y) {
+  // Corners may start at different indices: compare as sets.
+  for (const auto &p : x.corners) {
+    double best = 1e300;
+    for (const auto &q : y.corners)
+      best = std::min(best, (p - q).squaredNorm());
+    if (best > 4.0)
+      return false;
+  }
+  return true;
+}
+
+} // namespace
+
+std::vector<StripeCandidate>
+find_stripe_candidates(const std::vector<EdgeSegment> &segs,
+                       const DetectorOptions &o) {
+  const double cos_parallel = std::cos(o.max_parallel_deg * kPi / 180);
+  // Stripe sides meet at >= ~30 deg even at 60 deg tilt.
+  const double cos_crossing = std::cos(30.0 * kPi / 180);
+  std::vector<SegmentPair> pairs;
+  for (int i = 0; i < static_cast<int>(segs.size()); ++i)
+    for (int j = i + 1; j < static_cast<int>(segs.size()); ++j)
+      if (is_stripe_pair(segs[i], segs[j], o, cos_parallel))
+        pairs.push_back({i, j});
+  std::vector<StripeCandidate> out;
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
+    for (size_t q = p + 1; q < pairs.size(); ++q) {
+      const SegmentPair &P = pairs[p], &Q = pairs[q];
+      if (Q.a == P.a || Q.a == P.b || Q.b == P.a || Q.b == P.b)
+        continue;
+      if (std::abs(dp.dot(segs[Q.a].line.dir)) > cos_crossing)
+        continue;
+      StripeCandidate c;
+      if (make_quad(segs, P, Q, o, c))
+        out.push_back(c);
+    }
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto &x, const auto &y) {
+    return x.points > y.points;
+  });
+  std::vector<StripeCandidate> unique;
+  for (const auto &c : out) {
+    bool dup = false;
+    for (const auto &u : unique)
+      dup = dup || same_quad(c, u);
+    if (!dup)
+      unique.push_back(c);
+  }
+  return unique;
+}
+
+std::vector<TargetHypothesis>
+stripe_hypotheses(const StripeCandidate &stripe, int index,
+                  const TargetGeometry &geometry) {
+  const auto v = geometry.vertices_2d_mm();
+  const std::vector<Eigen::Vector2d> model = {v[0], v[1], v[2], v[3]};
+  std::vector<TargetHypothesis> out;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<Eigen::Vector2d> img(4);
+    for (int i = 0; i < 4; ++i)
+      img[i] = stripe.corners[(k + i) % 4];
+    const auto H = fit_homography(model, img);
+    if (!H)
+      continue;
+    TargetHypothesis h;
+    h.H = *H;
+    h.ratio = stripe.ratio;
+    h.stripe = index;
+    out.push_back(h);
+  }
+  return out;
+}
+
+} // namespace poscom

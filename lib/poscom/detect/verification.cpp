@@ -1,0 +1,269 @@
+#include "poscom/detect/verification.h"
+
+#include "poscom/detect/fit_coordinates.h"
+#include "poscom/detect/homography.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace poscom {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The six lines of the target graph: four long stripe sides, two short
+// lines each made of both stripes' ends. Vertex pairs are model indices.
+struct ModelLine {
+  int parts;
+  int ends[2][2];
+  double nx, ny; // outward (dark -> bright) normal in the model
+};
+constexpr ModelLine kModelLines[6] = {
+    {1, {{0, 3}, {0, 0}}, -1, 0}, {1, {{1, 2}, {0, 0}}, 1, 0},
+    {1, {{4, 7}, {0, 0}}, -1, 0}, {1, {{5, 6}, {0, 0}}, 1, 0},
+    {2, {{0, 1}, {4, 5}}, 0, -1}, {2, {{3, 2}, {7, 6}}, 0, 1}};
+// Vertex i is the intersection of lines kVertexLines[i][0] and [1].
+constexpr int kVertexLines[8][2] = {{0, 4}, {1, 4}, {1, 5}, {0, 5},
+                                    {2, 4}, {3, 4}, {3, 5}, {2, 5}};
+
+struct Support {
+  std::vector<Eigen::Vector2d> pts;
+  std::vector<float> ratios;
+  double covered_px = 0, usable_px = 0;
+};
+
+// Edge points of all segments near one model part A->B with normal n.
+void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
+                 const Eigen::Vector2d &n, float ratio, double tol,
+                 const std::vector<EdgeSegment> &segs, const DetectorOptions &o,
+                 Support &s) {
+  const double len = (B - A).norm();
+  const Eigen::Vector2d u = (B - A) / len;
+  const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
+  const double margin = 1.5 * o.edge_halfwidth_px + 1;
+  s.usable_px += std::max(
+      0.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
+                                   std::min(std::abs(u.x()), std::abs(u.y()))));
+  for (const EdgeSegment &seg : segs) {
+    if (seg.line.normal.dot(n) < cos_par ||
+        std::abs(seg.ratio - ratio) > o.trace_ratio_tolerance)
+      continue;
+    const Eigen::Vector2d e0 = seg.line.point + seg.t_min * seg.line.dir,
+                          e1 = seg.line.point + seg.t_max * seg.line.dir;
+    const double d0 = n.dot(e0 - A), d1 = n.dot(e1 - A);
+    if ((d0 > tol + 1 && d1 > tol + 1) || (d0 < -tol - 1 && d1 < -tol - 1))
+      continue;
+    const double t0 = u.dot(e0 - A), t1 = u.dot(e1 - A);
+    if (std::max(t0, t1) < 0 || std::min(t0, t1) > len)
+      continue;
+    const Eigen::Vector2d e_a =
+        seg.axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
+    const double w_along = std::abs(e_a.dot(u));
+    const double step = 1.0 / std::max(0.3, std::abs(e_a.dot(n)));
+    for (const EdgePoint &p : seg.points) {
+      if (std::abs(n.dot(p.fit - A)) > tol)
+        continue;
+      // The profile window must stay clear of the crossing edge's blur.
+      const double t = u.dot(p.fit - A), w = p.window_half_px * w_along;
+      if (t - w < margin || len - t - w < margin)
+        continue;
+      s.pts.push_back(p.fit);
+      s.ratios.push_back(p.dark / p.bright);
+      s.covered_px += step;
+    }
+  }
+}
+
+Eigen::Vector2d image_normal(const Eigen::Matrix3d &H, const ModelLine &ml,
+                             const Eigen::Vector2d &P, const Eigen::Vector2d &Q,
+                             const Eigen::Vector2d &A,
+                             const Eigen::Vector2d &B) {
+  const Eigen::Vector2d M = 0.5 * (P + Q);
+  const Eigen::Vector2d side =
+      apply_homography(H, M + Eigen::Vector2d(ml.nx, ml.ny)) -
+      apply_homography(H, M);
+  const Eigen::Vector2d u = (B - A).normalized();
+  Eigen::Vector2d n(-u.y(), u.x());
+  return n.dot(side) < 0 ? Eigen::Vector2d(-n) : n;
+}
+
+struct LineFits {
+  std::array<Line2, 6> lines;
+  std::vector<float> ratios;
+  double min_coverage = 1e9;
+  int points = 0;
+};
+
+bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
+                 double tol, const std::vector<EdgeSegment> &segs,
+                 const DetectorOptions &o, LineFits &out) {
+  const auto v = g.vertices_2d_mm();
+  out = LineFits{};
+  for (int l = 0; l < 6; ++l) {
+    const ModelLine &ml = kModelLines[l];
+    Support s;
+    for (int p = 0; p < ml.parts; ++p) {
+      const Eigen::Vector2d &P = v[ml.ends[p][0]], &Q = v[ml.ends[p][1]];
+      const Eigen::Vector2d A = apply_homography(H, P),
+                            B = apply_homography(H, Q);
+      if (!A.allFinite() || !B.allFinite() || (B - A).norm() < 2)
+        return false;
+      gather_part(A, B, image_normal(H, ml, P, Q, A, B), ratio, tol, segs, o,
+                  s);
+    }
+    const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
+    out.min_coverage = std::min(out.min_coverage, coverage);
+    if (coverage < o.min_edge_coverage ||
+        static_cast<int>(s.pts.size()) < o.min_segment_points)
+      return false;
+    const auto line = fit_line_robust(s.pts);
+    if (!line || line->inliers < o.min_segment_points)
+      return false;
+    out.lines[l] = *line;
+    out.points += line->inliers;
+    out.ratios.insert(out.ratios.end(), s.ratios.begin(), s.ratios.end());
+  }
+  return true;
+}
+
+bool vertices_from_lines(const LineFits &f,
+                         std::array<Eigen::Vector2d, 8> &vert) {
+  for (int i = 0; i < 8; ++i) {
+    const auto x =
+        intersect(f.lines[kVertexLines[i][0]], f.lines[kVertexLines[i][1]]);
+    if (!x)
+      return false;
+    vert[i] = *x;
+  }
+  return true;
+}
+
+float sample(const LinearImage &img, const DetectorOptions &o,
+             const Eigen::Matrix3d &H, double x, double y) {
+  const Eigen::Vector2d p =
+      fit_to_raw(o, apply_homography(H, Eigen::Vector2d(x, y)));
+  if (!p.allFinite())
+    return std::numeric_limits<float>::quiet_NaN();
+  return img.bilinear(p.x(), p.y());
+}
+
+bool ratio_agrees(float dark, float bright, float ratio) {
+  if (!(dark >= 0) || !(bright > 0))
+    return false;
+  return std::abs(dark / bright - ratio) <= 0.08f + 0.25f * ratio;
+}
+
+// Pairs of (stripe, bright) samples at the same model height: local pairs
+// keep the test valid under shadows and lighting gradients.
+double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
+                             float ratio, const LinearImage &img,
+                             const DetectorOptions &o) {
+  const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
+  const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+  const double xs0 = -h - w / 2, xs1 = h + w / 2;
+  int valid = 0, agree = 0;
+  auto pair = [&](double xd, double yd, double xb, double yb) {
+    const float d = sample(img, o, H, xd, yd), b = sample(img, o, H, xb, yb);
+    if (std::isnan(d) || std::isnan(b))
+      return;
+    ++valid;
+    agree += ratio_agrees(d, b, ratio);
+  };
+  for (int j = 0; j < 5; ++j) {
+    const double y = L * (-0.4 + 0.2 * j);
+    pair(xs0, y, 0, y);
+    pair(xs1, y, 0, y);
+    pair(xs0, y, -h - w - off, y);
+    pair(xs1, y, h + w + off, y);
+  }
+  for (double xs : {xs0, xs1}) {
+    pair(xs, -0.4 * L, xs, -L / 2 - off);
+    pair(xs, 0.4 * L, xs, L / 2 + off);
+  }
+  return valid >= 12 ? static_cast<double>(agree) / valid : 0.0;
+}
+
+bool stripes_well_formed(const std::array<Eigen::Vector2d, 8> &v,
+                         const DetectorOptions &o) {
+  for (int s = 0; s < 2; ++s) {
+    const std::vector<Eigen::Vector2d> q = {v[4 * s], v[4 * s + 1],
+                                            v[4 * s + 2], v[4 * s + 3]};
+    if (!(signed_area(q) < -o.min_stripe_width_px * o.min_stripe_width_px))
+      return false;
+    if ((q[1] - q[0]).norm() < o.min_stripe_width_px ||
+        (q[2] - q[3]).norm() < o.min_stripe_width_px)
+      return false;
+  }
+  return true;
+}
+
+} // namespace
+
+bool quick_photometric_check(const TargetHypothesis &hyp,
+                             const TargetGeometry &g, const LinearImage &img,
+                             const DetectorOptions &o) {
+  const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
+  const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+  auto mean3 = [&](double x) {
+    float s = 0;
+    for (double y : {-0.25 * L, 0.0, 0.25 * L})
+      s += sample(img, o, hyp.H, x, y);
+    return s / 3;
+  };
+  const float s0 = mean3(-h - w / 2), gap = mean3(0), s1 = mean3(h + w / 2),
+              out = mean3(h + w + off);
+  return ratio_agrees(s0, gap, hyp.ratio) && ratio_agrees(s1, gap, hyp.ratio) &&
+         ratio_agrees(s1, out, hyp.ratio);
+}
+
+std::optional<VerifiedTarget>
+verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
+                  const std::vector<EdgeSegment> &segs, const LinearImage &img,
+                  const DetectorOptions &o, DetectorRejection &why) {
+  const auto model = g.vertices_2d_mm();
+  const std::vector<Eigen::Vector2d> model_v(model.begin(), model.end());
+  Eigen::Matrix3d H = hyp.H;
+  VerifiedTarget t;
+  LineFits fits;
+  // Pass 1 gathers loosely around the prediction of one stripe; pass 2
+  // tightly around the refitted target.
+  for (double tol :
+       {std::max(2.0, 3 * o.support_distance_px), o.support_distance_px}) {
+    if (!refit_lines(H, g, hyp.ratio, tol, segs, o, fits)) {
+      why = DetectorRejection::kMissingEdge;
+      return std::nullopt;
+    }
+    if (!vertices_from_lines(fits, t.vertices_fit) ||
+        !stripes_well_formed(t.vertices_fit, o)) {
+      why = DetectorRejection::kBadGeometry;
+      return std::nullopt;
+    }
+    const auto H8 =
+        fit_homography(model_v, {t.vertices_fit.begin(), t.vertices_fit.end()});
+    if (!H8) {
+      why = DetectorRejection::kBadGeometry;
+      return std::nullopt;
+    }
+    H = *H8;
+  }
+  double ss = 0;
+  for (int i = 0; i < 8; ++i)
+    ss += (apply_homography(H, model[i]) - t.vertices_fit[i]).squaredNorm();
+  t.homography_rms_px = std::sqrt(ss / 8);
+  if (t.homography_rms_px > o.max_homography_rms_px) {
+    why = DetectorRejection::kHomographyResidual;
+    return std::nullopt;
+  }
+  t.H = H;
+  t.photometric_agreement = photometric_agreement(H, g, hyp.ratio, img, o);
+  if (t.photometric_agreement < o.min_photometric_agreement) {
+    why = DetectorRejection::kPhotometric;
+    return std::nullopt;
+  }
+  t.min_coverage = fits.min_coverage;
+  t.point_ratios = std::move(fits.ratios);
+  t.edge_points = fits.points;
+  return t;
+}
+
+} // namespace poscom

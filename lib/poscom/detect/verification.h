@@ -1,0 +1,42 @@
+// Verification of a target hypothesis against the target model: the six
+// model lines are refitted from the edge points near them, the eight
+// vertices must fit a homography of the model, and the stripes must be dark
+// and the gap and surround bright where the model says (thesis figures
+// 4.12 and 4.13 were accepted because nothing like this was checked).
+#pragma once
+
+#include "poscom/core/catalog.h"
+#include "poscom/detect/target_graph.h"
+
+#include <optional>
+
+namespace poscom {
+
+/// Cheap test before the refit: centres of both stripes dark against the
+/// gap and the surround beyond, with about the stripe's ratio.
+bool quick_photometric_check(const TargetHypothesis &h,
+                             const TargetGeometry &geometry,
+                             const LinearImage &img,
+                             const DetectorOptions &options);
+
+/// A verified target in fit coordinates, before identification.
+struct VerifiedTarget {
+  std::array<Eigen::Vector2d, TargetGeometry::kVertexCount> vertices_fit;
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity(); // from the 8 vertices
+  double homography_rms_px = 0;
+  double photometric_agreement = 0;
+  double min_coverage = 0;
+  /// dark / bright of every supporting edge point (identification).
+  std::vector<float> point_ratios;
+  int edge_points = 0;
+};
+
+/// Refit, check geometry and photometry. On failure returns nullopt and
+/// sets `why`.
+std::optional<VerifiedTarget>
+verify_hypothesis(const TargetHypothesis &h, const TargetGeometry &geometry,
+                  const std::vector<EdgeSegment> &segments,
+                  const LinearImage &img, const DetectorOptions &options,
+                  DetectorRejection &why);
+
+} // namespace poscom
