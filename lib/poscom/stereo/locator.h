@@ -64,8 +64,21 @@ std::vector<StereoPair> match_stereo(const StereoModel &model,
                                      const MatchOptions &opts = {},
                                      MatchStats *stats = nullptr);
 
+/// How the half-turn symmetry of the plain target is resolved
+/// (TargetPose::symmetry names it).
+enum class SymmetryConvention {
+  /// "x-toward-reference-+x": of the two poses T and T * Rz(180 deg), the
+  /// one whose target x axis has a non-negative component along the
+  /// reference x axis (along +y when x is within 1 deg of perpendicular).
+  kReferenceX,
+  /// "left-view-labels": keep the detector's vertex labelling of the left
+  /// image.
+  kLeftView,
+};
+
 struct LocatorOptions {
   MatchOptions match;
+  SymmetryConvention symmetry = SymmetryConvention::kReferenceX;
   TriangulationOptions triangulation;
   /// Refine the rigid fit on the reprojection error of the 8 vertices in
   /// both views (Gauss-Newton on 6-DoF); off = Kabsch fit only.
@@ -99,6 +112,9 @@ struct LocateStats {
   int world_targets_dropped = 0;
   /// RMS of the mapped vertices after the rig fit (mm).
   double world_fit_rms_mm = 0.0;
+  /// Only one mapped target was seen: its half turn cannot be told apart,
+  /// the rig pose used the left-view labelling.
+  bool world_half_turn_ambiguous = false;
   /// Why the requested reference could not be used (empty when it was).
   std::string reference_problem;
 };
@@ -116,6 +132,8 @@ public:
   const LocatorOptions &options() const { return opts_; }
 
 private:
+  void express_in_reference(FramePoses &poses, LocateStats &st) const;
+
   std::shared_ptr<const StereoModel> model_;
   Catalog catalog_;
   LocatorOptions opts_;

@@ -1,5 +1,15 @@
 # Sources of this area; each file is one idea.
 poscom_stereo_sources = files(
+  'calibration_io.cpp',
+  'dlt_model.cpp',
+  'fs_util.cpp',
+  'locator.cpp',
+  'pinhole_model.cpp',
+  'pose_fit.cpp',
+  'rig_placement.cpp',
+  'stereo_match.cpp',
+  'stereo_model.cpp',
+  'world_map.cpp',
 )
 poscom_stereo_deps = [poscom_core_dep]
 if poscom_stereo_sources.length() > 0

@@ -27,6 +27,10 @@ struct MappedTarget {
   /// The 8 vertices in the world frame (measured, or the model placed by
   /// T_world_target), contract order.
   std::array<Eigen::Vector3d, TargetGeometry::kVertexCount> vertices_mm{};
+  /// True when the file gave measured vertices; false when they are the
+  /// model placed by the pose (the Locator then re-places the catalog's
+  /// geometry of this id).
+  bool vertices_measured = false;
 };
 
 struct WorldMap {

@@ -1,0 +1,108 @@
+// load_stereo_calibration / save_stereo_calibration: dispatch by extension
+// and by the `model` key.
+#include "poscom/core/error.h"
+#include "poscom/stereo/dlt_model.h"
+#include "poscom/stereo/fs_util.h"
+#include "poscom/stereo/pinhole_model.h"
+#include "poscom/stereo/stereo_model.h"
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+namespace poscom {
+
+namespace {
+
+std::string extension(const std::string &path) {
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || path.find('/', dot) != std::string::npos)
+    return "";
+  std::string e = path.substr(dot + 1);
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  return e;
+}
+
+std::string read_text(const std::string &path) {
+  std::ifstream in(path);
+  if (!in)
+    throw Error(path + ": cannot read file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
+  read_text(path); // a clear error for a missing file before OpenCV's
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception &e) {
+    throw Error(path + ": not a readable OpenCV FileStorage file (" +
+                std::string(e.err) + ")");
+  }
+  if (!fs.isOpened())
+    throw Error(path + ": not a readable OpenCV FileStorage file");
+  std::string model;
+  if (detail::has_key(fs, "model")) {
+    if (!fs["model"].isString())
+      throw Error(path + ": model: not a string");
+    model = static_cast<std::string>(fs["model"]);
+  } else if (detail::has_key(fs, "K1") || detail::has_key(fs, "M1")) {
+    model = "pinhole";
+  } else {
+    throw Error(path + ": model: missing (expected pinhole or dlt)");
+  }
+  if (model == "pinhole")
+    return std::make_shared<PinholeStereoModel>(read_pinhole_stereo(fs, path),
+                                                path);
+  if (model == "dlt")
+    return std::make_shared<DltStereoModel>(read_dlt_stereo(fs, path), path);
+  throw Error(path + ": model: '" + model + "' is not pinhole or dlt");
+}
+
+} // namespace
+
+std::shared_ptr<const StereoModel>
+load_stereo_calibration(const std::string &path) {
+  const std::string ext = extension(path);
+  if (ext == "txt")
+    return std::make_shared<DltStereoModel>(
+        parse_thesis_coefficients(read_text(path), path), path);
+  if (ext == "yml" || ext == "yaml" || ext == "json" || ext == "xml")
+    return load_file_storage(path);
+  throw Error(path + ": extension: expected .yml, .yaml, .json or .txt");
+}
+
+void save_stereo_calibration(const StereoModel &model,
+                             const std::string &path) {
+  const std::string ext = extension(path);
+  const auto *dlt = dynamic_cast<const DltStereoModel *>(&model);
+  const auto *pin = dynamic_cast<const PinholeStereoModel *>(&model);
+  if (ext == "txt") {
+    if (!dlt)
+      throw Error(path + ": model: only dlt can be written as thesis text");
+    std::ofstream out(path);
+    out << thesis_coefficients_text(dlt->params());
+    if (!out)
+      throw Error(path + ": cannot write file");
+    return;
+  }
+  if (ext != "yml" && ext != "yaml" && ext != "json" && ext != "xml")
+    throw Error(path + ": extension: expected .yml, .yaml, .json or .txt");
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::WRITE);
+  } catch (const cv::Exception &) {
+  }
+  if (!fs.isOpened())
+    throw Error(path + ": cannot write file");
+  if (dlt)
+    write_dlt_stereo(fs, dlt->params());
+  else if (pin)
+    write_pinhole_stereo(fs, pin->params());
+  else
+    throw Error(path + ": model: unknown model type " + model.model_name());
+}
+
+} // namespace poscom

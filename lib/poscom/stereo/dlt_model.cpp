@@ -1,0 +1,332 @@
+#include "poscom/stereo/dlt_model.h"
+
+#include "poscom/core/error.h"
+#include "poscom/stereo/fs_util.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace poscom {
+
+std::array<double, 10> DltCamera::terms(double f, double g) {
+  return {1,     f,         g,         f * f,     f * g,
+          g * g, f * f * f, f * f * g, f * g * g, g * g * g};
+}
+
+Eigen::Vector2d DltCamera::correct(const Eigen::Vector2d &fg) const {
+  const auto t = terms(fg.x(), fg.y());
+  double F = fg.x(), G = fg.y();
+  for (int k = 0; k < 10; ++k) {
+    F += df[k] * t[k];
+    G += dg[k] * t[k];
+  }
+  return {F, G};
+}
+
+std::optional<Eigen::Vector2d>
+DltCamera::uncorrect(const Eigen::Vector2d &FG) const {
+  Eigen::Vector2d x = FG;
+  for (int it = 0; it < 50; ++it) {
+    const Eigen::Vector2d r = correct(x) - FG;
+    if (r.squaredNorm() < 1e-30)
+      return x;
+    const double f = x.x(), g = x.y();
+    const double tf[10] = {0, 1,         0,         2 * f, g,
+                           0, 3 * f * f, 2 * f * g, g * g, 0};
+    const double tg[10] = {0,     0, 1,     0,         f,
+                           2 * g, 0, f * f, 2 * f * g, 3 * g * g};
+    Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
+    for (int k = 0; k < 10; ++k) {
+      J(0, 0) += df[k] * tf[k];
+      J(0, 1) += df[k] * tg[k];
+      J(1, 0) += dg[k] * tf[k];
+      J(1, 1) += dg[k] * tg[k];
+    }
+    if (std::abs(J.determinant()) < 1e-6)
+      return std::nullopt; // the polynomial folds over here
+    x -= J.inverse() * r;
+    if (!x.allFinite() || x.norm() > 1e3)
+      return std::nullopt;
+  }
+  if ((correct(x) - FG).norm() < 1e-12)
+    return x;
+  return std::nullopt;
+}
+
+std::optional<Eigen::Vector2d> DltCamera::dlt(const Eigen::Vector3d &Xn) const {
+  const double den = a[8] * Xn.x() + a[9] * Xn.y() + a[10] * Xn.z() + 1;
+  if (std::abs(den) < 1e-12)
+    return std::nullopt;
+  return Eigen::Vector2d(
+      (a[0] * Xn.x() + a[1] * Xn.y() + a[2] * Xn.z() + a[3]) / den,
+      (a[4] * Xn.x() + a[5] * Xn.y() + a[6] * Xn.z() + a[7]) / den);
+}
+
+Eigen::Matrix3d DltCamera::pixel_denormalisation() const {
+  Eigen::Matrix3d N = Eigen::Matrix3d::Identity();
+  N(0, 0) = pixel_scale_px.x();
+  N(1, 1) = pixel_scale_px.y();
+  N(0, 2) = pixel_offset_px.x();
+  N(1, 2) = pixel_offset_px.y();
+  return N;
+}
+
+Eigen::Matrix4d DltStereo::world_normalisation() const {
+  Eigen::Matrix4d W = Eigen::Matrix4d::Identity();
+  for (int k = 0; k < 3; ++k) {
+    W(k, k) = 1.0 / world_scale_mm[k];
+    W(k, 3) = -world_offset_mm[k] / world_scale_mm[k];
+  }
+  return W;
+}
+
+Eigen::Matrix<double, 3, 4> dlt_matrix(const DltCamera &c) {
+  Eigen::Matrix<double, 3, 4> A;
+  A << c.a[0], c.a[1], c.a[2], c.a[3], c.a[4], c.a[5], c.a[6], c.a[7], c.a[8],
+      c.a[9], c.a[10], 1.0;
+  return A;
+}
+
+std::array<double, 11> dlt_parameters(const Eigen::Matrix<double, 3, 4> &P) {
+  const Eigen::Matrix<double, 3, 4> A = P / P(2, 3);
+  std::array<double, 11> a{};
+  for (int k = 0; k < 11; ++k)
+    a[k] = A(k / 4, k % 4);
+  return a;
+}
+
+namespace {
+
+// RQ decomposition M = K R with K upper triangular, positive diagonal.
+Eigen::Isometry3d left_camera_pose(Eigen::Matrix<double, 3, 4> P) {
+  if (P.leftCols<3>().determinant() < 0)
+    P = -P;
+  const Eigen::Matrix3d M = P.leftCols<3>();
+  Eigen::Matrix3d flip = Eigen::Matrix3d::Zero();
+  flip(0, 2) = flip(1, 1) = flip(2, 0) = 1;
+  Eigen::HouseholderQR<Eigen::Matrix3d> qr((flip * M).transpose());
+  const Eigen::Matrix3d Q = qr.householderQ();
+  const Eigen::Matrix3d Rr = qr.matrixQR().triangularView<Eigen::Upper>();
+  Eigen::Matrix3d K = flip * Rr.transpose() * flip;
+  Eigen::Matrix3d R = flip * Q.transpose();
+  const Eigen::Matrix3d D = K.diagonal().cwiseSign().asDiagonal();
+  K = K * D;
+  R = D * R;
+  const Eigen::Vector3d C = -M.inverse() * P.col(3);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = R.transpose(); // world_from_camera
+  T.translation() = C;
+  return T;
+}
+
+void check_finite(const double *v, int n, const std::string &source,
+                  const std::string &field) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]))
+      throw Error(source + ": " + field + ": not finite");
+}
+
+} // namespace
+
+DltStereoModel::DltStereoModel(DltStereo params, const std::string &source)
+    : p_(std::move(params)) {
+  if (p_.image_width <= 0 || p_.image_height <= 0)
+    throw Error(source + ": image_width: image size must be positive");
+  check_finite(p_.world_offset_mm.data(), 3, source, "world_offset_mm");
+  check_finite(p_.world_scale_mm.data(), 3, source, "world_scale_mm");
+  if ((p_.world_scale_mm.array() == 0).any())
+    throw Error(source + ": world_scale_mm: zero scale");
+  for (int v = 0; v < 2; ++v) {
+    const DltCamera &c = p_.cam[v];
+    const std::string cam = "cam" + std::to_string(v + 1);
+    check_finite(c.a.data(), 11, source, cam + "_dlt");
+    check_finite(c.df.data(), 10, source, cam + "_df");
+    check_finite(c.dg.data(), 10, source, cam + "_dg");
+    check_finite(c.pixel_offset_px.data(), 2, source, cam + "_pixel_offset_px");
+    check_finite(c.pixel_scale_px.data(), 2, source, cam + "_pixel_scale_px");
+    if ((c.pixel_scale_px.array() == 0).any())
+      throw Error(source + ": " + cam + "_pixel_scale_px: zero scale");
+    P_[v] =
+        c.pixel_denormalisation() * dlt_matrix(c) * p_.world_normalisation();
+    const double det = P_[v].leftCols<3>().determinant();
+    if (!(std::abs(det) > 1e-12 * std::pow(P_[v].leftCols<3>().norm(), 3)))
+      throw Error(source + ": " + cam + "_dlt: degenerate (rank < 3)");
+    depth_sign_[v] = det > 0 ? 1.0 : -1.0;
+  }
+  world_from_left_ = left_camera_pose(P_[0]);
+}
+
+std::optional<Eigen::Vector2d>
+DltStereoModel::project(int view, const Eigen::Vector3d &X) const {
+  if (!(P_[view].row(2).dot(X.homogeneous()) * depth_sign_[view] > 0))
+    return std::nullopt;
+  const DltCamera &c = p_.cam[view];
+  const auto FG = c.dlt(p_.normalise_world(X));
+  if (!FG)
+    return std::nullopt;
+  const auto fg = c.uncorrect(*FG);
+  if (!fg)
+    return std::nullopt;
+  return Eigen::Vector2d(fg->cwiseProduct(c.pixel_scale_px) +
+                         c.pixel_offset_px);
+}
+
+std::optional<Eigen::Vector2d>
+DltStereoModel::undistort(int view, const Eigen::Vector2d &px) const {
+  const DltCamera &c = p_.cam[view];
+  const Eigen::Vector2d fg =
+      (px - c.pixel_offset_px).cwiseQuotient(c.pixel_scale_px);
+  const Eigen::Vector2d FG = c.correct(fg);
+  if (!FG.allFinite())
+    return std::nullopt;
+  return Eigen::Vector2d(FG.cwiseProduct(c.pixel_scale_px) + c.pixel_offset_px);
+}
+
+namespace {
+
+template <size_t N>
+void put(cv::FileStorage &fs, const std::string &key,
+         const std::array<double, N> &v) {
+  fs << key
+     << cv::Mat(1, static_cast<int>(N), CV_64F, const_cast<double *>(v.data()));
+}
+void put(cv::FileStorage &fs, const std::string &key, const double *v, int n) {
+  fs << key << cv::Mat(1, n, CV_64F, const_cast<double *>(v));
+}
+template <size_t N>
+void get(const cv::FileStorage &fs, const std::string &key,
+         const std::string &source, std::array<double, N> &out) {
+  const auto v = detail::read_values(fs, key, N, source);
+  std::copy(v.begin(), v.end(), out.begin());
+}
+void get(const cv::FileStorage &fs, const std::string &key,
+         const std::string &source, double *out, int n) {
+  const auto v = detail::read_values(fs, key, n, source);
+  std::copy(v.begin(), v.end(), out);
+}
+
+} // namespace
+
+DltStereo read_dlt_stereo(const cv::FileStorage &fs,
+                          const std::string &source) {
+  DltStereo p;
+  p.image_width = detail::read_int(fs, "image_width", source);
+  p.image_height = detail::read_int(fs, "image_height", source);
+  get(fs, "world_offset_mm", source, p.world_offset_mm.data(), 3);
+  get(fs, "world_scale_mm", source, p.world_scale_mm.data(), 3);
+  for (int v = 0; v < 2; ++v) {
+    const std::string cam = "cam" + std::to_string(v + 1);
+    get(fs, cam + "_dlt", source, p.cam[v].a);
+    get(fs, cam + "_df", source, p.cam[v].df);
+    get(fs, cam + "_dg", source, p.cam[v].dg);
+    get(fs, cam + "_pixel_offset_px", source, p.cam[v].pixel_offset_px.data(),
+        2);
+    get(fs, cam + "_pixel_scale_px", source, p.cam[v].pixel_scale_px.data(), 2);
+  }
+  if (detail::has_key(fs, "points"))
+    p.points = detail::read_int(fs, "points", source);
+  if (detail::has_key(fs, "rms_px"))
+    get(fs, "rms_px", source, p.rms_px);
+  return p;
+}
+
+void write_dlt_stereo(cv::FileStorage &fs, const DltStereo &p) {
+  fs << "model"
+     << "dlt";
+  fs << "image_width" << p.image_width << "image_height" << p.image_height;
+  put(fs, "world_offset_mm", p.world_offset_mm.data(), 3);
+  put(fs, "world_scale_mm", p.world_scale_mm.data(), 3);
+  for (int v = 0; v < 2; ++v) {
+    const std::string cam = "cam" + std::to_string(v + 1);
+    put(fs, cam + "_dlt", p.cam[v].a);
+    put(fs, cam + "_df", p.cam[v].df);
+    put(fs, cam + "_dg", p.cam[v].dg);
+    put(fs, cam + "_pixel_offset_px", p.cam[v].pixel_offset_px.data(), 2);
+    put(fs, cam + "_pixel_scale_px", p.cam[v].pixel_scale_px.data(), 2);
+  }
+  fs << "points" << p.points;
+  put(fs, "rms_px", p.rms_px);
+}
+
+DltStereo parse_thesis_coefficients(const std::string &text,
+                                    const std::string &source, int width,
+                                    int height) {
+  static const int kRow[15] = {6,  11, 10, 10, 2, 2, 11, 10,
+                               10, 2,  2,  2,  2, 2, 1};
+  std::istringstream in(text);
+  std::vector<std::vector<double>> M(15);
+  for (int i = 0; i < 15; ++i) {
+    for (int j = 0; j < kRow[i]; ++j) {
+      std::string tok;
+      if (!(in >> tok))
+        throw Error(source + ": row " + std::to_string(i) + ": expected " +
+                    std::to_string(kRow[i]) + " numbers, file ends after " +
+                    std::to_string(j));
+      char *end = nullptr;
+      const double v = std::strtod(tok.c_str(), &end);
+      if (end == tok.c_str() || *end != 0 || !std::isfinite(v))
+        throw Error(source + ": row " + std::to_string(i) + ": '" + tok +
+                    "' is not a finite number");
+      M[i].push_back(v);
+    }
+  }
+  std::string extra;
+  if (in >> extra)
+    throw Error(source + ": row 14: unexpected data after the 83 numbers");
+  DltStereo p;
+  const auto is_size = [](double v) { return v > 0 && v == std::round(v); };
+  p.image_width = is_size(M[0][0]) ? static_cast<int>(M[0][0]) : width;
+  p.image_height = is_size(M[0][1]) ? static_cast<int>(M[0][1]) : height;
+  p.points = M[0][2] > 0 ? static_cast<int>(M[0][2]) : 0;
+  p.rms_px = {M[0][3], M[0][4]};
+  for (int v = 0; v < 2; ++v) {
+    const int r = 1 + 5 * v;
+    DltCamera &c = p.cam[v];
+    std::copy(M[r].begin(), M[r].end(), c.a.begin());
+    std::copy(M[r + 1].begin(), M[r + 1].end(), c.df.begin());
+    std::copy(M[r + 2].begin(), M[r + 2].end(), c.dg.begin());
+    c.pixel_offset_px = {M[r + 3][0], M[r + 4][0]};
+    c.pixel_scale_px = {M[r + 3][1], M[r + 4][1]};
+  }
+  for (int k = 0; k < 3; ++k) {
+    p.world_offset_mm[k] = M[11 + k][0];
+    p.world_scale_mm[k] = M[11 + k][1];
+  }
+  return p;
+}
+
+std::string thesis_coefficients_text(const DltStereo &p) {
+  std::ostringstream o;
+  o << std::setprecision(17);
+  const auto row = [&o](const double *v, int n) {
+    for (int i = 0; i < n; ++i)
+      o << (i ? " " : "") << v[i];
+    o << "\n";
+  };
+  const double r0[6] = {double(p.image_width), double(p.image_height),
+                        double(p.points),      p.rms_px[0],
+                        p.rms_px[1],           3};
+  row(r0, 6);
+  for (int v = 0; v < 2; ++v) {
+    const DltCamera &c = p.cam[v];
+    row(c.a.data(), 11);
+    row(c.df.data(), 10);
+    row(c.dg.data(), 10);
+    const double fr[2] = {c.pixel_offset_px.x(), c.pixel_scale_px.x()};
+    const double gr[2] = {c.pixel_offset_px.y(), c.pixel_scale_px.y()};
+    row(fr, 2);
+    row(gr, 2);
+  }
+  for (int k = 0; k < 3; ++k) {
+    const double w[2] = {p.world_offset_mm[k], p.world_scale_mm[k]};
+    row(w, 2);
+  }
+  const double rms =
+      std::sqrt(0.5 * (p.rms_px[0] * p.rms_px[0] + p.rms_px[1] * p.rms_px[1]));
+  row(&rms, 1);
+  return o.str();
+}
+
+} // namespace poscom

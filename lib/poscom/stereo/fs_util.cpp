@@ -1,0 +1,72 @@
+#include "poscom/stereo/fs_util.h"
+
+#include "poscom/core/error.h"
+
+#include <cmath>
+
+namespace poscom::detail {
+
+bool has_key(const cv::FileStorage &fs, const std::string &key) {
+  return !fs[key].empty() && !fs[key].isNone();
+}
+
+cv::Mat read_mat(const cv::FileStorage &fs, const std::string &key,
+                 const std::string &source) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || node.isNone())
+    throw Error(source + ": " + key + ": missing");
+  cv::Mat m;
+  try {
+    if (node.isSeq()) {
+      std::vector<double> v;
+      node >> v;
+      m = cv::Mat(v, true).reshape(1, 1);
+    } else if (node.isReal() || node.isInt()) {
+      m = cv::Mat(1, 1, CV_64F, cv::Scalar(static_cast<double>(node)));
+    } else {
+      node >> m;
+    }
+  } catch (const cv::Exception &) {
+    throw Error(source + ": " + key + ": not a numeric matrix");
+  }
+  if (m.empty())
+    throw Error(source + ": " + key + ": not a numeric matrix");
+  m.convertTo(m, CV_64F);
+  for (int i = 0; i < static_cast<int>(m.total()); ++i)
+    if (!std::isfinite(m.at<double>(i)))
+      throw Error(source + ": " + key + ": not finite");
+  return m;
+}
+
+std::vector<double> read_values(const cv::FileStorage &fs,
+                                const std::string &key, size_t n,
+                                const std::string &source) {
+  const cv::Mat m = read_mat(fs, key, source);
+  if (m.total() != n)
+    throw Error(source + ": " + key + ": expected " + std::to_string(n) +
+                " values, got " + std::to_string(m.total()));
+  return std::vector<double>(m.begin<double>(), m.end<double>());
+}
+
+int read_int(const cv::FileStorage &fs, const std::string &key,
+             const std::string &source) {
+  const cv::FileNode node = fs[key];
+  if (node.empty() || node.isNone())
+    throw Error(source + ": " + key + ": missing");
+  if (!node.isInt() && !node.isReal())
+    throw Error(source + ": " + key + ": not a number");
+  const double v = static_cast<double>(node);
+  if (!std::isfinite(v) || v != std::round(v))
+    throw Error(source + ": " + key + ": not an integer");
+  return static_cast<int>(v);
+}
+
+cv::Mat to_cv(const Eigen::MatrixXd &m) {
+  cv::Mat out(static_cast<int>(m.rows()), static_cast<int>(m.cols()), CV_64F);
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c)
+      out.at<double>(r, c) = m(r, c);
+  return out;
+}
+
+} // namespace poscom::detail
