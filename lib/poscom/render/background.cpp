@@ -31,28 +31,32 @@ std::vector<ImagePolygon> make_clutter(int count, int view, int width,
   std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 7919 * (view + 1));
   std::uniform_real_distribution<double> u(0, 1);
   const double diag = std::hypot(width, height);
-  std::vector<ImagePolygon> out;
+  // Edges (half the image each) first, so the smaller shapes stay visible.
+  std::vector<ImagePolygon> edges, shapes;
   for (int k = 0; k < count; ++k) {
     ImagePolygon p;
     p.view = view;
     p.factor = 0.05 + 0.9 * u(rng);
     const Eigen::Vector2d c(u(rng) * width, u(rng) * height);
     const double angle = u(rng) * M_PI;
-    const int kind = int(u(rng) * 3);
-    if (kind == 0) // rectangle
+    const double kind = u(rng);
+    if (kind < 0.5) { // rectangle
       p.vertices_px =
           rotated_rectangle(c, 15 + 185 * u(rng), 15 + 185 * u(rng), angle);
-    else if (kind == 1) // stripe
+      shapes.push_back(std::move(p));
+    } else if (kind < 0.85) { // stripe
       p.vertices_px =
           rotated_rectangle(c, 100 + 500 * u(rng), 3 + 37 * u(rng), angle);
-    else { // edge: one side of a huge square passes through c
+      shapes.push_back(std::move(p));
+    } else { // edge: one side of a huge square passes through c
       const Eigen::Vector2d n(std::cos(angle), std::sin(angle));
       p.vertices_px =
           rotated_rectangle(c + n * diag, 2 * diag, 2 * diag, angle);
+      edges.push_back(std::move(p));
     }
-    out.push_back(std::move(p));
   }
-  return out;
+  edges.insert(edges.end(), shapes.begin(), shapes.end());
+  return edges;
 }
 
 cv::Mat background_reflectance(const RenderConditions &c, int view, int width,

@@ -1,0 +1,232 @@
+// poscom-render: render the default synthetic cell as a stereo sequence with
+// ground truth (truth.json) and the rig's true calibration (calib.yml).
+#include "poscom/core/error.h"
+#include "poscom/render/scene.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+namespace {
+
+const char *kUsage = R"(Usage: poscom-render [options]
+Render the default POSCOM cell (two 1280x1024 cameras, the seven thesis
+targets; target id 10 moves along a smooth path from frame to frame).
+
+Writes into DIR: left_%04d.png, right_%04d.png (frames from 0), truth.json
+(per frame and target: id, ratio, T_world_target, 3D vertices in the world
+and the left camera frame, projected vertices and centre per view, in_view)
+and calib.yml (true calibration, OpenCV FileStorage, DESIGN.md pinhole
+layout; world = left camera frame).
+
+Options:
+  --out DIR          output folder, created if missing (default: .)
+  --frames N         number of stereo frames (default: 1)
+  --seed S           noise and clutter seed (default: 1)
+  --noise SIGMA_DN   read noise sigma in output DN (default: 2)
+  --shot E           shot noise: electrons per output DN, 0 = none (default: 0)
+  --blur SIGMA_PX    Gaussian defocus sigma in pixels (default: 0.7)
+  --gamma G          camera response exponent (default: 1)
+  --black DN         black level in output DN (default: 0)
+  --gain G           lighting gain, 1 = reflectance 1 at full scale (default: 1)
+  --gradient G[,GY]  linear lighting gradient across the image; G alone is
+                     along x: +-G over the half diagonal (default: 0)
+  --background PHOTO image file used as background reflectance
+  --clutter N        procedural clutter shapes in the background (default: 0)
+  --bit-depth 8|16   output bits per pixel (default: 8)
+  --size WxH         image size; intrinsics scale with it (default: 1280x1024)
+  --help             show this text
+)";
+
+struct Options {
+  std::string out = ".";
+  int frames = 1;
+  long long seed = 1;
+  double noise = 2, shot = 0, blur = 0.7, gamma = 1, black = 0, gain = 1;
+  double gradient_x = 0, gradient_y = 0;
+  std::string background;
+  int clutter = 0, bit_depth = 8, width = 1280, height = 1024;
+};
+
+[[noreturn]] void fail(const std::string &msg) { throw poscom::Error(msg); }
+
+double to_double(const std::string &opt, const std::string &v) {
+  char *end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (v.empty() || *end || !std::isfinite(d))
+    fail(opt + ": '" + v + "' is not a number");
+  return d;
+}
+
+long long to_int(const std::string &opt, const std::string &v, long long lo,
+                 long long hi) {
+  char *end = nullptr;
+  const long long i = std::strtoll(v.c_str(), &end, 10);
+  if (v.empty() || *end || i < lo || i > hi)
+    fail(opt + ": '" + v + "' must be an integer in [" + std::to_string(lo) +
+         ", " + std::to_string(hi) + "]");
+  return i;
+}
+
+void parse_size(const std::string &v, Options &o) {
+  const size_t x = v.find('x');
+  if (x == std::string::npos)
+    fail("--size: '" + v + "' must be WxH, e.g. 1280x1024");
+  o.width = int(to_int("--size", v.substr(0, x), 16, 16384));
+  o.height = int(to_int("--size", v.substr(x + 1), 16, 16384));
+}
+
+void parse_gradient(const std::string &v, Options &o) {
+  const size_t c = v.find(',');
+  o.gradient_x = to_double("--gradient", v.substr(0, c));
+  o.gradient_y =
+      c == std::string::npos ? 0 : to_double("--gradient", v.substr(c + 1));
+}
+
+/// Returns false when --help was asked for.
+bool parse(int argc, char **argv, Options &o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h")
+      return false;
+    if (a.rfind("--", 0) != 0)
+      fail("unexpected argument '" + a + "' (see --help)");
+    if (i + 1 >= argc)
+      fail(a + ": missing value (see --help)");
+    const std::string v = argv[++i];
+    if (a == "--out")
+      o.out = v;
+    else if (a == "--frames")
+      o.frames = int(to_int(a, v, 1, 100000));
+    else if (a == "--seed")
+      o.seed = to_int(a, v, 0, (1LL << 62));
+    else if (a == "--noise")
+      o.noise = to_double(a, v);
+    else if (a == "--shot")
+      o.shot = to_double(a, v);
+    else if (a == "--blur")
+      o.blur = to_double(a, v);
+    else if (a == "--gamma")
+      o.gamma = to_double(a, v);
+    else if (a == "--black")
+      o.black = to_double(a, v);
+    else if (a == "--gain")
+      o.gain = to_double(a, v);
+    else if (a == "--gradient")
+      parse_gradient(v, o);
+    else if (a == "--background")
+      o.background = v;
+    else if (a == "--clutter")
+      o.clutter = int(to_int(a, v, 0, 100000));
+    else if (a == "--bit-depth")
+      o.bit_depth = int(to_int(a, v, 8, 16));
+    else if (a == "--size")
+      parse_size(v, o);
+    else
+      fail("unknown option '" + a + "' (see --help)");
+  }
+  if (o.bit_depth != 8 && o.bit_depth != 16)
+    fail("--bit-depth: must be 8 or 16");
+  return true;
+}
+
+/// Scale intrinsics to another image size (pixel centres at integers).
+void resize_cameras(poscom::Scene &s, int width, int height) {
+  for (auto &c : s.cameras) {
+    const double sx = double(width) / c.intrinsics.width;
+    const double sy = double(height) / c.intrinsics.height;
+    Eigen::Matrix3d &K = c.intrinsics.K;
+    K(0, 0) *= sx;
+    K(0, 1) *= sx;
+    K(1, 1) *= sy;
+    K(0, 2) = (K(0, 2) + 0.5) * sx - 0.5;
+    K(1, 2) = (K(1, 2) + 0.5) * sy - 0.5;
+    c.intrinsics.width = width;
+    c.intrinsics.height = height;
+  }
+}
+
+poscom::Scene base_scene(const Options &o) {
+  poscom::Scene s = poscom::make_default_cell();
+  resize_cameras(s, o.width, o.height);
+  poscom::RenderConditions &c = s.conditions;
+  c.seed = uint64_t(o.seed);
+  c.read_noise_dn = o.noise;
+  c.electrons_per_dn = o.shot;
+  c.blur_sigma_px = o.blur;
+  c.gamma = o.gamma;
+  c.black_level = o.black;
+  c.lighting_gain = o.gain;
+  c.lighting_gradient = Eigen::Vector2d(o.gradient_x, o.gradient_y);
+  c.background_image = o.background;
+  c.clutter_count = o.clutter;
+  c.bit_depth = o.bit_depth;
+  if (!o.background.empty() && !std::filesystem::exists(o.background))
+    fail("--background: " + o.background + ": no such file");
+  return s;
+}
+
+void write_png(const std::string &path, const cv::Mat &image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception &e) {
+    fail(path + ": cannot write: " + e.what());
+  }
+  if (!ok)
+    fail(path + ": cannot write");
+}
+
+std::string frame_name(const char *view, int f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%04d.png", view, f);
+  return buf;
+}
+
+void run(const Options &o) {
+  const poscom::Scene base = base_scene(o);
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (!std::filesystem::is_directory(o.out))
+    fail("--out: " + o.out + ": cannot create folder" +
+         (ec ? ": " + ec.message() : ""));
+  const std::filesystem::path dir(o.out);
+  poscom::save_calibration(base, (dir / "calib.yml").string());
+  // One frame per line: readable with any JSON parser, diffable by line.
+  const std::string truth_path = (dir / "truth.json").string();
+  std::ofstream out(truth_path);
+  out << "{\"poscom_truth\": 1, \"frames\": [\n";
+  for (int f = 0; f < o.frames; ++f) {
+    const poscom::Scene s = poscom::cell_at_frame(base, f);
+    write_png((dir / frame_name("left", f)).string(),
+              poscom::render_view(s, 0).image);
+    write_png((dir / frame_name("right", f)).string(),
+              poscom::render_view(s, 1).image);
+    out << poscom::truth_json(s, f) << (f + 1 < o.frames ? ",\n" : "\n");
+  }
+  out << "]}\n";
+  out.flush();
+  if (!out)
+    fail(truth_path + ": cannot write");
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  try {
+    Options o;
+    if (!parse(argc, argv, o)) {
+      std::cout << kUsage;
+      return 0;
+    }
+    run(o);
+    return 0;
+  } catch (const std::exception &e) {
+    std::cerr << "poscom-render: " << e.what() << "\n";
+    return 2;
+  }
+}
