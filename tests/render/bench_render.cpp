@@ -12,19 +12,22 @@ namespace {
 
 void bench(const char *name, const Scene &s, int repeats) {
   for (int view = 0; view < 2; ++view) {
-    std::vector<double> t;
+    std::vector<double> t, cpu;
     RenderStats last;
     for (int r = 0; r < repeats; ++r) {
       const RenderedView v = render_view(s, view);
       t.push_back(v.stats.seconds);
+      cpu.push_back(v.stats.cpu_seconds);
       last = v.stats;
     }
     std::sort(t.begin(), t.end());
+    std::sort(cpu.begin(), cpu.end());
     std::printf(
-        "%-22s view %d: median %.3f s  min %.3f s  max %.3f s  (targets %d, "
-        "visited %ld, clipped %ld px)\n",
-        name, view, t[t.size() / 2], t.front(), t.back(), last.targets_drawn,
-        last.pixels_visited, last.pixels_clipped);
+        "%-20s view %d: cpu median %.3f s (min %.3f, max %.3f); wall median "
+        "%.3f s; targets %d, visited %ld, clipped %ld px\n",
+        name, view, cpu[cpu.size() / 2], cpu.front(), cpu.back(),
+        t[t.size() / 2], last.targets_drawn, last.pixels_visited,
+        last.pixels_clipped);
   }
 }
 

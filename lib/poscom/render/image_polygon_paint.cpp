@@ -45,21 +45,22 @@ void paint_polygon(cv::Mat &image, const std::vector<Eigen::Vector2d> &poly,
                cv::LINE_8, shift);
   cv::polylines(edge, std::vector<std::vector<cv::Point>>{pts}, true, 255, 4,
                 cv::LINE_8, shift);
+  // Interior in bulk (vectorised), then exact coverage on the outline.
+  cv::Mat roi = image(box);
+  cv::Mat interior = inside & ~edge;
+  if (mode == PaintMode::kReplace)
+    roi.setTo(factor, interior);
+  else
+    cv::Mat(roi * factor).copyTo(roi, interior);
+  std::vector<cv::Point> outline;
+  cv::findNonZero(edge, outline);
   std::vector<Eigen::Vector2d> sa, sb;
-  for (int j = 0; j < box.height; ++j) {
-    float *row = image.ptr<float>(y0 + j) + x0;
-    const uint8_t *in = inside.ptr<uint8_t>(j), *ed = edge.ptr<uint8_t>(j);
-    for (int i = 0; i < box.width; ++i) {
-      if (ed[i]) {
-        const double x = x0 + i, y = y0 + j;
-        const double c = clipped_area(
-            poly.data(), n, {x - 0.5, y - 0.5, x + 0.5, y + 0.5}, sa, sb);
-        if (c > 0)
-          apply(row[i], std::min(1.0, c), factor, mode);
-      } else if (in[i]) {
-        apply(row[i], 1.0, factor, mode);
-      }
-    }
+  for (const cv::Point &p : outline) {
+    const double x = x0 + p.x, y = y0 + p.y;
+    const double c = clipped_area(poly.data(), n,
+                                  {x - 0.5, y - 0.5, x + 0.5, y + 0.5}, sa, sb);
+    if (c > 0)
+      apply(roi.at<float>(p.y, p.x), std::min(1.0, c), factor, mode);
   }
 }
 

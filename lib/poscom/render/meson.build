@@ -2,6 +2,7 @@
 poscom_render_sources = files(
   'background.cpp',
   'calibration_file.cpp',
+  'corner_grid.cpp',
   'default_cell.cpp',
   'image_polygon_paint.cpp',
   'polygon_clip.cpp',

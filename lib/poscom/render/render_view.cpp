@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <numeric>
 
@@ -28,6 +29,12 @@ const RenderCamera &camera_of(const Scene &scene, int view) {
     throw Error("scene: cameras[" + std::to_string(view) +
                 "]: K must have positive focal lengths, K and D finite");
   return cam;
+}
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 } // namespace
@@ -65,6 +72,7 @@ std::vector<TargetTruth> project_truth(const Scene &scene, int view) {
 
 RenderedView render_view(const Scene &scene, int view) {
   const auto start = std::chrono::steady_clock::now();
+  const double cpu_start = process_cpu_seconds();
   const RenderCamera &cam = camera_of(scene, view);
   const RenderConditions &c = scene.conditions;
   validate_conditions(c);
@@ -93,6 +101,7 @@ RenderedView render_view(const Scene &scene, int view) {
   out.stats.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
+  out.stats.cpu_seconds = process_cpu_seconds() - cpu_start;
   return out;
 }
 

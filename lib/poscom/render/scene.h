@@ -107,7 +107,10 @@ struct RenderStats {
   long pixels_horizon = 0;
   /// Pixels hidden behind a nearer card.
   long pixels_occluded = 0;
+  /// Wall time and CPU time of the process (all threads) for the call; on a
+  /// shared machine the CPU time is the repeatable figure.
   double seconds = 0.0;
+  double cpu_seconds = 0.0;
 };
 
 struct RenderedView {

@@ -3,9 +3,9 @@
 #include "poscom/core/error.h"
 #include "poscom/render/image_polygon_paint.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
-#include <random>
 
 namespace poscom {
 
@@ -45,21 +45,30 @@ void validate_conditions(const RenderConditions &c) {
 cv::Mat expose(const cv::Mat &reflectance, const RenderConditions &c,
                int view) {
   const int w = reflectance.cols, h = reflectance.rows;
-  cv::Mat irr(h, w, CV_32F);
-  const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
-  const double half_diag = std::hypot(w, h) / 2;
-  const double gx = c.lighting_gradient.x() / half_diag;
-  const double gy = c.lighting_gradient.y() / half_diag;
-  for (int y = 0; y < h; ++y) {
-    float *row = irr.ptr<float>(y);
-    for (int x = 0; x < w; ++x)
-      row[x] = float(
-          std::max(0.0, c.lighting_gain * (1 + gx * (x - cx) + gy * (y - cy))));
+  cv::Mat linear;
+  const bool shadows =
+      std::any_of(c.shadows.begin(), c.shadows.end(),
+                  [view](const ImagePolygon &s) { return s.view == view; });
+  if (c.lighting_gradient.isZero(0.0) && !shadows) {
+    reflectance.convertTo(linear, CV_32F, c.lighting_gain);
+  } else {
+    cv::Mat irr(h, w, CV_32F);
+    const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
+    const double half_diag = std::hypot(w, h) / 2;
+    const double gx = c.lighting_gradient.x() / half_diag;
+    const double gy = c.lighting_gradient.y() / half_diag;
+    for (int y = 0; y < h; ++y) {
+      float *row = irr.ptr<float>(y);
+      const double base = c.lighting_gain * (1 + gy * (y - cy) - gx * cx);
+      const double step = c.lighting_gain * gx;
+      for (int x = 0; x < w; ++x)
+        row[x] = float(std::max(0.0, base + step * x));
+    }
+    for (const auto &s : c.shadows)
+      if (s.view == view)
+        paint_polygon(irr, s.vertices_px, s.factor, PaintMode::kMultiply);
+    linear = reflectance.mul(irr);
   }
-  for (const auto &s : c.shadows)
-    if (s.view == view)
-      paint_polygon(irr, s.vertices_px, s.factor, PaintMode::kMultiply);
-  cv::Mat linear = reflectance.mul(irr);
   if (c.blur_sigma_px > 0) {
     const int k = 2 * int(std::ceil(4 * c.blur_sigma_px)) + 1;
     cv::GaussianBlur(linear, linear, cv::Size(k, k), c.blur_sigma_px,
@@ -71,31 +80,38 @@ cv::Mat expose(const cv::Mat &reflectance, const RenderConditions &c,
 cv::Mat sensor_output(const cv::Mat &linear, const RenderConditions &c,
                       int view) {
   const double white = c.bit_depth == 8 ? 255 : 65535;
-  const double span = white - c.black_level;
+  const float black = float(c.black_level), span = float(white - c.black_level);
+  const float gamma = float(c.gamma);
   const bool noisy = c.electrons_per_dn > 0 || c.read_noise_dn > 0;
-  std::mt19937_64 rng(c.seed * 0xD1B54A32D192ED03ull + 104729 * (view + 1));
-  std::normal_distribution<double> normal(0, 1);
-  cv::Mat out(linear.size(), c.bit_depth == 8 ? CV_8U : CV_16U);
+  const float read_var = float(c.read_noise_dn * c.read_noise_dn);
+  const float inv_e =
+      c.electrons_per_dn > 0 ? float(1 / c.electrons_per_dn) : 0.f;
+  // Standard normals for the whole image from one seeded generator
+  // (OpenCV's, the same on every platform).
+  cv::Mat normal;
+  if (noisy) {
+    normal.create(linear.size(), CV_32F);
+    cv::RNG rng(c.seed * 0xD1B54A32D192ED03ull + 104729 * uint64_t(view + 1) +
+                1);
+    rng.fill(normal, cv::RNG::NORMAL, 0.0, 1.0);
+  }
+  cv::Mat value(linear.size(), CV_32F);
   for (int y = 0; y < linear.rows; ++y) {
     const float *in = linear.ptr<float>(y);
+    const float *nz = noisy ? normal.ptr<float>(y) : nullptr;
+    float *out = value.ptr<float>(y);
     for (int x = 0; x < linear.cols; ++x) {
-      const double l = std::clamp(double(in[x]), 0.0, 1.0);
-      double v =
-          c.black_level + span * (c.gamma == 1 ? l : std::pow(l, c.gamma));
-      if (noisy) {
-        double var = c.read_noise_dn * c.read_noise_dn;
-        if (c.electrons_per_dn > 0)
-          var += (v - c.black_level) / c.electrons_per_dn;
-        v += std::sqrt(var) * normal(rng);
-      }
-      v = std::clamp(std::round(v), 0.0, white);
-      if (c.bit_depth == 8)
-        out.ptr<uint8_t>(y)[x] = uint8_t(v);
-      else
-        out.ptr<uint16_t>(y)[x] = uint16_t(v);
+      const float l = std::clamp(in[x], 0.f, 1.f);
+      const float signal = span * (gamma == 1.f ? l : std::pow(l, gamma));
+      float v = black + signal;
+      if (noisy)
+        v += std::sqrt(read_var + signal * inv_e) * nz[x];
+      out[x] = v;
     }
   }
-  return out;
+  cv::Mat result; // convertTo rounds to nearest and saturates
+  value.convertTo(result, c.bit_depth == 8 ? CV_8U : CV_16U);
+  return result;
 }
 
 } // namespace poscom

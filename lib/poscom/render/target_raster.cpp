@@ -1,6 +1,7 @@
 #include "poscom/render/target_raster.h"
 
 #include "poscom/core/error.h"
+#include "poscom/render/corner_grid.h"
 #include "poscom/render/polygon_clip.h"
 
 #include <Eigen/Dense>
@@ -67,42 +68,6 @@ cv::Rect card_pixel_box(const PlaneMap &map, const CardRegions &r,
   if (ix1 < ix0 || iy1 < iy0)
     return {};
   return {ix0, iy0, ix1 - ix0 + 1, iy1 - iy0 + 1};
-}
-
-/// Pixel corners of `box` mapped to the target plane; valid = false where
-/// the ray misses the plane (behind the camera or past the horizon).
-struct CornerGrid {
-  int cols = 0;
-  std::vector<Eigen::Vector2d> uv;
-  std::vector<float> z_mm;
-  std::vector<char> valid;
-};
-
-CornerGrid map_corners(const PlaneMap &map, const PinholeCamera &cam,
-                       const cv::Rect &box) {
-  CornerGrid g;
-  g.cols = box.width + 1;
-  const size_t n = size_t(g.cols) * (box.height + 1);
-  g.uv.resize(n);
-  g.z_mm.resize(n);
-  g.valid.assign(n, 0);
-  for (int j = 0; j <= box.height; ++j) {
-    for (int i = 0; i <= box.width; ++i) {
-      const size_t k = size_t(j) * g.cols + i;
-      const auto xn =
-          cam.pixel_to_normalized({box.x + i - 0.5, box.y + j - 0.5});
-      if (!xn)
-        continue;
-      const Eigen::Vector3d q =
-          map.H_inv * Eigen::Vector3d(xn->x(), xn->y(), 1);
-      if (!(q.z() > 1e-12))
-        continue; // ray parallel to or away from the plane
-      g.uv[k] = q.head<2>() / q.z();
-      g.z_mm[k] = float(1.0 / q.z());
-      g.valid[k] = 1;
-    }
-  }
-  return g;
 }
 
 /// Texture reflectance at target-plane (u, v) mm by bilinear sampling; row 0
@@ -191,7 +156,7 @@ void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
   const cv::Rect box = card_pixel_box(map, r, cam);
   if (box.empty())
     return;
-  const CornerGrid grid = map_corners(map, cam, box);
+  const CornerGrid grid = map_corners(cam, map.H_inv, box);
   const cv::Mat tex = map.facing ? texture_as_float(target) : cv::Mat();
   const double tex_mm_per_px = tex.empty() ? 0
                                : target.texture_mm_per_px > 0
