@@ -1,0 +1,112 @@
+#include "poscom-bridge.h"
+
+namespace poscom::gstbridge {
+
+GstPoscomTarget to_c(const TargetDetection &t) {
+  GstPoscomTarget c{};
+  c.id = t.id;
+  c.ratio = t.ratio;
+  for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i) {
+    c.vertices_px[i][0] = t.vertices_px[i].x();
+    c.vertices_px[i][1] = t.vertices_px[i].y();
+  }
+  c.center_px[0] = t.center_px.x();
+  c.center_px[1] = t.center_px.y();
+  c.score = t.score;
+  return c;
+}
+
+std::vector<GstPoscomTarget> to_c_targets(const ViewDetections &dets) {
+  std::vector<GstPoscomTarget> out;
+  out.reserve(dets.targets.size());
+  for (const auto &t : dets.targets)
+    out.push_back(to_c(t));
+  return out;
+}
+
+ViewDetections from_c(const GstPoscomViewDetections &dets) {
+  ViewDetections out;
+  out.image_width = dets.width;
+  out.image_height = dets.height;
+  out.targets.reserve(dets.n_targets);
+  for (guint k = 0; k < dets.n_targets; ++k) {
+    const GstPoscomTarget &c = dets.targets[k];
+    TargetDetection t;
+    t.id = c.id;
+    t.ratio = c.ratio;
+    for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+      t.vertices_px[i] = {c.vertices_px[i][0], c.vertices_px[i][1]};
+    t.center_px = {c.center_px[0], c.center_px[1]};
+    t.score = c.score;
+    out.targets.push_back(t);
+  }
+  return out;
+}
+
+Eigen::Isometry3d isometry_from_c(const gdouble position_mm[3],
+                                  const gdouble rotation[9]) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      T.linear()(r, c) = rotation[3 * r + c];
+    T.translation()(r) = position_mm[r];
+  }
+  return T;
+}
+
+void isometry_to_c(const Eigen::Isometry3d &T, gdouble position_mm[3],
+                   gdouble rotation[9]) {
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c)
+      rotation[3 * r + c] = T.linear()(r, c);
+    position_mm[r] = T.translation()(r);
+  }
+}
+
+GstPoscomPose to_c(const TargetPose &p) {
+  GstPoscomPose c{};
+  c.id = p.id;
+  isometry_to_c(p.T_ref_target, c.position_mm, c.rotation);
+  for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+    for (int k = 0; k < 3; ++k)
+      c.vertices_mm[i][k] = p.vertices_mm[i](k);
+  c.angle_deg = p.angle_deg;
+  c.rms_mm = p.rms_mm;
+  c.reprojection_px = p.reprojection_px;
+  c.symmetry = g_intern_string(p.symmetry.c_str());
+  return c;
+}
+
+std::vector<GstPoscomPose> to_c_poses(const FramePoses &poses) {
+  std::vector<GstPoscomPose> out;
+  out.reserve(poses.targets.size());
+  for (const auto &p : poses.targets)
+    out.push_back(to_c(p));
+  return out;
+}
+
+FramePoses from_c(const GstPoscomPoseMeta &meta) {
+  FramePoses out;
+  out.reference = meta.reference ? meta.reference : "left-camera";
+  for (guint k = 0; k < meta.n_poses; ++k) {
+    const GstPoscomPose &c = meta.poses[k];
+    TargetPose p;
+    p.id = c.id;
+    p.T_ref_target = isometry_from_c(c.position_mm, c.rotation);
+    for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+      p.vertices_mm[i] = {c.vertices_mm[i][0], c.vertices_mm[i][1],
+                          c.vertices_mm[i][2]};
+    p.angle_deg = c.angle_deg;
+    p.rms_mm = c.rms_mm;
+    p.reprojection_px = c.reprojection_px;
+    if (c.symmetry)
+      p.symmetry = c.symmetry;
+    out.targets.push_back(p);
+  }
+  if (meta.has_rig_pose)
+    out.T_world_left =
+        isometry_from_c(meta.rig_position_mm, meta.rig_rotation);
+  return out;
+}
+
+} // namespace poscom::gstbridge

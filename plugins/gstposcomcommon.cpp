@@ -1,0 +1,49 @@
+#include "gstposcomcommon.h"
+
+#include "poscom/core/error.h"
+
+GType gst_poscom_view_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {GST_POSCOM_VIEW_LEFT, "Left camera (camera 1 of the calibration)",
+       "left"},
+      {GST_POSCOM_VIEW_RIGHT, "Right camera (camera 2 of the calibration)",
+       "right"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) {
+    GType t = g_enum_register_static("GstPoscomView", values);
+    g_once_init_leave(&type, t);
+  }
+  return type;
+}
+
+namespace poscom::gstelement {
+
+Catalog catalog_or_default(const char *path) {
+  if (!path || !*path)
+    return Catalog::thesis_default();
+  return load_catalog(path);
+}
+
+std::shared_ptr<const StereoModel> load_calibration(const char *path,
+                                                    const char *property) {
+  if (!path || !*path)
+    throw Error(std::string(property) + ": no calibration file set");
+  return load_stereo_calibration(path);
+}
+
+std::string locked_string(GstObject *obj, gchar *const *field) {
+  GST_OBJECT_LOCK(obj);
+  std::string s = *field ? *field : "";
+  GST_OBJECT_UNLOCK(obj);
+  return s;
+}
+
+void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
+  GST_OBJECT_LOCK(obj);
+  g_free(*field);
+  *field = g_value_dup_string(value);
+  GST_OBJECT_UNLOCK(obj);
+}
+
+} // namespace poscom::gstelement

@@ -1,0 +1,427 @@
+/**
+ * SECTION:element-poscomdetect
+ * @title: poscomdetect
+ *
+ * Finds the two-stripe POSCOM targets in one camera view, names them by
+ * their brightness ratio (thesis 4.3) and attaches a #GstPoscomDetectionMeta
+ * plus one #GstVideoRegionOfInterestMeta per target (roi type
+ * "poscom-target", param structure "poscom-target"). The frame is passed
+ * through untouched and uncopied. GRAY8, GRAY16_LE and the Y plane of
+ * I420 / NV12 are analysed.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 videotestsrc num-buffers=10 ! video/x-raw,format=GRAY8 !
+ *   poscomdetect post-messages=true ! fakesink
+ * ]|
+ */
+#include "gstposcomdetect.h"
+
+#include "gstposcomcommon.h"
+#include "poscom/core/error.h"
+#include "gst/poscom/poscom-bridge.h"
+#include "poscom/detect/detector.h"
+#include "poscom/stereo/pinhole_model.h"
+
+#include <gst/video/gstvideometa.h>
+#include <memory>
+#include <numeric>
+#include <opencv2/core.hpp>
+
+GST_DEBUG_CATEGORY_STATIC(gst_poscom_detect_debug);
+#define GST_CAT_DEFAULT gst_poscom_detect_debug
+
+using namespace poscom::gstelement;
+
+struct _GstPoscomDetectState {
+  std::shared_ptr<const poscom::Detector> detector;
+};
+
+enum {
+  PROP_0,
+  PROP_CATALOG,
+  PROP_CALIBRATION,
+  PROP_VIEW,
+  PROP_GAMMA,
+  PROP_BLACK_LEVEL,
+  PROP_WHITE_LEVEL,
+  PROP_SCAN_SPACING,
+  PROP_MIN_GRADIENT,
+  PROP_POST_MESSAGES,
+  PROP_FRAMES,
+  PROP_TARGETS,
+  PROP_REJECTIONS,
+  PROP_LAST_DETECT_MS,
+};
+
+#define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
+#define DEFAULT_GAMMA (poscom::CameraResponse{}.gamma)
+#define DEFAULT_BLACK_LEVEL (poscom::CameraResponse{}.black_level_dn)
+#define DEFAULT_WHITE_LEVEL (poscom::CameraResponse{}.white_level_dn)
+#define DEFAULT_SCAN_SPACING (poscom::DetectorOptions{}.scan_spacing_px)
+#define DEFAULT_MIN_GRADIENT (poscom::DetectorOptions{}.min_gradient)
+#define DEFAULT_POST_MESSAGES FALSE
+
+#define DETECT_FORMATS "{ GRAY8, GRAY16_LE, I420, NV12 }"
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(DETECT_FORMATS)));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(DETECT_FORMATS)));
+
+G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
+                        GST_TYPE_VIDEO_FILTER,
+                        GST_DEBUG_CATEGORY_INIT(gst_poscom_detect_debug,
+                                                "poscomdetect", 0,
+                                                "POSCOM target detector"));
+GST_ELEMENT_REGISTER_DEFINE(poscomdetect, "poscomdetect", GST_RANK_NONE,
+                            GST_TYPE_POSCOM_DETECT);
+
+// Detector from the current properties; throws poscom::Error naming the
+// file and the problem.
+static std::shared_ptr<const poscom::Detector>
+build_detector(GstPoscomDetect *self) {
+  const std::string catalog_path =
+      locked_string(GST_OBJECT(self), &self->catalog);
+  const std::string calib_path =
+      locked_string(GST_OBJECT(self), &self->calibration);
+  poscom::DetectorOptions opts;
+  GST_OBJECT_LOCK(self);
+  opts.response.gamma = self->gamma;
+  opts.response.black_level_dn = self->black_level;
+  opts.response.white_level_dn = self->white_level;
+  opts.scan_spacing_px = self->scan_spacing;
+  opts.min_gradient = self->min_gradient;
+  const int view = self->view == GST_POSCOM_VIEW_RIGHT ? 1 : 0;
+  GST_OBJECT_UNLOCK(self);
+  if (!calib_path.empty()) {
+    auto model = load_calibration(calib_path.c_str(), "calibration");
+    auto *pinhole = dynamic_cast<const poscom::PinholeStereoModel *>(model.get());
+    if (!pinhole)
+      throw poscom::Error(calib_path + ": model: edge undistortion needs a "
+                                       "pinhole calibration, not " +
+                          model->model_name());
+    opts.camera = pinhole->camera(view);
+  }
+  return std::make_shared<const poscom::Detector>(
+      catalog_or_default(catalog_path.c_str()), opts);
+}
+
+// Rebuild after a property change while running; a bad value keeps the
+// detector that works and warns.
+static void rebuild_if_running(GstPoscomDetect *self) {
+  GST_OBJECT_LOCK(self);
+  const bool running = self->state->detector != nullptr;
+  GST_OBJECT_UNLOCK(self);
+  if (!running)
+    return;
+  try {
+    auto det = build_detector(self);
+    GST_OBJECT_LOCK(self);
+    self->state->detector = std::move(det);
+    GST_OBJECT_UNLOCK(self);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
+                        ("Kept the previous detector settings"),
+                        ("%s", e.what()));
+  }
+}
+
+static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
+                                           const GValue *value,
+                                           GParamSpec *pspec) {
+  auto *self = GST_POSCOM_DETECT(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+  case PROP_CATALOG:
+    g_free(self->catalog);
+    self->catalog = g_value_dup_string(value);
+    break;
+  case PROP_CALIBRATION:
+    g_free(self->calibration);
+    self->calibration = g_value_dup_string(value);
+    break;
+  case PROP_VIEW:
+    self->view = static_cast<GstPoscomView>(g_value_get_enum(value));
+    break;
+  case PROP_GAMMA:
+    self->gamma = g_value_get_double(value);
+    break;
+  case PROP_BLACK_LEVEL:
+    self->black_level = g_value_get_double(value);
+    break;
+  case PROP_WHITE_LEVEL:
+    self->white_level = g_value_get_double(value);
+    break;
+  case PROP_SCAN_SPACING:
+    self->scan_spacing = g_value_get_int(value);
+    break;
+  case PROP_MIN_GRADIENT:
+    self->min_gradient = g_value_get_double(value);
+    break;
+  case PROP_POST_MESSAGES:
+    self->post_messages = g_value_get_boolean(value);
+    GST_OBJECT_UNLOCK(self);
+    return;
+  default:
+    GST_OBJECT_UNLOCK(self);
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    return;
+  }
+  GST_OBJECT_UNLOCK(self);
+  rebuild_if_running(self);
+}
+
+static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
+                                           GValue *value, GParamSpec *pspec) {
+  auto *self = GST_POSCOM_DETECT(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+  case PROP_CATALOG:
+    g_value_set_string(value, self->catalog);
+    break;
+  case PROP_CALIBRATION:
+    g_value_set_string(value, self->calibration);
+    break;
+  case PROP_VIEW:
+    g_value_set_enum(value, self->view);
+    break;
+  case PROP_GAMMA:
+    g_value_set_double(value, self->gamma);
+    break;
+  case PROP_BLACK_LEVEL:
+    g_value_set_double(value, self->black_level);
+    break;
+  case PROP_WHITE_LEVEL:
+    g_value_set_double(value, self->white_level);
+    break;
+  case PROP_SCAN_SPACING:
+    g_value_set_int(value, self->scan_spacing);
+    break;
+  case PROP_MIN_GRADIENT:
+    g_value_set_double(value, self->min_gradient);
+    break;
+  case PROP_POST_MESSAGES:
+    g_value_set_boolean(value, self->post_messages);
+    break;
+  case PROP_FRAMES:
+    g_value_set_uint64(value, self->frames);
+    break;
+  case PROP_TARGETS:
+    g_value_set_uint64(value, self->targets);
+    break;
+  case PROP_REJECTIONS:
+    g_value_set_uint64(value, self->rejections);
+    break;
+  case PROP_LAST_DETECT_MS:
+    g_value_set_double(value, self->last_detect_ms);
+    break;
+  default:
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+// A bad catalog or calibration fails READY->PAUSED, before any buffer.
+static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
+  auto *self = GST_POSCOM_DETECT(trans);
+  try {
+    auto det = build_detector(self);
+    GST_OBJECT_LOCK(self);
+    self->state->detector = std::move(det);
+    self->frames = self->targets = self->rejections = 0;
+    GST_OBJECT_UNLOCK(self);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("Could not set up the detector: %s", e.what()),
+                      ("check the catalog / calibration properties"));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+static gboolean gst_poscom_detect_stop(GstBaseTransform *trans) {
+  auto *self = GST_POSCOM_DETECT(trans);
+  GST_OBJECT_LOCK(self);
+  self->state->detector.reset();
+  GST_OBJECT_UNLOCK(self);
+  return TRUE;
+}
+
+// Passthrough must still give us a buffer we may attach meta to: a shallow
+// copy (metadata writable, GstMemory shared) when the input is shared.
+static GstFlowReturn gst_poscom_detect_prepare_output_buffer(
+    GstBaseTransform *trans, GstBuffer *input, GstBuffer **outbuf) {
+  (void)trans;
+  *outbuf = gst_buffer_is_writable(input)
+                ? input
+                : gst_buffer_make_writable(gst_buffer_ref(input));
+  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
+}
+
+static void attach_roi_metas(GstBuffer *buf,
+                             const std::vector<GstPoscomTarget> &targets) {
+  for (size_t k = 0; k < targets.size(); ++k) {
+    const GstPoscomTarget &t = targets[k];
+    double x0 = t.vertices_px[0][0], x1 = x0, y0 = t.vertices_px[0][1], y1 = y0;
+    for (const auto &v : t.vertices_px) {
+      x0 = std::min(x0, v[0]), x1 = std::max(x1, v[0]);
+      y0 = std::min(y0, v[1]), y1 = std::max(y1, v[1]);
+    }
+    // The box covers the pixels whose centres span the vertices.
+    const int bx = std::max(0, int(std::floor(x0 + 0.5)));
+    const int by = std::max(0, int(std::floor(y0 + 0.5)));
+    auto *roi = gst_buffer_add_video_region_of_interest_meta(
+        buf, "poscom-target", bx, by,
+        guint(std::ceil(x1 + 0.5)) - bx, guint(std::ceil(y1 + 0.5)) - by);
+    roi->id = gint(k);
+    gst_video_region_of_interest_meta_add_param(
+        roi, gst_poscom_target_to_structure(&t));
+  }
+}
+
+static GstFlowReturn gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
+                                                          GstVideoFrame *frame) {
+  auto *self = GST_POSCOM_DETECT(filter);
+  GST_OBJECT_LOCK(self);
+  std::shared_ptr<const poscom::Detector> det = self->state->detector;
+  const GstPoscomView view = self->view;
+  const bool post = self->post_messages;
+  const guint64 frame_no = self->frames;
+  GST_OBJECT_UNLOCK(self);
+  const int width = GST_VIDEO_FRAME_WIDTH(frame);
+  const int height = GST_VIDEO_FRAME_HEIGHT(frame);
+  const int type = GST_VIDEO_FRAME_FORMAT(frame) == GST_VIDEO_FORMAT_GRAY16_LE
+                       ? CV_16UC1
+                       : CV_8UC1;
+  // Plane 0 (gray or luma) as is: no copy.
+  const cv::Mat image(height, width, type, GST_VIDEO_FRAME_PLANE_DATA(frame, 0),
+                      size_t(GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0)));
+  poscom::ViewDetections dets;
+  poscom::DetectorStats stats;
+  try {
+    dets = det->detect(image, &stats);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Detection failed: %s", e.what()),
+                      (nullptr));
+    return GST_FLOW_ERROR;
+  }
+  const auto targets = poscom::gstbridge::to_c_targets(dets);
+  GstBuffer *buf = frame->buffer;
+  GstPoscomDetectionMeta *meta = gst_buffer_add_poscom_detection_meta(
+      buf, view, width, height, targets.data(), guint(targets.size()), frame_no);
+  attach_roi_metas(buf, targets);
+  const int rejected =
+      std::accumulate(stats.rejections.begin(), stats.rejections.end(), 0);
+  GST_LOG_OBJECT(self, "frame %" G_GUINT64_FORMAT ": %zu targets, %d rejected, "
+                 "%.2f ms", frame_no, targets.size(), rejected, stats.total_ms);
+  GST_OBJECT_LOCK(self);
+  self->frames++;
+  self->targets += targets.size();
+  self->rejections += guint64(rejected);
+  self->last_detect_ms = stats.total_ms;
+  GST_OBJECT_UNLOCK(self);
+  if (post && meta) {
+    GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
+    gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), nullptr);
+    gst_element_post_message(GST_ELEMENT(self),
+                             gst_message_new_element(GST_OBJECT(self), s));
+  }
+  return GST_FLOW_OK;
+}
+
+static void gst_poscom_detect_init(GstPoscomDetect *self) {
+  self->catalog = nullptr;
+  self->calibration = nullptr;
+  self->view = DEFAULT_VIEW;
+  self->gamma = DEFAULT_GAMMA;
+  self->black_level = DEFAULT_BLACK_LEVEL;
+  self->white_level = DEFAULT_WHITE_LEVEL;
+  self->scan_spacing = DEFAULT_SCAN_SPACING;
+  self->min_gradient = DEFAULT_MIN_GRADIENT;
+  self->post_messages = DEFAULT_POST_MESSAGES;
+  self->frames = self->targets = self->rejections = 0;
+  self->last_detect_ms = 0.0;
+  self->state = new GstPoscomDetectState();
+  gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), TRUE);
+  gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
+}
+
+static void gst_poscom_detect_finalize(GObject *object) {
+  auto *self = GST_POSCOM_DETECT(object);
+  g_free(self->catalog);
+  g_free(self->calibration);
+  delete self->state;
+  G_OBJECT_CLASS(gst_poscom_detect_parent_class)->finalize(object);
+}
+
+static void install_properties(GObjectClass *oc) {
+  const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                              GST_PARAM_MUTABLE_PLAYING);
+  const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
+  g_object_class_install_property(oc, PROP_CATALOG, g_param_spec_string(
+      "catalog", "Catalog", "Target catalog JSON file (empty: the thesis's "
+      "seven targets, table 4.3)", nullptr, rw));
+  g_object_class_install_property(oc, PROP_CALIBRATION, g_param_spec_string(
+      "calibration", "Calibration", "Optional pinhole stereo calibration "
+      "(OpenCV YAML/JSON): edges are fitted undistorted", nullptr, rw));
+  g_object_class_install_property(oc, PROP_VIEW, g_param_spec_enum(
+      "view", "View", "Which camera this stream is (picks the calibration's "
+      "camera and labels the meta)", GST_TYPE_POSCOM_VIEW, DEFAULT_VIEW, rw));
+  g_object_class_install_property(oc, PROP_GAMMA, g_param_spec_double(
+      "gamma", "Gamma", "Camera response gamma (0.45 for video mode, 1 "
+      "linear)", 0.1, 10.0, DEFAULT_GAMMA, rw));
+  g_object_class_install_property(oc, PROP_BLACK_LEVEL, g_param_spec_double(
+      "black-level", "Black level", "Pixel value of no light (DN)", 0.0,
+      65535.0, DEFAULT_BLACK_LEVEL, rw));
+  g_object_class_install_property(oc, PROP_WHITE_LEVEL, g_param_spec_double(
+      "white-level", "White level", "Pixel value of full scale (DN; 0 = "
+      "255 or 65535 by format)", 0.0, 65535.0, DEFAULT_WHITE_LEVEL, rw));
+  g_object_class_install_property(oc, PROP_SCAN_SPACING, g_param_spec_int(
+      "scan-spacing", "Scan spacing", "Coarse search scans every n-th row "
+      "and column (px): smaller finds smaller targets, larger is faster",
+      1, 64, DEFAULT_SCAN_SPACING, rw));
+  g_object_class_install_property(oc, PROP_MIN_GRADIENT, g_param_spec_double(
+      "min-gradient", "Minimum gradient", "Smallest edge gradient of a seed "
+      "(linear intensity, full scale 1)", 0.0, 1.0, DEFAULT_MIN_GRADIENT, rw));
+  g_object_class_install_property(oc, PROP_POST_MESSAGES, g_param_spec_boolean(
+      "post-messages", "Post messages", "Post a poscom-detections element "
+      "message per frame", DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(oc, PROP_FRAMES, g_param_spec_uint64(
+      "frames", "Frames", "Frames analysed", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_TARGETS, g_param_spec_uint64(
+      "targets", "Targets", "Targets found over all frames", 0, G_MAXUINT64,
+      0, ro));
+  g_object_class_install_property(oc, PROP_REJECTIONS, g_param_spec_uint64(
+      "rejections", "Rejections", "Target hypotheses rejected over all "
+      "frames", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_LAST_DETECT_MS, g_param_spec_double(
+      "last-detect-ms", "Last detection time", "Time the detector took on "
+      "the last frame (ms)", 0.0, G_MAXDOUBLE, 0.0, ro));
+}
+
+static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
+  auto *oc = G_OBJECT_CLASS(klass);
+  auto *ec = GST_ELEMENT_CLASS(klass);
+  auto *tc = GST_BASE_TRANSFORM_CLASS(klass);
+  auto *vc = GST_VIDEO_FILTER_CLASS(klass);
+  oc->set_property = gst_poscom_detect_set_property;
+  oc->get_property = gst_poscom_detect_get_property;
+  oc->finalize = gst_poscom_detect_finalize;
+  install_properties(oc);
+  gst_element_class_add_static_pad_template(ec, &sink_template);
+  gst_element_class_add_static_pad_template(ec, &src_template);
+  gst_element_class_set_static_metadata(
+      ec, "POSCOM target detector", "Filter/Analyzer/Video",
+      "Finds two-stripe targets, identifies them by brightness ratio and "
+      "attaches their sub-pixel vertices as metadata",
+      "POSCOM developers");
+  tc->start = gst_poscom_detect_start;
+  tc->stop = gst_poscom_detect_stop;
+  tc->prepare_output_buffer = gst_poscom_detect_prepare_output_buffer;
+  vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
+  gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));
+}

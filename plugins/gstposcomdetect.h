@@ -1,0 +1,41 @@
+#pragma once
+
+#include <gst/gst.h>
+#include <gst/poscom/poscom.h>
+#include <gst/video/gstvideofilter.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_POSCOM_DETECT (gst_poscom_detect_get_type())
+G_DECLARE_FINAL_TYPE(GstPoscomDetect, gst_poscom_detect, GST, POSCOM_DETECT,
+                     GstVideoFilter)
+
+typedef struct _GstPoscomDetectState GstPoscomDetectState;
+
+struct _GstPoscomDetect {
+  GstVideoFilter parent;
+
+  /* properties, under the object lock */
+  gchar *catalog;
+  gchar *calibration;
+  GstPoscomView view;
+  gdouble gamma;
+  gdouble black_level;
+  gdouble white_level;
+  gint scan_spacing;
+  gdouble min_gradient;
+  gboolean post_messages;
+
+  /* statistics, under the object lock */
+  guint64 frames;
+  guint64 targets;
+  guint64 rejections;
+  gdouble last_detect_ms;
+
+  /* C++ state (detector), created in init, deleted in finalize */
+  GstPoscomDetectState *state;
+};
+
+GST_ELEMENT_REGISTER_DECLARE(poscomdetect);
+
+G_END_DECLS

@@ -1,0 +1,213 @@
+/**
+ * SECTION:element-poscomjson
+ * @title: poscomjson
+ *
+ * Turns the POSCOM metadata of each video buffer into JSON lines
+ * (`application/x-ndjson`, the contract of DESIGN.md): the detections of
+ * each view and/or the poses, chosen by #GstPoscomJson:what. One output
+ * buffer per input buffer, each line ending in a newline, timestamps
+ * carried over, so the stream can go to filesink, fdsink, tcpserversink,
+ * udpsink or appsink. Buffers with nothing to write are skipped and
+ * counted.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 videotestsrc num-buffers=3 ! video/x-raw,format=GRAY8 !
+ *   poscomdetect ! poscomjson ! fdsink
+ * ]|
+ */
+#include "gstposcomjson.h"
+
+#include <string>
+
+GST_DEBUG_CATEGORY_STATIC(gst_poscom_json_debug);
+#define GST_CAT_DEFAULT gst_poscom_json_debug
+
+enum { PROP_0, PROP_WHAT, PROP_LINES, PROP_SKIPPED };
+
+#define DEFAULT_WHAT GST_POSCOM_JSON_WHAT_AUTO
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("application/x-ndjson"));
+
+G_DEFINE_TYPE_WITH_CODE(GstPoscomJson, gst_poscom_json,
+                        GST_TYPE_BASE_TRANSFORM,
+                        GST_DEBUG_CATEGORY_INIT(gst_poscom_json_debug,
+                                                "poscomjson", 0,
+                                                "POSCOM JSON lines"));
+GST_ELEMENT_REGISTER_DEFINE(poscomjson, "poscomjson", GST_RANK_NONE,
+                            GST_TYPE_POSCOM_JSON);
+
+GType gst_poscom_json_what_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {GST_POSCOM_JSON_WHAT_AUTO,
+       "Poses when the buffer has them, else detections", "auto"},
+      {GST_POSCOM_JSON_WHAT_DETECTIONS, "Detections of each view",
+       "detections"},
+      {GST_POSCOM_JSON_WHAT_POSES, "Poses", "poses"},
+      {GST_POSCOM_JSON_WHAT_ALL, "Detections of each view, then poses", "all"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) {
+    GType t = g_enum_register_static("GstPoscomJsonWhat", values);
+    g_once_init_leave(&type, t);
+  }
+  return type;
+}
+
+static void append_line(std::string &out, gchar *line) {
+  if (!line)
+    return;
+  out += line;
+  out += '\n';
+  g_free(line);
+}
+
+// Detection lines: both views of a stereo meta, else the single view.
+static void append_detections(std::string &out, GstBuffer *buf,
+                              GstClockTime pts) {
+  if (GstPoscomStereoMeta *s = gst_buffer_get_poscom_stereo_meta(buf))
+    append_line(out, gst_poscom_stereo_meta_to_json(s, pts));
+  else if (GstPoscomDetectionMeta *d = gst_buffer_get_poscom_detection_meta(buf))
+    append_line(out, gst_poscom_detection_meta_to_json(d, pts));
+}
+
+static std::string json_text(GstPoscomJsonWhat what, GstBuffer *buf) {
+  const GstClockTime pts = GST_BUFFER_PTS(buf);
+  GstPoscomPoseMeta *pose = gst_buffer_get_poscom_pose_meta(buf);
+  std::string out;
+  if (what == GST_POSCOM_JSON_WHAT_DETECTIONS ||
+      what == GST_POSCOM_JSON_WHAT_ALL ||
+      (what == GST_POSCOM_JSON_WHAT_AUTO && !pose))
+    append_detections(out, buf, pts);
+  if (pose && what != GST_POSCOM_JSON_WHAT_DETECTIONS)
+    append_line(out, gst_poscom_pose_meta_to_json(pose, pts));
+  return out;
+}
+
+static GstCaps *gst_poscom_json_transform_caps(GstBaseTransform *trans,
+                                               GstPadDirection direction,
+                                               GstCaps *, GstCaps *filter) {
+  GstPad *other = direction == GST_PAD_SINK ? trans->srcpad : trans->sinkpad;
+  GstCaps *caps = gst_pad_get_pad_template_caps(other);
+  if (filter) {
+    GstCaps *tmp =
+        gst_caps_intersect_full(filter, caps, GST_CAPS_INTERSECT_FIRST);
+    gst_caps_unref(caps);
+    caps = tmp;
+  }
+  return caps;
+}
+
+// The output size is known only once the text is written, so the text
+// buffer is made here; transform() has nothing left to do.
+static GstFlowReturn gst_poscom_json_prepare_output_buffer(
+    GstBaseTransform *trans, GstBuffer *input, GstBuffer **outbuf) {
+  auto *self = GST_POSCOM_JSON(trans);
+  GST_OBJECT_LOCK(self);
+  const GstPoscomJsonWhat what = self->what;
+  GST_OBJECT_UNLOCK(self);
+  const std::string text = json_text(what, input);
+  if (text.empty()) {
+    GST_OBJECT_LOCK(self);
+    self->skipped++;
+    GST_OBJECT_UNLOCK(self);
+    GST_LOG_OBJECT(self, "nothing to write for %" GST_PTR_FORMAT, input);
+    *outbuf = nullptr;
+    return GST_BASE_TRANSFORM_FLOW_DROPPED;
+  }
+  gchar *data = static_cast<gchar *>(g_memdup2(text.data(), text.size()));
+  *outbuf = gst_buffer_new_wrapped(data, text.size());
+  gst_buffer_copy_into(*outbuf, input, GST_BUFFER_COPY_TIMESTAMPS, 0, -1);
+  guint n_lines = 0;
+  for (char c : text)
+    n_lines += c == '\n';
+  GST_OBJECT_LOCK(self);
+  self->lines += n_lines;
+  GST_OBJECT_UNLOCK(self);
+  return GST_FLOW_OK;
+}
+
+static GstFlowReturn gst_poscom_json_transform(GstBaseTransform *, GstBuffer *,
+                                               GstBuffer *) {
+  return GST_FLOW_OK;
+}
+
+static gboolean gst_poscom_json_start(GstBaseTransform *trans) {
+  auto *self = GST_POSCOM_JSON(trans);
+  GST_OBJECT_LOCK(self);
+  self->lines = self->skipped = 0;
+  GST_OBJECT_UNLOCK(self);
+  return TRUE;
+}
+
+static void gst_poscom_json_set_property(GObject *object, guint prop_id,
+                                         const GValue *value,
+                                         GParamSpec *pspec) {
+  auto *self = GST_POSCOM_JSON(object);
+  if (prop_id != PROP_WHAT) {
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    return;
+  }
+  GST_OBJECT_LOCK(self);
+  self->what = static_cast<GstPoscomJsonWhat>(g_value_get_enum(value));
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_poscom_json_get_property(GObject *object, guint prop_id,
+                                         GValue *value, GParamSpec *pspec) {
+  auto *self = GST_POSCOM_JSON(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+  case PROP_WHAT:
+    g_value_set_enum(value, self->what);
+    break;
+  case PROP_LINES:
+    g_value_set_uint64(value, self->lines);
+    break;
+  case PROP_SKIPPED:
+    g_value_set_uint64(value, self->skipped);
+    break;
+  default:
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static void gst_poscom_json_init(GstPoscomJson *self) {
+  self->what = DEFAULT_WHAT;
+  self->lines = self->skipped = 0;
+}
+
+static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
+  auto *oc = G_OBJECT_CLASS(klass);
+  auto *ec = GST_ELEMENT_CLASS(klass);
+  auto *tc = GST_BASE_TRANSFORM_CLASS(klass);
+  oc->set_property = gst_poscom_json_set_property;
+  oc->get_property = gst_poscom_json_get_property;
+  const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
+  g_object_class_install_property(oc, PROP_WHAT, g_param_spec_enum(
+      "what", "What", "Which metadata to write", GST_TYPE_POSCOM_JSON_WHAT,
+      DEFAULT_WHAT, GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(oc, PROP_LINES, g_param_spec_uint64(
+      "lines", "Lines", "JSON lines written", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_SKIPPED, g_param_spec_uint64(
+      "skipped", "Skipped", "Buffers without the requested metadata", 0,
+      G_MAXUINT64, 0, ro));
+  gst_element_class_add_static_pad_template(ec, &sink_template);
+  gst_element_class_add_static_pad_template(ec, &src_template);
+  gst_element_class_set_static_metadata(
+      ec, "POSCOM JSON lines", "Formatter/Metadata",
+      "Writes target detections and poses as JSON lines",
+      "POSCOM developers");
+  tc->transform_caps = gst_poscom_json_transform_caps;
+  tc->prepare_output_buffer = gst_poscom_json_prepare_output_buffer;
+  tc->transform = gst_poscom_json_transform;
+  tc->start = gst_poscom_json_start;
+  gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_JSON_WHAT, GstPluginAPIFlags(0));
+}

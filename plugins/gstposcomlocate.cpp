@@ -1,0 +1,411 @@
+/**
+ * SECTION:element-poscomlocate
+ * @title: poscomlocate
+ *
+ * Computes the 6-DoF pose of every target seen in both views of a stereo
+ * stream (a #GstPoscomStereoMeta from poscomstereo): pairs vertices,
+ * triangulates them with the calibrated stereo model and fits the target
+ * model (thesis 5.3). Attaches a #GstPoscomPoseMeta (with counted reasons
+ * for targets that got no pose) and posts a `poscom-pose` element message
+ * per frame. The picture is passed through.
+ *
+ * #GstPoscomLocate:reference picks the frame of the results: `left-camera`,
+ * `world` (needs a world map or `world_from_left` in the calibration), a
+ * target id (`4` or `target:4`), or empty for automatic.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 multifilesrc location=left_%04d.png stop-index=9
+ *   caps=image/png,framerate=10/1 ! pngdec ! videoconvert !
+ *   video/x-raw,format=GRAY8 ! poscomdetect ! s.sink_0
+ *   multifilesrc location=right_%04d.png stop-index=9
+ *   caps=image/png,framerate=10/1 ! pngdec ! videoconvert !
+ *   video/x-raw,format=GRAY8 ! poscomdetect view=right ! s.sink_1
+ *   poscomstereo name=s ! poscomlocate calibration=calib.yml ! fakesink
+ * ]|
+ */
+#include "gstposcomlocate.h"
+
+#include "gstposcomcommon.h"
+#include "gst/poscom/poscom-bridge.h"
+#include "poscom/core/error.h"
+#include "poscom/stereo/locator.h"
+
+#include <gst/video/video.h>
+#include <memory>
+
+GST_DEBUG_CATEGORY_STATIC(gst_poscom_locate_debug);
+#define GST_CAT_DEFAULT gst_poscom_locate_debug
+
+using namespace poscom::gstelement;
+
+struct _GstPoscomLocateState {
+  std::shared_ptr<const poscom::Locator> locator;
+};
+
+enum {
+  PROP_0,
+  PROP_CALIBRATION,
+  PROP_CATALOG,
+  PROP_WORLD_MAP,
+  PROP_REFERENCE,
+  PROP_MAX_RMS_MM,
+  PROP_MAX_REPROJECTION_PX,
+  PROP_POST_MESSAGES,
+  PROP_FRAMES,
+  PROP_LOCATED,
+  PROP_REJECTED,
+  PROP_LAST_RMS_MM,
+};
+
+#define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
+#define DEFAULT_MAX_REPROJECTION_PX (poscom::LocatorOptions{}.max_reprojection_px)
+#define DEFAULT_POST_MESSAGES TRUE
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
+
+G_DEFINE_TYPE_WITH_CODE(GstPoscomLocate, gst_poscom_locate,
+                        GST_TYPE_BASE_TRANSFORM,
+                        GST_DEBUG_CATEGORY_INIT(gst_poscom_locate_debug,
+                                                "poscomlocate", 0,
+                                                "POSCOM stereo pose"));
+GST_ELEMENT_REGISTER_DEFINE(poscomlocate, "poscomlocate", GST_RANK_NONE,
+                            GST_TYPE_POSCOM_LOCATE);
+
+// "4" -> "target:4"; the named frames pass as they are.
+static std::string normalise_reference(const std::string &ref) {
+  if (!ref.empty() && ref.find_first_not_of("0123456789") == std::string::npos)
+    return "target:" + ref;
+  if (ref.empty() || ref == "left-camera" || ref == "world" || ref == "model" ||
+      ref.rfind("target:", 0) == 0)
+    return ref;
+  throw poscom::Error("reference: '" + ref +
+                      "': expected left-camera, world, model or a target id");
+}
+
+static std::shared_ptr<const poscom::Locator>
+build_locator(GstPoscomLocate *self) {
+  const std::string calib = locked_string(GST_OBJECT(self), &self->calibration);
+  const std::string catalog = locked_string(GST_OBJECT(self), &self->catalog);
+  const std::string map = locked_string(GST_OBJECT(self), &self->world_map);
+  const std::string ref = locked_string(GST_OBJECT(self), &self->reference);
+  poscom::LocatorOptions opts;
+  GST_OBJECT_LOCK(self);
+  opts.max_rms_mm = self->max_rms_mm;
+  opts.max_reprojection_px = self->max_reprojection_px;
+  GST_OBJECT_UNLOCK(self);
+  opts.reference = normalise_reference(ref);
+  auto model = load_calibration(calib.c_str(), "calibration");
+  poscom::Catalog cat = catalog_or_default(catalog.c_str());
+  if (!map.empty()) {
+    const poscom::TargetGeometry geometry =
+        cat.empty() ? poscom::TargetGeometry{} : cat.entries()[0].geometry;
+    opts.world_map = poscom::load_world_map(map, geometry);
+  }
+  return std::make_shared<const poscom::Locator>(std::move(model),
+                                                 std::move(cat), opts);
+}
+
+static void rebuild_if_running(GstPoscomLocate *self) {
+  GST_OBJECT_LOCK(self);
+  const bool running = self->state->locator != nullptr;
+  GST_OBJECT_UNLOCK(self);
+  if (!running)
+    return;
+  try {
+    auto loc = build_locator(self);
+    GST_OBJECT_LOCK(self);
+    self->state->locator = std::move(loc);
+    GST_OBJECT_UNLOCK(self);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
+                        ("Kept the previous locator settings"),
+                        ("%s", e.what()));
+  }
+}
+
+static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
+                                           const GValue *value,
+                                           GParamSpec *pspec) {
+  auto *self = GST_POSCOM_LOCATE(object);
+  GstObject *obj = GST_OBJECT(self);
+  switch (prop_id) {
+  case PROP_CALIBRATION:
+    set_locked_string(obj, &self->calibration, value);
+    break;
+  case PROP_CATALOG:
+    set_locked_string(obj, &self->catalog, value);
+    break;
+  case PROP_WORLD_MAP:
+    set_locked_string(obj, &self->world_map, value);
+    break;
+  case PROP_REFERENCE:
+    set_locked_string(obj, &self->reference, value);
+    break;
+  case PROP_MAX_RMS_MM:
+    GST_OBJECT_LOCK(self);
+    self->max_rms_mm = g_value_get_double(value);
+    GST_OBJECT_UNLOCK(self);
+    break;
+  case PROP_MAX_REPROJECTION_PX:
+    GST_OBJECT_LOCK(self);
+    self->max_reprojection_px = g_value_get_double(value);
+    GST_OBJECT_UNLOCK(self);
+    break;
+  case PROP_POST_MESSAGES:
+    GST_OBJECT_LOCK(self);
+    self->post_messages = g_value_get_boolean(value);
+    GST_OBJECT_UNLOCK(self);
+    return;
+  default:
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    return;
+  }
+  rebuild_if_running(self);
+}
+
+static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
+                                           GValue *value, GParamSpec *pspec) {
+  auto *self = GST_POSCOM_LOCATE(object);
+  GST_OBJECT_LOCK(self);
+  switch (prop_id) {
+  case PROP_CALIBRATION:
+    g_value_set_string(value, self->calibration);
+    break;
+  case PROP_CATALOG:
+    g_value_set_string(value, self->catalog);
+    break;
+  case PROP_WORLD_MAP:
+    g_value_set_string(value, self->world_map);
+    break;
+  case PROP_REFERENCE:
+    g_value_set_string(value, self->reference);
+    break;
+  case PROP_MAX_RMS_MM:
+    g_value_set_double(value, self->max_rms_mm);
+    break;
+  case PROP_MAX_REPROJECTION_PX:
+    g_value_set_double(value, self->max_reprojection_px);
+    break;
+  case PROP_POST_MESSAGES:
+    g_value_set_boolean(value, self->post_messages);
+    break;
+  case PROP_FRAMES:
+    g_value_set_uint64(value, self->frames);
+    break;
+  case PROP_LOCATED:
+    g_value_set_uint64(value, self->located);
+    break;
+  case PROP_REJECTED:
+    g_value_set_uint64(value, self->rejected);
+    break;
+  case PROP_LAST_RMS_MM:
+    g_value_set_double(value, self->last_rms_mm);
+    break;
+  default:
+    G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+    break;
+  }
+  GST_OBJECT_UNLOCK(self);
+}
+
+static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
+  auto *self = GST_POSCOM_LOCATE(trans);
+  try {
+    auto loc = build_locator(self);
+    GST_OBJECT_LOCK(self);
+    self->state->locator = std::move(loc);
+    self->frames = self->located = self->rejected = 0;
+    GST_OBJECT_UNLOCK(self);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
+                      ("Could not set up the locator: %s", e.what()),
+                      ("check the calibration / catalog / world-map / "
+                       "reference properties"));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+static gboolean gst_poscom_locate_stop(GstBaseTransform *trans) {
+  auto *self = GST_POSCOM_LOCATE(trans);
+  GST_OBJECT_LOCK(self);
+  self->state->locator.reset();
+  GST_OBJECT_UNLOCK(self);
+  return TRUE;
+}
+
+static GstFlowReturn gst_poscom_locate_prepare_output_buffer(
+    GstBaseTransform *, GstBuffer *input, GstBuffer **outbuf) {
+  *outbuf = gst_buffer_is_writable(input)
+                ? input
+                : gst_buffer_make_writable(gst_buffer_ref(input));
+  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
+}
+
+// LocateStats -> counted reasons of the meta (only non-zero counts stay).
+static void add_reasons(GstPoscomPoseMeta *meta, const poscom::LocateStats &s) {
+  gst_poscom_pose_meta_add_reason(meta, "unmatched-left",
+                                  guint(s.match.unmatched_left));
+  gst_poscom_pose_meta_add_reason(meta, "unmatched-right",
+                                  guint(s.match.unmatched_right));
+  gst_poscom_pose_meta_add_reason(meta, "unknown-id",
+                                  guint(s.rejected_unknown_id));
+  gst_poscom_pose_meta_add_reason(meta, "triangulation",
+                                  guint(s.rejected_triangulation));
+  gst_poscom_pose_meta_add_reason(meta, "rms", guint(s.rejected_rms));
+  gst_poscom_pose_meta_add_reason(meta, "reprojection",
+                                  guint(s.rejected_reprojection));
+  gst_poscom_pose_meta_add_reason(meta, "world-outlier",
+                                  guint(s.world_targets_dropped));
+  gst_poscom_pose_meta_add_reason(meta, "reference-unavailable",
+                                  s.reference_problem.empty() ? 0u : 1u);
+}
+
+static GstPoscomPoseMeta *attach_poses(GstBuffer *buf, guint64 frame,
+                                       const poscom::FramePoses &poses,
+                                       const poscom::LocateStats &stats) {
+  GstPoscomPoseMeta *meta =
+      gst_buffer_add_poscom_pose_meta(buf, frame, poses.reference.c_str());
+  const auto c = poscom::gstbridge::to_c_poses(poses);
+  gst_poscom_pose_meta_set_poses(meta, c.data(), guint(c.size()));
+  if (poses.T_world_left) {
+    gdouble pos[3], rot[9];
+    poscom::gstbridge::isometry_to_c(*poses.T_world_left, pos, rot);
+    gst_poscom_pose_meta_set_rig_pose(meta, pos, rot);
+  }
+  add_reasons(meta, stats);
+  return meta;
+}
+
+static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
+                                                    GstBuffer *buf) {
+  auto *self = GST_POSCOM_LOCATE(trans);
+  GST_OBJECT_LOCK(self);
+  std::shared_ptr<const poscom::Locator> loc = self->state->locator;
+  const bool post = self->post_messages;
+  GST_OBJECT_UNLOCK(self);
+  GstPoscomStereoMeta *stereo = gst_buffer_get_poscom_stereo_meta(buf);
+  poscom::FramePoses poses;
+  poscom::LocateStats stats;
+  guint64 frame = 0;
+  if (stereo) {
+    frame = stereo->frame;
+    try {
+      poses = loc->locate(poscom::gstbridge::from_c(stereo->views[0]),
+                          poscom::gstbridge::from_c(stereo->views[1]), &stats);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Pose computation failed: %s",
+                        e.what()), (nullptr));
+      return GST_FLOW_ERROR;
+    }
+  }
+  GstPoscomPoseMeta *meta = attach_poses(buf, frame, poses, stats);
+  if (!stereo)
+    gst_poscom_pose_meta_add_reason(meta, "no-stereo-meta", 1);
+  if (!stats.reference_problem.empty())
+    GST_WARNING_OBJECT(self, "reference: %s", stats.reference_problem.c_str());
+  const guint64 rejected = stats.rejected_unknown_id +
+                           stats.rejected_triangulation + stats.rejected_rms +
+                           stats.rejected_reprojection;
+  GST_OBJECT_LOCK(self);
+  self->frames++;
+  self->located += poses.targets.size();
+  self->rejected += rejected;
+  if (!poses.targets.empty())
+    self->last_rms_mm = poses.targets.front().rms_mm;
+  GST_OBJECT_UNLOCK(self);
+  if (post) {
+    GstStructure *s = gst_poscom_pose_meta_to_structure(meta);
+    gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), nullptr);
+    gst_element_post_message(GST_ELEMENT(self),
+                             gst_message_new_element(GST_OBJECT(self), s));
+  }
+  return GST_FLOW_OK;
+}
+
+static void gst_poscom_locate_init(GstPoscomLocate *self) {
+  self->calibration = self->catalog = self->world_map = nullptr;
+  self->reference = nullptr;
+  self->max_rms_mm = DEFAULT_MAX_RMS_MM;
+  self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
+  self->post_messages = DEFAULT_POST_MESSAGES;
+  self->frames = self->located = self->rejected = 0;
+  self->last_rms_mm = 0.0;
+  self->state = new GstPoscomLocateState();
+  gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), TRUE);
+  gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
+}
+
+static void gst_poscom_locate_finalize(GObject *object) {
+  auto *self = GST_POSCOM_LOCATE(object);
+  g_free(self->calibration);
+  g_free(self->catalog);
+  g_free(self->world_map);
+  g_free(self->reference);
+  delete self->state;
+  G_OBJECT_CLASS(gst_poscom_locate_parent_class)->finalize(object);
+}
+
+static void install_properties(GObjectClass *oc) {
+  const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                              GST_PARAM_MUTABLE_PLAYING);
+  const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
+  g_object_class_install_property(oc, PROP_CALIBRATION, g_param_spec_string(
+      "calibration", "Calibration", "Stereo calibration file (required): "
+      "OpenCV YAML/JSON pinhole or dlt, or the thesis .txt coefficients",
+      nullptr, rw));
+  g_object_class_install_property(oc, PROP_CATALOG, g_param_spec_string(
+      "catalog", "Catalog", "Target catalog JSON file (empty: the thesis's "
+      "seven targets)", nullptr, rw));
+  g_object_class_install_property(oc, PROP_WORLD_MAP, g_param_spec_string(
+      "world-map", "World map", "Fixed targets of the cell (JSON); places the "
+      "rig in the cell frame", nullptr, rw));
+  g_object_class_install_property(oc, PROP_REFERENCE, g_param_spec_string(
+      "reference", "Reference", "Frame of the poses: left-camera, world, "
+      "model, a target id, or empty for automatic", nullptr, rw));
+  g_object_class_install_property(oc, PROP_MAX_RMS_MM, g_param_spec_double(
+      "max-rms-mm", "Maximum RMS", "Reject a target whose vertices miss the "
+      "fitted model by more than this (mm)", 0.0, 1000.0, DEFAULT_MAX_RMS_MM,
+      rw));
+  g_object_class_install_property(oc, PROP_MAX_REPROJECTION_PX,
+      g_param_spec_double("max-reprojection-px", "Maximum reprojection",
+      "Reject a target whose fitted model reprojects worse than this (px)",
+      0.0, 1000.0, DEFAULT_MAX_REPROJECTION_PX, rw));
+  g_object_class_install_property(oc, PROP_POST_MESSAGES, g_param_spec_boolean(
+      "post-messages", "Post messages", "Post a poscom-pose element message "
+      "per frame", DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(oc, PROP_FRAMES, g_param_spec_uint64(
+      "frames", "Frames", "Stereo frames processed", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_LOCATED, g_param_spec_uint64(
+      "located", "Located", "Target poses published", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_REJECTED, g_param_spec_uint64(
+      "rejected", "Rejected", "Paired targets rejected (id, triangulation, "
+      "RMS, reprojection)", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_LAST_RMS_MM, g_param_spec_double(
+      "last-rms-mm", "Last RMS", "RMS model fit of the first pose of the last "
+      "frame that had one (mm)", 0.0, G_MAXDOUBLE, 0.0, ro));
+}
+
+static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
+  auto *oc = G_OBJECT_CLASS(klass);
+  auto *ec = GST_ELEMENT_CLASS(klass);
+  auto *tc = GST_BASE_TRANSFORM_CLASS(klass);
+  oc->set_property = gst_poscom_locate_set_property;
+  oc->get_property = gst_poscom_locate_get_property;
+  oc->finalize = gst_poscom_locate_finalize;
+  install_properties(oc);
+  gst_element_class_add_static_pad_template(ec, &sink_template);
+  gst_element_class_add_static_pad_template(ec, &src_template);
+  gst_element_class_set_static_metadata(
+      ec, "POSCOM stereo pose", "Filter/Analyzer/Video",
+      "Triangulates paired targets and fits their 6-DoF poses",
+      "POSCOM developers");
+  tc->start = gst_poscom_locate_start;
+  tc->stop = gst_poscom_locate_stop;
+  tc->prepare_output_buffer = gst_poscom_locate_prepare_output_buffer;
+  tc->transform_ip = gst_poscom_locate_transform_ip;
+}

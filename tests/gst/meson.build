@@ -1,0 +1,1 @@
+# GStreamer element tests (filled in below).
