@@ -168,7 +168,7 @@ TEST(DltModel, MatchesTheRigItWasBuiltFrom) {
   const PinholeStereoModel rig(test::make_rig());
   DltStereo d = dlt_from_rig(rig);
   for (auto &c : d.cam)
-    c.df.fill(0), c.dg.fill(0);
+    c.set_order(3);
   const DltStereoModel dlt(d);
   for (const auto &X :
        test::box_points(50, {-300, -200, 700}, {300, 200, 1300}, 9))

@@ -10,15 +10,55 @@
 
 namespace poscom {
 
-std::array<double, 10> DltCamera::terms(double f, double g) {
-  return {1,     f,         g,         f * f,     f * g,
-          g * g, f * f * f, f * f * g, f * g * g, g * g * g};
+std::vector<double> DltCamera::terms(int order, double f, double g,
+                                     std::vector<double> *d_f,
+                                     std::vector<double> *d_g) {
+  std::vector<double> t(term_count(order)), tf, tg;
+  if (d_f || d_g) {
+    tf.resize(t.size());
+    tg.resize(t.size());
+  }
+  terms_into(order, f, g, t.data(), d_f ? tf.data() : nullptr,
+             d_g ? tg.data() : nullptr);
+  if (d_f)
+    *d_f = tf;
+  if (d_g)
+    *d_g = tg;
+  return t;
+}
+
+void DltCamera::terms_into(int order, double f, double g, double *t,
+                           double *d_f, double *d_g) {
+  // Powers once, no pow(): this runs inside every Newton step.
+  double fp[kMaxOrder + 2], gp[kMaxOrder + 2];
+  fp[0] = gp[0] = 1;
+  for (int k = 1; k <= order; ++k) {
+    fp[k] = fp[k - 1] * f;
+    gp[k] = gp[k - 1] * g;
+  }
+  int m = 0;
+  for (int n = 0; n <= order; ++n)
+    for (int j = 0; j <= n; ++j, ++m) {
+      const int i = n - j; // f^i g^j
+      t[m] = fp[i] * gp[j];
+      if (d_f)
+        d_f[m] = i ? i * fp[i - 1] * gp[j] : 0.0;
+      if (d_g)
+        d_g[m] = j ? j * fp[i] * gp[j - 1] : 0.0;
+    }
+}
+
+void DltCamera::set_order(int o) {
+  order = o;
+  df.assign(term_count(o), 0.0);
+  dg.assign(term_count(o), 0.0);
 }
 
 Eigen::Vector2d DltCamera::correct(const Eigen::Vector2d &fg) const {
-  const auto t = terms(fg.x(), fg.y());
+  double t[kMaxTerms];
+  terms_into(order, fg.x(), fg.y(), t);
   double F = fg.x(), G = fg.y();
-  for (int k = 0; k < 10; ++k) {
+  for (size_t k = 0; k < df.size(); ++k) {
     F += df[k] * t[k];
     G += dg[k] * t[k];
   }
@@ -28,22 +68,21 @@ Eigen::Vector2d DltCamera::correct(const Eigen::Vector2d &fg) const {
 std::optional<Eigen::Vector2d>
 DltCamera::uncorrect(const Eigen::Vector2d &FG) const {
   Eigen::Vector2d x = FG;
+  double t[kMaxTerms], tf[kMaxTerms], tg[kMaxTerms];
   for (int it = 0; it < 50; ++it) {
-    const Eigen::Vector2d r = correct(x) - FG;
-    if (r.squaredNorm() < 1e-30)
-      return x;
-    const double f = x.x(), g = x.y();
-    const double tf[10] = {0, 1,         0,         2 * f, g,
-                           0, 3 * f * f, 2 * f * g, g * g, 0};
-    const double tg[10] = {0,     0, 1,     0,         f,
-                           2 * g, 0, f * f, 2 * f * g, 3 * g * g};
+    terms_into(order, x.x(), x.y(), t, tf, tg);
+    Eigen::Vector2d r(x.x() - FG.x(), x.y() - FG.y());
     Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
-    for (int k = 0; k < 10; ++k) {
+    for (size_t k = 0; k < df.size(); ++k) {
+      r.x() += df[k] * t[k];
+      r.y() += dg[k] * t[k];
       J(0, 0) += df[k] * tf[k];
       J(0, 1) += df[k] * tg[k];
       J(1, 0) += dg[k] * tf[k];
       J(1, 1) += dg[k] * tg[k];
     }
+    if (r.squaredNorm() < 1e-30)
+      return x;
     if (std::abs(J.determinant()) < 1e-6)
       return std::nullopt; // the polynomial folds over here
     x -= J.inverse() * r;
@@ -142,8 +181,13 @@ DltStereoModel::DltStereoModel(DltStereo params, const std::string &source)
     const DltCamera &c = p_.cam[v];
     const std::string cam = "cam" + std::to_string(v + 1);
     check_finite(c.a.data(), 11, source, cam + "_dlt");
-    check_finite(c.df.data(), 10, source, cam + "_df");
-    check_finite(c.dg.data(), 10, source, cam + "_dg");
+    if (c.order < 0 || c.order > DltCamera::kMaxOrder ||
+        int(c.df.size()) != DltCamera::term_count(c.order) ||
+        int(c.dg.size()) != DltCamera::term_count(c.order))
+      throw Error(source + ": " + cam +
+                  "_df: coefficient count does not match lens_order");
+    check_finite(c.df.data(), int(c.df.size()), source, cam + "_df");
+    check_finite(c.dg.data(), int(c.dg.size()), source, cam + "_dg");
     check_finite(c.pixel_offset_px.data(), 2, source, cam + "_pixel_offset_px");
     check_finite(c.pixel_scale_px.data(), 2, source, cam + "_pixel_scale_px");
     if ((c.pixel_scale_px.array() == 0).any())
@@ -216,11 +260,18 @@ DltStereo read_dlt_stereo(const cv::FileStorage &fs,
   p.image_height = detail::read_int(fs, "image_height", source);
   get(fs, "world_offset_mm", source, p.world_offset_mm.data(), 3);
   get(fs, "world_scale_mm", source, p.world_scale_mm.data(), 3);
+  const int order = detail::has_key(fs, "lens_order")
+                        ? detail::read_int(fs, "lens_order", source)
+                        : 3;
+  if (order < 0 || order > 7)
+    throw Error(source + ": lens_order: must be 0..7");
+  const int nt = DltCamera::term_count(order);
   for (int v = 0; v < 2; ++v) {
     const std::string cam = "cam" + std::to_string(v + 1);
+    p.cam[v].set_order(order);
     get(fs, cam + "_dlt", source, p.cam[v].a);
-    get(fs, cam + "_df", source, p.cam[v].df);
-    get(fs, cam + "_dg", source, p.cam[v].dg);
+    get(fs, cam + "_df", source, p.cam[v].df.data(), nt);
+    get(fs, cam + "_dg", source, p.cam[v].dg.data(), nt);
     get(fs, cam + "_pixel_offset_px", source, p.cam[v].pixel_offset_px.data(),
         2);
     get(fs, cam + "_pixel_scale_px", source, p.cam[v].pixel_scale_px.data(), 2);
@@ -238,11 +289,12 @@ void write_dlt_stereo(cv::FileStorage &fs, const DltStereo &p) {
   fs << "image_width" << p.image_width << "image_height" << p.image_height;
   put(fs, "world_offset_mm", p.world_offset_mm.data(), 3);
   put(fs, "world_scale_mm", p.world_scale_mm.data(), 3);
+  fs << "lens_order" << p.cam[0].order;
   for (int v = 0; v < 2; ++v) {
     const std::string cam = "cam" + std::to_string(v + 1);
     put(fs, cam + "_dlt", p.cam[v].a);
-    put(fs, cam + "_df", p.cam[v].df);
-    put(fs, cam + "_dg", p.cam[v].dg);
+    put(fs, cam + "_df", p.cam[v].df.data(), int(p.cam[v].df.size()));
+    put(fs, cam + "_dg", p.cam[v].dg.data(), int(p.cam[v].dg.size()));
     put(fs, cam + "_pixel_offset_px", p.cam[v].pixel_offset_px.data(), 2);
     put(fs, cam + "_pixel_scale_px", p.cam[v].pixel_scale_px.data(), 2);
   }
@@ -285,8 +337,8 @@ DltStereo parse_thesis_coefficients(const std::string &text,
     const int r = 1 + 5 * v;
     DltCamera &c = p.cam[v];
     std::copy(M[r].begin(), M[r].end(), c.a.begin());
-    std::copy(M[r + 1].begin(), M[r + 1].end(), c.df.begin());
-    std::copy(M[r + 2].begin(), M[r + 2].end(), c.dg.begin());
+    c.df = M[r + 1];
+    c.dg = M[r + 2];
     c.pixel_offset_px = {M[r + 3][0], M[r + 4][0]};
     c.pixel_scale_px = {M[r + 3][1], M[r + 4][1]};
   }
@@ -298,6 +350,9 @@ DltStereo parse_thesis_coefficients(const std::string &text,
 }
 
 std::string thesis_coefficients_text(const DltStereo &p) {
+  if (p.cam[0].order != 3 || p.cam[1].order != 3)
+    throw Error("thesis coefficient file: lens_order: only the cubic (3) "
+                "fits the 15-row layout");
   std::ostringstream o;
   o << std::setprecision(17);
   const auto row = [&o](const double *v, int n) {

@@ -10,7 +10,10 @@
 // FileStorage fields (`model: dlt`):
 //   image_width, image_height
 //   world_offset_mm, world_scale_mm            (3 each: x, y, z)
-//   cam1_dlt (11: a0..a10), cam1_df, cam1_dg   (10 each)
+//   lens_order (optional, default 3: the thesis's cubic; higher orders use
+//               the same term pattern: for degree n = 0..order, f^(n-j) g^j,
+//               j = 0..n, i.e. (order+1)(order+2)/2 terms)
+//   cam1_dlt (11: a0..a10), cam1_df, cam1_dg   ((order+1)(order+2)/2 each)
 //   cam1_pixel_offset_px, cam1_pixel_scale_px  (2 each: f, g)
 //   cam2_... likewise.
 //
@@ -36,21 +39,35 @@
 
 #include <array>
 #include <opencv2/core/persistence.hpp>
+#include <vector>
 
 namespace poscom {
 
 struct DltCamera {
   /// a(0..10) of eq. 5.1/5.3 (normalised world -> corrected normalised px).
   std::array<double, 11> a{};
-  /// Correction polynomials of eq. 5.2/5.4 (normalised px).
-  std::array<double, 10> df{};
-  std::array<double, 10> dg{};
+  /// Polynomial order of the correction (thesis: 3).
+  int order = 3;
+  /// Correction polynomials of eq. 5.2/5.4 (normalised px), term_count().
+  std::vector<double> df = std::vector<double>(10, 0.0);
+  std::vector<double> dg = std::vector<double>(10, 0.0);
   /// f_n = (f_px - pixel_offset.x) / pixel_scale.x; likewise g.
   Eigen::Vector2d pixel_offset_px = Eigen::Vector2d::Zero();
   Eigen::Vector2d pixel_scale_px = Eigen::Vector2d::Ones();
 
-  /// The 10 polynomial terms at a normalised pixel.
-  static std::array<double, 10> terms(double f, double g);
+  static constexpr int kMaxOrder = 7;
+  static constexpr int kMaxTerms = (kMaxOrder + 1) * (kMaxOrder + 2) / 2;
+  static int term_count(int order) { return (order + 1) * (order + 2) / 2; }
+  /// The same into caller buffers (term_count(order) each), no allocation.
+  static void terms_into(int order, double f, double g, double *t,
+                         double *d_f = nullptr, double *d_g = nullptr);
+  /// The polynomial terms at a normalised pixel, and optionally their
+  /// derivatives in f and g.
+  static std::vector<double> terms(int order, double f, double g,
+                                   std::vector<double> *d_f = nullptr,
+                                   std::vector<double> *d_g = nullptr);
+  /// Set the order and zero the coefficients.
+  void set_order(int order);
   /// Measured normalised pixel -> corrected (F, G).
   Eigen::Vector2d correct(const Eigen::Vector2d &fg) const;
   /// Corrected (F, G) -> measured normalised pixel by Newton; nullopt when

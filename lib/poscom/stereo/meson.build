@@ -1,9 +1,14 @@
 # Sources of this area; each file is one idea.
 poscom_stereo_sources = files(
   'calibration_io.cpp',
+  'calibration_report.cpp',
+  'camera_fit.cpp',
+  'correspondences.cpp',
+  'dlt_calibration.cpp',
   'dlt_model.cpp',
   'fs_util.cpp',
   'locator.cpp',
+  'pinhole_calibration.cpp',
   'pinhole_model.cpp',
   'pose_fit.cpp',
   'rig_placement.cpp',

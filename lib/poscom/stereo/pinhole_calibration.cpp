@@ -1,0 +1,190 @@
+#include "poscom/stereo/pinhole_calibration.h"
+
+#include "poscom/core/error.h"
+#include "poscom/stereo/dlt_calibration.h"
+
+#include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+
+namespace poscom {
+
+namespace {
+
+// K of a linear DLT fit (RQ of the 3x3 part), skew dropped.
+cv::Mat dlt_intrinsics(const std::vector<Correspondence> &c, int view,
+                       const CalibrationOptions &o) {
+  Eigen::Vector3d lo = c[0].world_mm, hi = lo;
+  for (const auto &p : c) {
+    lo = lo.cwiseMin(p.world_mm);
+    hi = hi.cwiseMax(p.world_mm);
+  }
+  const Eigen::Vector3d off = 0.5 * (lo + hi), sc = 0.5 * (hi - lo);
+  const double half = 0.5 * std::max(o.image_width, o.image_height);
+  const Eigen::Vector2d poff(0.5 * (o.image_width - 1),
+                             0.5 * (o.image_height - 1));
+  std::vector<Eigen::Vector3d> Xn;
+  std::vector<Eigen::Vector2d> fn;
+  for (const auto &p : c) {
+    Xn.push_back((p.world_mm - off).cwiseQuotient(sc.cwiseMax(1e-6)));
+    fn.push_back((p.px[view] - poff) / half);
+  }
+  DltCamera cam;
+  cam.a = solve_linear_dlt(Xn, fn);
+  cam.pixel_offset_px = poff;
+  cam.pixel_scale_px = {half, half};
+  Eigen::Matrix4d W = Eigen::Matrix4d::Identity();
+  for (int k = 0; k < 3; ++k) {
+    W(k, k) = 1 / std::max(sc[k], 1e-6);
+    W(k, 3) = -off[k] / std::max(sc[k], 1e-6);
+  }
+  Eigen::Matrix<double, 3, 4> P =
+      cam.pixel_denormalisation() * dlt_matrix(cam) * W;
+  cv::Mat Pcv(3, 4, CV_64F), K, R, t;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 4; ++k)
+      Pcv.at<double>(r, k) = P(r, k);
+  cv::decomposeProjectionMatrix(Pcv, K, R, t);
+  K /= K.at<double>(2, 2);
+  K.at<double>(0, 1) = 0;
+  K.at<double>(0, 0) = std::abs(K.at<double>(0, 0));
+  K.at<double>(1, 1) = std::abs(K.at<double>(1, 1));
+  return K;
+}
+
+// theta = fx fy cx cy k1 k2 p1 p2 k3 rvec(3) tvec(3): camera from world.
+CameraFunction pinhole_function(int w, int h) {
+  return [w, h](const Eigen::VectorXd &th,
+                const Eigen::Vector3d &X) -> std::optional<Eigen::Vector2d> {
+    PinholeCamera c;
+    c.width = w;
+    c.height = h;
+    c.K << th[0], 0, th[2], 0, th[1], th[3], 0, 0, 1;
+    c.D << th[4], th[5], th[6], th[7], th[8];
+    const Eigen::Vector3d rv = th.segment<3>(9);
+    const Eigen::Matrix3d R =
+        rv.norm() > 0 ? Eigen::AngleAxisd(rv.norm(), rv.normalized()).matrix()
+                      : Eigen::Matrix3d::Identity();
+    return c.project(R * X + th.segment<3>(12));
+  };
+}
+
+Eigen::VectorXd pack(const cv::Mat &K, const cv::Mat &D, const cv::Mat &R,
+                     const cv::Mat &t) {
+  Eigen::VectorXd th(15);
+  th << K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
+      K.at<double>(1, 2), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0;
+  for (int k = 0; k < 5 && k < int(D.total()); ++k)
+    th[4 + k] = D.at<double>(k);
+  cv::Mat rv;
+  cv::Rodrigues(R, rv);
+  for (int k = 0; k < 3; ++k) {
+    th[9 + k] = rv.at<double>(k);
+    th[12 + k] = t.at<double>(k);
+  }
+  return th;
+}
+
+PinholeCamera to_camera(const cv::Mat &K, const cv::Mat &D, int w, int h) {
+  PinholeCamera c;
+  c.width = w;
+  c.height = h;
+  for (int r = 0; r < 3; ++r)
+    for (int k = 0; k < 3; ++k)
+      c.K(r, k) = K.at<double>(r, k);
+  for (int k = 0; k < 5; ++k)
+    c.D[k] = D.at<double>(k);
+  return c;
+}
+
+} // namespace
+
+PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
+                                     const CalibrationOptions &opts,
+                                     const std::string &source) {
+  validate_correspondences(c, opts, 12, true, source);
+  const cv::Size size(opts.image_width, opts.image_height);
+  std::vector<std::vector<cv::Point3f>> obj(1);
+  std::vector<std::vector<cv::Point2f>> img[2];
+  img[0].resize(1);
+  img[1].resize(1);
+  for (const auto &p : c) {
+    obj[0].emplace_back(float(p.world_mm.x()), float(p.world_mm.y()),
+                        float(p.world_mm.z()));
+    for (int v = 0; v < 2; ++v)
+      img[v][0].emplace_back(float(p.px[v].x()), float(p.px[v].y()));
+  }
+  cv::Mat K[2], D[2];
+  try {
+    for (int v = 0; v < 2; ++v) {
+      K[v] = dlt_intrinsics(c, v, opts);
+      D[v] = cv::Mat::zeros(5, 1, CV_64F);
+      std::vector<cv::Mat> rv, tv;
+      cv::calibrateCamera(obj, img[v], size, K[v], D[v], rv, tv,
+                          cv::CALIB_USE_INTRINSIC_GUESS);
+    }
+    cv::Mat R, T, E, F;
+    cv::stereoCalibrate(
+        obj, img[0], img[1], K[0], D[0], K[1], D[1], size, R, T, E, F,
+        cv::CALIB_USE_INTRINSIC_GUESS,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200,
+                         1e-12));
+    cv::Mat rv1, t1, R1;
+    cv::solvePnP(obj[0], img[0][0], K[0], D[0], rv1, t1, false,
+                 cv::SOLVEPNP_ITERATIVE);
+    cv::Rodrigues(rv1, R1);
+    PinholeCalibration out;
+    PinholeStereo &p = out.params;
+    p.left = to_camera(K[0], D[0], size.width, size.height);
+    p.right = to_camera(K[1], D[1], size.width, size.height);
+    Eigen::Isometry3d T_left_world = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < 3; ++k) {
+        p.R(r, k) = R.at<double>(r, k);
+        T_left_world.linear()(r, k) = R1.at<double>(r, k);
+      }
+      p.T[r] = T.at<double>(r);
+      T_left_world.translation()[r] = t1.at<double>(r);
+    }
+    p.world_from_left = T_left_world.inverse();
+    // Report on the stereo-consistent model, camera 2 placed through R, T.
+    const cv::Mat R2 = R * R1, t2 = R * t1 + T;
+    const Eigen::VectorXd th[2] = {pack(K[0], D[0], R1, t1),
+                                   pack(K[1], D[1], R2, t2)};
+    CalibrationReport &rep = out.report;
+    rep.model = "pinhole";
+    rep.points = int(c.size());
+    std::vector<Eigen::Vector3d> X;
+    for (const auto &q : c)
+      X.push_back(q.world_mm);
+    rep.volume_min_mm = rep.volume_max_mm = X[0];
+    for (const auto &x : X) {
+      rep.volume_min_mm = rep.volume_min_mm.cwiseMin(x);
+      rep.volume_max_mm = rep.volume_max_mm.cwiseMax(x);
+    }
+    std::array<CameraFunction, 2> fns;
+    std::array<Eigen::VectorXd, 2> ths{th[0], th[1]};
+    std::array<Eigen::MatrixXd, 2> cov;
+    for (int v = 0; v < 2; ++v) {
+      std::vector<Eigen::Vector2d> px;
+      for (const auto &q : c)
+        px.push_back(q.px[v]);
+      fns[v] = pinhole_function(size.width, size.height);
+      CameraReport &cr = rep.cameras[v];
+      fill_camera_report(fns[v], ths[v], X, px, opts.outlier_sigma, cr);
+      cr.staged_rms_px = cr.rms_px;
+      cr.param_names = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2",
+                        "k3", "rx", "ry", "rz", "tx", "ty", "tz"};
+      cov[v] = parameter_covariance(fns[v], ths[v], X, px);
+      cr.param_stddev = cov[v].diagonal().cwiseMax(0).cwiseSqrt();
+    }
+    predict_3d_uncertainty(fns, ths, cov, opts.uncertainty_grid, size.width,
+                           size.height, rep);
+    PinholeStereoModel check(p, source);
+    return out;
+  } catch (const cv::Exception &e) {
+    throw Error(source + ": pinhole calibration: OpenCV failed (" +
+                std::string(e.err) + ")");
+  }
+}
+
+} // namespace poscom
