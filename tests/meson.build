@@ -14,6 +14,7 @@ subdir('render')
 subdir('detect')
 subdir('stereo')
 subdir('train')
+subdir('fuzz')
 if fs.is_dir('gst') and gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif

@@ -182,7 +182,7 @@ Catalog parse_catalog_json(const std::string &text, const std::string &source) {
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error &e) {
+  } catch (const json::exception &e) {
     throw Error(source + ": not valid JSON: " + e.what());
   }
   if (!doc.is_object())
