@@ -8,6 +8,7 @@
 #include "poscom/render/scene.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -114,6 +115,36 @@ inline int unmatched_detections(const std::vector<TargetTruth> &truth,
     n += !ok;
   }
   return n;
+}
+
+} // namespace poscom::test
+
+namespace poscom::test {
+
+/// Seven catalog targets on a 4-3 grid at random in-plane rotation and
+/// tilt, distance in [z_min, z_max] mm, one camera.
+inline Scene random_seven(const PinholeCamera &cam, std::mt19937_64 &rng,
+                          double tilt_max_deg, double z_min, double z_max,
+                          double reflectance = 0.85) {
+  Scene s = one_camera_scene(cam);
+  const Catalog cat = Catalog::thesis_default();
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<int> order = {0, 1, 2, 3, 4, 5, 6};
+  std::shuffle(order.begin(), order.end(), rng);
+  for (int i = 0; i < 7; ++i) {
+    const double z = z_min + (z_max - z_min) * u(rng);
+    // Grid cells in normalised coordinates, jittered a little.
+    const double gx = (i < 4 ? -0.33 + 0.22 * i : -0.22 + 0.22 * (i - 4)) +
+                      0.02 * (u(rng) - 0.5);
+    const double gy = (i < 4 ? -0.15 : 0.17) + 0.02 * (u(rng) - 0.5);
+    const double inplane = 360 * u(rng), tilt = tilt_max_deg * u(rng),
+                 axis = 360 * u(rng);
+    s.targets.push_back(
+        make_target(cat.entries()[order[i]],
+                    card_pose({gx * z, gy * z, z}, inplane, tilt, axis),
+                    reflectance));
+  }
+  return s;
 }
 
 } // namespace poscom::test

@@ -4,7 +4,6 @@
 #include "poscom/core/error.h"
 
 #include <gtest/gtest.h>
-#include <opencv2/imgcodecs.hpp>
 
 namespace poscom {
 namespace {
@@ -34,8 +33,6 @@ TEST(Detector, FindsSevenTargets) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     const Scene s = seven_targets(false, 40, seed);
     const RenderedView v = render_view(s, 0);
-    if (seed == 1)
-      cv::imwrite("/tmp/detect_dbg.png", v.image);
     DetectorStats st;
     const ViewDetections d = det.detect(v.image, &st);
     printf("seeds %d traced-skip %d segs %d stripes %d hyps %d quick %d "

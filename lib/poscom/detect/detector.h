@@ -60,7 +60,7 @@ struct DetectorOptions {
   // Fine search.
   /// Half width (px, along the normal) of the blurred edge transition;
   /// profile levels are taken beyond it. Covers blur sigma up to ~0.9 px.
-  double edge_halfwidth_px = 2.5;
+  double edge_halfwidth_px = 2.0;
   /// Minimum step between the side levels (linear intensity).
   double min_contrast = 0.012;
   /// A traced point may be this far (px) from the position predicted by
@@ -68,13 +68,16 @@ struct DetectorOptions {
   double trace_max_deviation_px = 1.0;
   /// A traced point's ratio may differ this much from the seed's.
   double trace_ratio_tolerance = 0.12;
+  /// A traced point's side levels may differ this much (fraction of the
+  /// bright level) from the running levels of the edge.
+  double trace_level_tolerance = 0.1;
   /// Consecutive failed steps that end a trace (bridges small defects).
   int trace_max_gap = 2;
   /// Segments with fewer points are dropped.
   int min_segment_points = 8;
   /// Side levels are averaged over this many neighbouring points (each
   /// way) before the sub-pixel position is computed: less noise.
-  int level_smoothing_points = 4;
+  int level_smoothing_points = 20;
   /// Linear level above which a pixel counts as saturated (no ratio).
   double saturation_level = 0.985;
 

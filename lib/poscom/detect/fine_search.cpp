@@ -55,6 +55,9 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
   double a_last = seed.a;
   int b_last = seed.b, misses = 0;
   std::deque<std::pair<int, double>> recent{{seed.b, seed.a}};
+  // Running side levels: a profile whose levels jump (a corner, another
+  // edge in the window) ends the walk instead of bending the line.
+  float ml = seed.left, mr = seed.right;
   for (int b = seed.b + dir;; b += dir) {
     const double a_pred = a_last + slope * (b - b_last);
     Profile p;
@@ -62,7 +65,9 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
                     (p.right > p.left) == rising &&
                     std::abs(p.a - a_pred) <= o.trace_max_deviation_px &&
                     std::abs(ratio_of(p.left, p.right) - ref_ratio) <=
-                        o.trace_ratio_tolerance;
+                        o.trace_ratio_tolerance &&
+                    std::abs(p.left - ml) <= o.trace_level_tolerance * std::max(ml, mr) &&
+                    std::abs(p.right - mr) <= o.trace_level_tolerance * std::max(ml, mr);
     if (!ok) {
       if (++misses > o.trace_max_gap || b < 0 || b >= img.size_b(axis))
         break;
@@ -70,6 +75,8 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
     }
     misses = 0;
     out.push_back(p);
+    ml += 0.25f * (p.left - ml);
+    mr += 0.25f * (p.right - mr);
     a_last = p.a;
     b_last = b;
     recent.emplace_back(b, p.a);
@@ -89,16 +96,19 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
                           const DetectorOptions &o, EdgeSegment &seg) {
   const int n = static_cast<int>(prof.size()), m = o.level_smoothing_points;
   seg.points.reserve(n);
+  std::vector<float> ls, rs;
   for (int i = 0; i < n; ++i) {
-    float l = 0, r = 0;
-    int cnt = 0;
+    // Median, not mean: profiles near a corner or a shadow boundary see
+    // other levels and must not leak into their neighbours.
+    ls.clear();
+    rs.clear();
     for (int j = std::max(0, i - m); j <= std::min(n - 1, i + m); ++j) {
-      l += prof[j].left;
-      r += prof[j].right;
-      ++cnt;
+      ls.push_back(prof[j].left);
+      rs.push_back(prof[j].right);
     }
-    l /= cnt;
-    r /= cnt;
+    std::nth_element(ls.begin(), ls.begin() + ls.size() / 2, ls.end());
+    std::nth_element(rs.begin(), rs.begin() + rs.size() / 2, rs.end());
+    const float l = ls[ls.size() / 2], r = rs[rs.size() / 2];
     const double a = edge_position(prof[i], l, r);
     EdgePoint e;
     e.px = axis == 0 ? Eigen::Vector2d(a, prof[i].b)
