@@ -4,6 +4,8 @@
 #include "poscom/render/image_polygon_paint.h"
 
 #include <cmath>
+#include <filesystem>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -12,7 +14,7 @@ namespace poscom {
 
 namespace {
 
-cv::Mat photo_reflectance(const std::string &path, int width, int height) {
+cv::Mat load_photo_reflectance(const std::string &path, int width, int height) {
   cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
   if (img.empty())
     throw Error(path + ": background_image: cannot read as an image");
@@ -22,6 +24,24 @@ cv::Mat photo_reflectance(const std::string &path, int width, int height) {
   cv::resize(f, out, cv::Size(width, height), 0, 0,
              f.cols > width ? cv::INTER_AREA : cv::INTER_LINEAR);
   return out;
+}
+
+/// The last photograph loaded, so a sequence of renders reads it once.
+cv::Mat photo_reflectance(const std::string &path, int width, int height) {
+  static std::mutex mutex;
+  static std::string cached_path;
+  static std::filesystem::file_time_type cached_time;
+  static cv::Mat cached;
+  std::error_code ec;
+  const auto time = std::filesystem::last_write_time(path, ec);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (ec || cached_path != path || cached_time != time ||
+      cached.cols != width || cached.rows != height) {
+    cached = load_photo_reflectance(path, width, height);
+    cached_path = path;
+    cached_time = time;
+  }
+  return cached.clone();
 }
 
 } // namespace
