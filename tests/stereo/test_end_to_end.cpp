@@ -1,0 +1,112 @@
+// End to end on rendered stereo frames of the default cell (1 m, baseline
+// 300 mm, f ~1500 px): renderer -> detector -> stereo matching -> pose.
+#include "poscom/detect/detector.h"
+#include "poscom/render/scene.h"
+#include "poscom/stereo/locator.h"
+#include "poscom/stereo/pinhole_model.h"
+
+#include <cstdio>
+#include <gtest/gtest.h>
+
+using namespace poscom;
+
+namespace {
+
+std::shared_ptr<const StereoModel> true_model(const Scene &s) {
+  PinholeStereo p;
+  p.left = s.cameras[0].intrinsics;
+  p.right = s.cameras[1].intrinsics;
+  const Eigen::Isometry3d T = right_from_left(s);
+  p.R = T.linear();
+  p.T = T.translation();
+  return std::make_shared<PinholeStereoModel>(p);
+}
+
+const RenderTarget *truth_of(const Scene &s, int id) {
+  for (const auto &t : s.targets)
+    if (t.id == id)
+      return &t;
+  return nullptr;
+}
+
+// Angle between two orientations modulo the target's half turn (deg).
+double angle_mod_half_turn_deg(const Eigen::Matrix3d &a,
+                               const Eigen::Matrix3d &b) {
+  const Eigen::Matrix3d Rz = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  const double e0 = Eigen::AngleAxisd(a.transpose() * b).angle();
+  const double e1 = Eigen::AngleAxisd(a.transpose() * b * Rz).angle();
+  return std::min(e0, e1) * 180 / M_PI;
+}
+
+struct Figures {
+  double centre_ss = 0, angle_ss = 0, worst_centre = 0, worst_angle = 0;
+  int poses = 0, mismatched = 0, expected = 0;
+};
+
+void run_frame(const Scene &scene, const Locator &loc, Figures &f) {
+  ViewDetections det[2];
+  for (int v = 0; v < 2; ++v) {
+    DetectorOptions o;
+    o.camera = scene.cameras[v].intrinsics;
+    const Detector detector(Catalog::thesis_default(), o);
+    det[v] = detector.detect(render_view(scene, v).image);
+  }
+  // Ground truth: which target is in both views.
+  const auto t0 = project_truth(scene, 0), t1 = project_truth(scene, 1);
+  for (size_t i = 0; i < t0.size(); ++i)
+    f.expected += t0[i].in_view && t1[i].in_view;
+  // Mismatch check at the pair level: a pair's left and right detections
+  // must image the same true target (centres within 3 px of its truth).
+  const auto pairs = match_stereo(loc.model(), det[0], det[1]);
+  for (const auto &p : pairs) {
+    bool ok = false;
+    for (size_t i = 0; i < t0.size(); ++i)
+      if (t0[i].id == p.id &&
+          (t0[i].center_px - det[0].targets[p.left_index].center_px).norm() <
+              3 &&
+          (t1[i].center_px - det[1].targets[p.right_index].center_px).norm() <
+              3)
+        ok = true;
+    f.mismatched += !ok;
+  }
+  LocateStats st;
+  const FramePoses poses = loc.locate(det[0], det[1], &st);
+  for (const auto &p : poses.targets) {
+    const RenderTarget *t = truth_of(scene, p.id);
+    ASSERT_TRUE(t);
+    const double dc =
+        (p.position_mm() - t->T_world_target.translation()).norm();
+    const double da =
+        angle_mod_half_turn_deg(p.rotation(), t->T_world_target.linear());
+    f.centre_ss += dc * dc;
+    f.angle_ss += da * da;
+    f.worst_centre = std::max(f.worst_centre, dc);
+    f.worst_angle = std::max(f.worst_angle, da);
+    ++f.poses;
+  }
+}
+
+} // namespace
+
+TEST(EndToEnd, DefaultCellPoses) {
+  const Scene base = make_default_cell();
+  const auto model = true_model(base);
+  const Locator loc(model, Catalog::thesis_default());
+  Figures f;
+  for (int frame = 0; frame < 6; ++frame) {
+    Scene s = cell_at_frame(base, frame * 7);
+    s.conditions.read_noise_dn = 1.0; // a real sensor's floor
+    run_frame(s, loc, f);
+  }
+  const double centre_rms = std::sqrt(f.centre_ss / std::max(1, f.poses));
+  const double angle_rms = std::sqrt(f.angle_ss / std::max(1, f.poses));
+  std::printf("end to end: %d poses of %d targets in both views, %d "
+              "mismatched pairs; centre rms %.4f mm (worst %.4f), orientation "
+              "rms %.4f deg (worst %.4f)\n",
+              f.poses, f.expected, f.mismatched, centre_rms, f.worst_centre,
+              angle_rms, f.worst_angle);
+  EXPECT_EQ(f.mismatched, 0);
+  EXPECT_GE(f.poses, f.expected * 9 / 10);
+  EXPECT_LE(centre_rms, 0.10);
+  EXPECT_LE(angle_rms, 0.05);
+}
