@@ -61,7 +61,7 @@ TEST(DefaultCell, RigAndCatalog) {
 }
 
 TEST(DefaultCell, AllTargetsInBothViewsWithoutOverlap) {
-  for (int frame : {0, 17, 33, 50}) {
+  for (int frame = 0; frame < 120; ++frame) {
     const Scene s = cell_at_frame(make_default_cell(), frame);
     for (int view = 0; view < 2; ++view) {
       const auto truth = project_truth(s, view);

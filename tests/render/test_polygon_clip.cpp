@@ -1,7 +1,9 @@
 // The box filter's building blocks: shoelace area and rectangle clipping.
+#include "poscom/core/error.h"
 #include "poscom/render/image_polygon_paint.h"
 #include "poscom/render/polygon_clip.h"
 
+#include <cmath>
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <random>
@@ -87,6 +89,17 @@ TEST(PolygonPaint, PolygonOutsideImageOrDegenerateDoesNothing) {
                 PaintMode::kReplace);
   paint_polygon(img, {{1, 1}, {5, 5}}, 1.0, PaintMode::kReplace);
   EXPECT_NEAR(cv::sum(img)[0], 0.5 * 2500, 1e-6);
+}
+
+TEST(PolygonPaint, HugeCoordinatesAreClippedNonFiniteThrow) {
+  cv::Mat img(50, 40, CV_32F, cv::Scalar(0));
+  // Left half of the image, the polygon reaching far off it.
+  paint_polygon(img, {{-1e9, -1e9}, {19.5, -1e9}, {19.5, 1e9}, {-1e9, 1e9}},
+                1.0, PaintMode::kReplace);
+  EXPECT_NEAR(cv::sum(img)[0], 20 * 50, 1e-6);
+  EXPECT_THROW(
+      paint_polygon(img, {{0, 0}, {NAN, 1}, {5, 5}}, 1.0, PaintMode::kReplace),
+      Error);
 }
 
 } // namespace

@@ -25,15 +25,34 @@ struct EdgeCase {
   double inplane_deg, tilt_x_deg, tilt_y_deg;
 };
 
-/// Pixel x where the target-plane line u = u0 crosses image row `row`.
+/// A straight stripe edge in the target plane: base + t dir, |t| <= half,
+/// scanned across image axis `along` (0: along rows for near-vertical
+/// edges, 1: down columns for near-horizontal ones); `bright_first` when
+/// the bright side comes first along that axis.
+struct PlaneEdge {
+  Eigen::Vector2d base, dir;
+  double half;
+  int along;
+  bool bright_first;
+};
+
+Eigen::Vector2d project_plane(const RenderCamera &cam,
+                              const Eigen::Isometry3d &T,
+                              const Eigen::Vector2d &p) {
+  return *cam.intrinsics.project(T * Eigen::Vector3d(p.x(), p.y(), 0));
+}
+
+/// Image coordinate (along `e.along`) where the projected edge crosses the
+/// line {other coordinate = line}, by bisection on the edge parameter.
 double analytic_crossing(const RenderCamera &cam, const Eigen::Isometry3d &T,
-                         double u0, double v_lo, double v_hi, double row) {
-  auto y_at = [&](double v) {
-    return cam.intrinsics.project(T * Eigen::Vector3d(u0, v, 0))->y() - row;
+                         const PlaneEdge &e, double line) {
+  const int other = 1 - e.along;
+  auto f = [&](double t) {
+    return project_plane(cam, T, e.base + t * e.dir)[other] - line;
   };
-  double a = v_lo, b = v_hi, fa = y_at(a);
+  double a = -e.half, b = e.half, fa = f(a);
   for (int it = 0; it < 200 && b - a > 1e-13; ++it) {
-    const double m = 0.5 * (a + b), fm = y_at(m);
+    const double m = 0.5 * (a + b), fm = f(m);
     if ((fm < 0) == (fa < 0)) {
       a = m;
       fa = fm;
@@ -41,16 +60,17 @@ double analytic_crossing(const RenderCamera &cam, const Eigen::Isometry3d &T,
       b = m;
     }
   }
-  return cam.intrinsics.project(T * Eigen::Vector3d(u0, 0.5 * (a + b), 0))->x();
+  return project_plane(cam, T, e.base + 0.5 * (a + b) * e.dir)[e.along];
 }
 
 struct EdgeErrors {
   double rms = 0, max = 0;
-  int rows = 0;
+  int lines = 0;
 };
 
-/// Row integrals across the four near-vertical stripe edges of the target,
-/// from `image` normalised by the bright and dark levels.
+/// Integrals across the stripe edges of the target (the 4 long edges by
+/// rows, the 4 short ones by columns) from `image` normalised by the bright
+/// and dark levels: sum of the normalised step = edge - window start.
 template <typename Pixel>
 EdgeErrors measure_edges(const Scene &s, const cv::Mat &image, double bright,
                          double dark) {
@@ -60,41 +80,51 @@ EdgeErrors measure_edges(const Scene &s, const cv::Mat &image, double bright,
   const TargetGeometry &g = t.geometry;
   const double w = g.stripe_width_mm, gap = g.gap_mm / 2,
                hl = g.stripe_length_mm / 2;
-  // Edge abscissa and whether the bright side is on the left in the image.
-  const std::pair<double, bool> edges[4] = {
-      {-gap - w, true}, {-gap, false}, {gap, true}, {gap + w, false}};
+  const Eigen::Vector2d ex(1, 0), ey(0, 1);
+  // Seen face-on with small in-plane turns: target x right, y up.
+  std::vector<PlaneEdge> edges = {{{-gap - w, 0}, ey, hl, 0, true},
+                                  {{-gap, 0}, ey, hl, 0, false},
+                                  {{gap, 0}, ey, hl, 0, true},
+                                  {{gap + w, 0}, ey, hl, 0, false}};
+  for (double xc : {-gap - w / 2, gap + w / 2}) {
+    edges.push_back({{xc, hl}, ex, w / 2, 1, true});   // surround above
+    edges.push_back({{xc, -hl}, ex, w / 2, 1, false}); // surround below
+  }
   EdgeErrors e;
   double sum2 = 0;
   const int half_window = 12;
-  for (const auto &[u0, bright_left] : edges) {
-    const double ya =
-        cam.intrinsics.project(T * Eigen::Vector3d(u0, -0.8 * hl, 0))->y();
-    const double yb =
-        cam.intrinsics.project(T * Eigen::Vector3d(u0, 0.8 * hl, 0))->y();
-    for (int row = int(std::ceil(std::min(ya, yb)));
-         row <= int(std::floor(std::max(ya, yb))); ++row) {
-      const double x_true = analytic_crossing(cam, T, u0, -hl, hl, row);
-      const int a = int(std::lround(x_true)) - half_window;
-      const int b = int(std::lround(x_true)) + half_window;
+  for (const PlaneEdge &edge : edges) {
+    // Lines crossing the middle 70 % of the edge.
+    const int other = 1 - edge.along;
+    const double la =
+        project_plane(cam, T, edge.base - 0.7 * edge.half * edge.dir)[other];
+    const double lb =
+        project_plane(cam, T, edge.base + 0.7 * edge.half * edge.dir)[other];
+    for (int line = int(std::ceil(std::min(la, lb)));
+         line <= int(std::floor(std::max(la, lb))); ++line) {
+      const double truth = analytic_crossing(cam, T, edge, line);
+      const int a = int(std::lround(truth)) - half_window;
+      const int b = int(std::lround(truth)) + half_window;
       double sum = 0;
       for (int i = a; i <= b; ++i) {
-        const double n =
-            (double(image.at<Pixel>(row, i)) - dark) / (bright - dark);
-        sum += bright_left ? n : 1 - n;
+        const Pixel v = edge.along == 0 ? image.at<Pixel>(line, i)
+                                        : image.at<Pixel>(i, line);
+        const double n = (double(v) - dark) / (bright - dark);
+        sum += edge.bright_first ? n : 1 - n;
       }
-      const double err = (a - 0.5 + sum) - x_true;
+      const double err = (a - 0.5 + sum) - truth;
       sum2 += err * err;
       e.max = std::max(e.max, std::abs(err));
-      ++e.rows;
+      ++e.lines;
     }
   }
-  e.rms = std::sqrt(sum2 / std::max(1, e.rows));
+  e.rms = std::sqrt(sum2 / std::max(1, e.lines));
   return e;
 }
 
 class EdgePlacement : public ::testing::TestWithParam<EdgeCase> {};
 
-TEST_P(EdgePlacement, RowIntegralFindsProjectedEdgeWithin5mpx) {
+TEST_P(EdgePlacement, LineIntegralFindsProjectedEdgeWithin5mpx) {
   const EdgeCase &c = GetParam();
   Scene s;
   s.cameras = {test_camera(c.k1)};
@@ -108,10 +138,10 @@ TEST_P(EdgePlacement, RowIntegralFindsProjectedEdgeWithin5mpx) {
   const EdgeErrors q16 =
       measure_edges<uint16_t>(s, v.image, 65535 * card, 65535 * card * 0.4);
   std::printf(
-      "[edge %s] rows %d  float: rms %.6f max %.6f px  16-bit: rms %.6f "
+      "[edge %s] lines %d  float: rms %.6f max %.6f px  16-bit: rms %.6f "
       "max %.6f px\n",
-      c.name, lin.rows, lin.rms, lin.max, q16.rms, q16.max);
-  EXPECT_GT(lin.rows, 100);
+      c.name, lin.lines, lin.rms, lin.max, q16.rms, q16.max);
+  EXPECT_GT(lin.lines, 100);
   EXPECT_LE(lin.max, 0.005);
   EXPECT_LE(q16.max, 0.005);
 }
@@ -204,6 +234,36 @@ TEST(RenderView, InteriorLevelsAreExactReflectances) {
   EXPECT_EQ(v.image.type(), CV_16UC1);
   EXPECT_GT(v.stats.pixels_clipped, 0);
   EXPECT_GT(v.stats.pixels_visited, v.stats.pixels_clipped);
+}
+
+TEST(RenderView, LightOnDarkSwapsStripeAndSurround) {
+  Scene s;
+  s.cameras = {test_camera()};
+  s.targets = {test_target(1, 0.25, facing_pose({0, 0, 1000}, 0))};
+  s.targets[0].polarity = Polarity::kLightOnDark;
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  const auto &tr = v.truth[0];
+  const Eigen::Vector2d s0 = 0.25 * (tr.vertices_px[0] + tr.vertices_px[1] +
+                                     tr.vertices_px[2] + tr.vertices_px[3]);
+  auto at = [&](const Eigen::Vector2d &p) {
+    return v.linear.at<float>(int(std::lround(p.y())), int(std::lround(p.x())));
+  };
+  EXPECT_NEAR(at(s0), 0.85, 1e-6);
+  EXPECT_NEAR(at(tr.center_px), 0.85 * 0.25, 1e-6);
+  EXPECT_NEAR(at(tr.center_px + Eigen::Vector2d(0, -60)), 0.85 * 0.25, 1e-6);
+}
+
+TEST(RenderView, BadTargetThrowsNamingIt) {
+  Scene s;
+  s.cameras = {test_camera()};
+  s.targets = {test_target(7, 1.5, facing_pose({0, 0, 1000}, 0))};
+  try {
+    render_view(s, 0);
+    FAIL() << "no throw";
+  } catch (const Error &e) {
+    EXPECT_EQ(std::string(e.what()), "target 7: ratio: must be in (0, 1]");
+  }
 }
 
 TEST(RenderView, BackOfCardIsUniformCard) {

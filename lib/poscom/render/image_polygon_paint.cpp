@@ -1,5 +1,6 @@
 #include "poscom/render/image_polygon_paint.h"
 
+#include "poscom/core/error.h"
 #include "poscom/render/polygon_clip.h"
 
 #include <algorithm>
@@ -19,8 +20,20 @@ inline void apply(float &v, double c, double factor, PaintMode mode) {
 
 } // namespace
 
-void paint_polygon(cv::Mat &image, const std::vector<Eigen::Vector2d> &poly,
+void paint_polygon(cv::Mat &image, const std::vector<Eigen::Vector2d> &polygon,
                    double factor, PaintMode mode) {
+  if (polygon.size() < 3)
+    return;
+  for (const auto &v : polygon)
+    if (!v.allFinite())
+      throw Error("polygon: vertices_px: must be finite");
+  if (!std::isfinite(factor))
+    throw Error("polygon: factor: must be finite");
+  // Cut away what lies off the image first: keeps the fill's fixed-point
+  // coordinates small whatever the caller passes.
+  std::vector<Eigen::Vector2d> poly, scratch;
+  clip_polygon(polygon.data(), int(polygon.size()),
+               {-3.0, -3.0, image.cols + 2.0, image.rows + 2.0}, poly, scratch);
   if (poly.size() < 3)
     return;
   const int n = int(poly.size());

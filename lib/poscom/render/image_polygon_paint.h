@@ -15,7 +15,7 @@ enum class PaintMode {
 };
 
 /// Paint a simple polygon (pixel coordinates, pixel centres at integers)
-/// into a CV_32FC1 image.
+/// into a CV_32FC1 image. Throws poscom::Error on non-finite input.
 void paint_polygon(cv::Mat &image, const std::vector<Eigen::Vector2d> &poly,
                    double factor, PaintMode mode);
 

@@ -36,14 +36,20 @@ void clip_half_plane(const std::vector<Eigen::Vector2d> &in,
 
 } // namespace
 
-double clipped_area(const Eigen::Vector2d *pts, int n, const AxisRect &rect,
-                    std::vector<Eigen::Vector2d> &a,
-                    std::vector<Eigen::Vector2d> &b) {
+void clip_polygon(const Eigen::Vector2d *pts, int n, const AxisRect &rect,
+                  std::vector<Eigen::Vector2d> &a,
+                  std::vector<Eigen::Vector2d> &b) {
   a.assign(pts, pts + n);
   clip_half_plane(a, b, 0, rect.x0, 1);
   clip_half_plane(b, a, 0, rect.x1, -1);
   clip_half_plane(a, b, 1, rect.y0, 1);
   clip_half_plane(b, a, 1, rect.y1, -1);
+}
+
+double clipped_area(const Eigen::Vector2d *pts, int n, const AxisRect &rect,
+                    std::vector<Eigen::Vector2d> &a,
+                    std::vector<Eigen::Vector2d> &b) {
+  clip_polygon(pts, n, rect, a, b);
   if (a.size() < 3)
     return 0;
   return std::abs(polygon_area(a.data(), static_cast<int>(a.size())));

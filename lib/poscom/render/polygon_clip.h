@@ -16,6 +16,12 @@ struct AxisRect {
 /// Signed shoelace area (positive when counter-clockwise in x-right, y-up).
 double polygon_area(const Eigen::Vector2d *pts, int n);
 
+/// The part of the polygon (pts, n) inside `rect`, left in `a` (`b` is
+/// scratch); fewer than 3 points when nothing is inside.
+void clip_polygon(const Eigen::Vector2d *pts, int n, const AxisRect &rect,
+                  std::vector<Eigen::Vector2d> &a,
+                  std::vector<Eigen::Vector2d> &b);
+
 /// Area of the part of the polygon (pts, n) inside `rect`, >= 0. The polygon
 /// may have either orientation and need not be convex (clipping a simple
 /// polygon by a convex window keeps its area right). `a`, `b` are scratch

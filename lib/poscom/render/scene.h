@@ -4,6 +4,7 @@
 // them on a noise-free render).
 #pragma once
 
+#include "poscom/core/catalog.h"
 #include "poscom/core/detection.h"
 #include "poscom/core/pinhole.h"
 #include "poscom/core/target.h"
@@ -30,7 +31,10 @@ struct RenderTarget {
   double ratio = 0.5;
   TargetGeometry geometry;
   /// Reflectance of the card (surround and gap); stripes are ratio * this.
+  /// Light-on-dark: the stripes have this reflectance and the surround and
+  /// gap ratio * this (the catalog's ratio stays in (0, 1) either way).
   double card_reflectance = 0.85;
+  Polarity polarity = Polarity::kDarkOnLight;
   /// Target frame in the world: X_world = T_world_target * X_target.
   Eigen::Isometry3d T_world_target = Eigen::Isometry3d::Identity();
   /// Optional surface texture (a generated target PNG, linear reflectance

@@ -131,6 +131,68 @@ cv::Mat texture_as_float(const RenderTarget &t) {
 
 } // namespace
 
+namespace {
+
+void validate_target(const RenderTarget &target) {
+  const std::string what = "target " + std::to_string(target.id);
+  if (!target.geometry.valid())
+    throw Error(what + ": geometry: sizes must be positive and finite");
+  if (!(target.ratio > 0 && target.ratio <= 1))
+    throw Error(what + ": ratio: must be in (0, 1]");
+  if (!(target.card_reflectance >= 0 && target.card_reflectance <= 1))
+    throw Error(what + ": card_reflectance: must be in [0, 1]");
+  if (!target.T_world_target.matrix().allFinite())
+    throw Error(what + ": T_world_target: must be finite");
+}
+
+/// What one card looks like: reflectances of its regions or its texture.
+struct CardShader {
+  CardRegions regions;
+  bool stripes = false; // printed face toward the camera, no texture
+  float surround = 0, stripe = 0, back = 0;
+  cv::Mat texture;
+  double texture_mm_per_px = 0;
+  int supersampling = 8;
+
+  CardShader(const RenderTarget &t, bool facing, int ss)
+      : regions(card_regions(t.geometry)), supersampling(ss) {
+    const float dark = float(t.card_reflectance * t.ratio);
+    const float bright = float(t.card_reflectance);
+    const bool light_on_dark = t.polarity == Polarity::kLightOnDark;
+    surround = light_on_dark ? dark : bright;
+    stripe = light_on_dark ? bright : dark;
+    back = bright; // plain card stock
+    if (facing)
+      texture = texture_as_float(t);
+    texture_mm_per_px =
+        texture.empty() ? 0
+        : t.texture_mm_per_px > 0
+            ? t.texture_mm_per_px
+            : (regions.card.x1 - regions.card.x0) / texture.cols;
+    stripes = facing && texture.empty();
+  }
+
+  /// Mean reflectance over the covered card part of footprint q (area,
+  /// bounding box qb); the caller blends it by the card fraction.
+  float surface(const Eigen::Vector2d *q, double area, const AxisRect &qb,
+                double f_card, std::vector<Eigen::Vector2d> &sa,
+                std::vector<Eigen::Vector2d> &sb, bool *clipped) const {
+    if (stripes) {
+      const double f_stripe =
+          covered_fraction(q, 4, area, qb, regions.stripe0, sa, sb, clipped) +
+          covered_fraction(q, 4, area, qb, regions.stripe1, sa, sb, clipped);
+      return float((surround * (f_card - f_stripe) + stripe * f_stripe) /
+                   f_card);
+    }
+    if (!texture.empty())
+      return texture_over_footprint(texture, texture_mm_per_px, q,
+                                    supersampling, back);
+    return back;
+  }
+};
+
+} // namespace
+
 double target_depth_mm(const RenderTarget &target, const RenderCamera &camera) {
   return (camera.T_cam_world * target.T_world_target).translation().z();
 }
@@ -138,9 +200,7 @@ double target_depth_mm(const RenderTarget &target, const RenderCamera &camera) {
 void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
                       int supersampling, cv::Mat &reflectance, cv::Mat &depth,
                       RenderStats &stats) {
-  if (!target.geometry.valid())
-    throw Error("target " + std::to_string(target.id) +
-                ": geometry: sizes must be positive and finite");
+  validate_target(target);
   const PinholeCamera &cam = camera.intrinsics;
   PlaneMap map;
   map.T_cam_target = camera.T_cam_world * target.T_world_target;
@@ -151,25 +211,16 @@ void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
     return; // seen exactly edge-on: the card has no area in the image
   map.H_inv = H.inverse();
   map.facing = map.T_cam_target.inverse().translation().z() > 0;
-
-  const CardRegions r = card_regions(target.geometry);
-  const cv::Rect box = card_pixel_box(map, r, cam);
+  const CardShader shader(target, map.facing, supersampling);
+  const AxisRect &card = shader.regions.card;
+  const cv::Rect box = card_pixel_box(map, shader.regions, cam);
   if (box.empty())
     return;
   const CornerGrid grid = map_corners(cam, map.H_inv, box);
-  const cv::Mat tex = map.facing ? texture_as_float(target) : cv::Mat();
-  const double tex_mm_per_px = tex.empty() ? 0
-                               : target.texture_mm_per_px > 0
-                                   ? target.texture_mm_per_px
-                                   : (r.card.x1 - r.card.x0) / tex.cols;
-  const bool stripes = map.facing && tex.empty();
-  const float card = float(target.card_reflectance);
-  const float stripe = float(target.card_reflectance * target.ratio);
   std::vector<Eigen::Vector2d> sa, sb;
   sa.reserve(16);
   sb.reserve(16);
   ++stats.targets_drawn;
-
   for (int j = 0; j < box.height; ++j) {
     float *row = reflectance.ptr<float>(box.y + j) + box.x;
     float *zrow = depth.ptr<float>(box.y + j) + box.x;
@@ -179,14 +230,14 @@ void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
           size_t(j + 1) * grid.cols + i + 1, size_t(j + 1) * grid.cols + i};
       if (!(grid.valid[k[0]] && grid.valid[k[1]] && grid.valid[k[2]] &&
             grid.valid[k[3]])) {
-        ++stats.pixels_horizon;
+        ++stats.pixels_horizon; // footprint crosses the horizon: background
         continue;
       }
       const Eigen::Vector2d q[4] = {grid.uv[k[0]], grid.uv[k[1]], grid.uv[k[2]],
                                     grid.uv[k[3]]};
       const AxisRect qb = bounding_box(q, 4);
-      if (qb.x1 <= r.card.x0 || qb.x0 >= r.card.x1 || qb.y1 <= r.card.y0 ||
-          qb.y0 >= r.card.y1)
+      if (qb.x1 <= card.x0 || qb.x0 >= card.x1 || qb.y1 <= card.y0 ||
+          qb.y0 >= card.y1)
         continue; // footprint misses the card
       ++stats.pixels_visited;
       const float z = 0.25f * (grid.z_mm[k[0]] + grid.z_mm[k[1]] +
@@ -196,29 +247,15 @@ void rasterize_target(const RenderTarget &target, const RenderCamera &camera,
         continue;
       }
       const double area = std::abs(polygon_area(q, 4));
-      if (!(area > 0))
-        continue;
       bool clipped = false;
       const double f_card =
-          covered_fraction(q, 4, area, qb, r.card, sa, sb, &clipped);
+          area > 0 ? covered_fraction(q, 4, area, qb, card, sa, sb, &clipped)
+                   : 0;
       if (f_card <= 0)
         continue;
-      float surface;
-      if (stripes) {
-        const double f_stripe =
-            covered_fraction(q, 4, area, qb, r.stripe0, sa, sb, &clipped) +
-            covered_fraction(q, 4, area, qb, r.stripe1, sa, sb, &clipped);
-        // Mean over the covered card part, so the blend below is exact.
-        surface =
-            float((card * (f_card - f_stripe) + stripe * f_stripe) / f_card);
-      } else if (!tex.empty()) {
-        surface =
-            texture_over_footprint(tex, tex_mm_per_px, q, supersampling, card);
-      } else {
-        surface = card; // the back of the card
-      }
-      if (clipped)
-        ++stats.pixels_clipped;
+      const float surface =
+          shader.surface(q, area, qb, f_card, sa, sb, &clipped);
+      stats.pixels_clipped += clipped;
       row[i] = float(row[i] * (1 - f_card) + surface * f_card);
       if (f_card >= 1)
         zrow[i] = std::min(zrow[i], z);
