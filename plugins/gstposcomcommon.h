@@ -35,5 +35,5 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value);
 
 /// Report a C++ exception at the element boundary as a GStreamer error the
 /// user can act on (the poscom::Error message names file, field, problem).
-#define POSCOM_ELEMENT_EXCEPTION(el, domain, code, what, e)                   \
+#define POSCOM_ELEMENT_EXCEPTION(el, domain, code, what, e)                    \
   GST_ELEMENT_ERROR(el, domain, code, ("%s", what), ("%s", (e).what()))

@@ -17,9 +17,9 @@
  */
 #include "gstposcomdetect.h"
 
+#include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
 #include "poscom/core/error.h"
-#include "gst/poscom/poscom-bridge.h"
 #include "poscom/detect/detector.h"
 #include "poscom/stereo/pinhole_model.h"
 
@@ -98,10 +98,12 @@ build_detector(GstPoscomDetect *self) {
   GST_OBJECT_UNLOCK(self);
   if (!calib_path.empty()) {
     auto model = load_calibration(calib_path.c_str(), "calibration");
-    auto *pinhole = dynamic_cast<const poscom::PinholeStereoModel *>(model.get());
+    auto *pinhole =
+        dynamic_cast<const poscom::PinholeStereoModel *>(model.get());
     if (!pinhole)
-      throw poscom::Error(calib_path + ": model: edge undistortion needs a "
-                                       "pinhole calibration, not " +
+      throw poscom::Error(calib_path +
+                          ": model: edge undistortion needs a "
+                          "pinhole calibration, not " +
                           model->model_name());
     opts.camera = pinhole->camera(view);
   }
@@ -253,8 +255,9 @@ static gboolean gst_poscom_detect_stop(GstBaseTransform *trans) {
 
 // Passthrough must still give us a buffer we may attach meta to: a shallow
 // copy (metadata writable, GstMemory shared) when the input is shared.
-static GstFlowReturn gst_poscom_detect_prepare_output_buffer(
-    GstBaseTransform *trans, GstBuffer *input, GstBuffer **outbuf) {
+static GstFlowReturn
+gst_poscom_detect_prepare_output_buffer(GstBaseTransform *trans,
+                                        GstBuffer *input, GstBuffer **outbuf) {
   (void)trans;
   *outbuf = gst_buffer_is_writable(input)
                 ? input
@@ -275,16 +278,17 @@ static void attach_roi_metas(GstBuffer *buf,
     const int bx = std::max(0, int(std::floor(x0 + 0.5)));
     const int by = std::max(0, int(std::floor(y0 + 0.5)));
     auto *roi = gst_buffer_add_video_region_of_interest_meta(
-        buf, "poscom-target", bx, by,
-        guint(std::ceil(x1 + 0.5)) - bx, guint(std::ceil(y1 + 0.5)) - by);
+        buf, "poscom-target", bx, by, guint(std::ceil(x1 + 0.5)) - bx,
+        guint(std::ceil(y1 + 0.5)) - by);
     roi->id = gint(k);
     gst_video_region_of_interest_meta_add_param(
         roi, gst_poscom_target_to_structure(&t));
   }
 }
 
-static GstFlowReturn gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
-                                                          GstVideoFrame *frame) {
+static GstFlowReturn
+gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
+                                     GstVideoFrame *frame) {
   auto *self = GST_POSCOM_DETECT(filter);
   GST_OBJECT_LOCK(self);
   std::shared_ptr<const poscom::Detector> det = self->state->detector;
@@ -312,12 +316,15 @@ static GstFlowReturn gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter
   const auto targets = poscom::gstbridge::to_c_targets(dets);
   GstBuffer *buf = frame->buffer;
   GstPoscomDetectionMeta *meta = gst_buffer_add_poscom_detection_meta(
-      buf, view, width, height, targets.data(), guint(targets.size()), frame_no);
+      buf, view, width, height, targets.data(), guint(targets.size()),
+      frame_no);
   attach_roi_metas(buf, targets);
   const int rejected =
       std::accumulate(stats.rejections.begin(), stats.rejections.end(), 0);
-  GST_LOG_OBJECT(self, "frame %" G_GUINT64_FORMAT ": %zu targets, %d rejected, "
-                 "%.2f ms", frame_no, targets.size(), rejected, stats.total_ms);
+  GST_LOG_OBJECT(self,
+                 "frame %" G_GUINT64_FORMAT ": %zu targets, %d rejected, "
+                 "%.2f ms",
+                 frame_no, targets.size(), rejected, stats.total_ms);
   GST_OBJECT_LOCK(self);
   self->frames++;
   self->targets += targets.size();
@@ -362,45 +369,80 @@ static void install_properties(GObjectClass *oc) {
   const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                               GST_PARAM_MUTABLE_PLAYING);
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(oc, PROP_CATALOG, g_param_spec_string(
-      "catalog", "Catalog", "Target catalog JSON file (empty: the thesis's "
-      "seven targets, table 4.3)", nullptr, rw));
-  g_object_class_install_property(oc, PROP_CALIBRATION, g_param_spec_string(
-      "calibration", "Calibration", "Optional pinhole stereo calibration "
-      "(OpenCV YAML/JSON): edges are fitted undistorted", nullptr, rw));
-  g_object_class_install_property(oc, PROP_VIEW, g_param_spec_enum(
-      "view", "View", "Which camera this stream is (picks the calibration's "
-      "camera and labels the meta)", GST_TYPE_POSCOM_VIEW, DEFAULT_VIEW, rw));
-  g_object_class_install_property(oc, PROP_GAMMA, g_param_spec_double(
-      "gamma", "Gamma", "Camera response gamma (0.45 for video mode, 1 "
-      "linear)", 0.1, 10.0, DEFAULT_GAMMA, rw));
-  g_object_class_install_property(oc, PROP_BLACK_LEVEL, g_param_spec_double(
-      "black-level", "Black level", "Pixel value of no light (DN)", 0.0,
-      65535.0, DEFAULT_BLACK_LEVEL, rw));
-  g_object_class_install_property(oc, PROP_WHITE_LEVEL, g_param_spec_double(
-      "white-level", "White level", "Pixel value of full scale (DN; 0 = "
-      "255 or 65535 by format)", 0.0, 65535.0, DEFAULT_WHITE_LEVEL, rw));
-  g_object_class_install_property(oc, PROP_SCAN_SPACING, g_param_spec_int(
-      "scan-spacing", "Scan spacing", "Coarse search scans every n-th row "
-      "and column (px): smaller finds smaller targets, larger is faster",
-      1, 64, DEFAULT_SCAN_SPACING, rw));
-  g_object_class_install_property(oc, PROP_MIN_GRADIENT, g_param_spec_double(
-      "min-gradient", "Minimum gradient", "Smallest edge gradient of a seed "
-      "(linear intensity, full scale 1)", 0.0, 1.0, DEFAULT_MIN_GRADIENT, rw));
-  g_object_class_install_property(oc, PROP_POST_MESSAGES, g_param_spec_boolean(
-      "post-messages", "Post messages", "Post a poscom-detections element "
-      "message per frame", DEFAULT_POST_MESSAGES, rw));
-  g_object_class_install_property(oc, PROP_FRAMES, g_param_spec_uint64(
-      "frames", "Frames", "Frames analysed", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_TARGETS, g_param_spec_uint64(
-      "targets", "Targets", "Targets found over all frames", 0, G_MAXUINT64,
-      0, ro));
-  g_object_class_install_property(oc, PROP_REJECTIONS, g_param_spec_uint64(
-      "rejections", "Rejections", "Target hypotheses rejected over all "
-      "frames", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_LAST_DETECT_MS, g_param_spec_double(
-      "last-detect-ms", "Last detection time", "Time the detector took on "
-      "the last frame (ms)", 0.0, G_MAXDOUBLE, 0.0, ro));
+  g_object_class_install_property(
+      oc, PROP_CATALOG,
+      g_param_spec_string("catalog", "Catalog",
+                          "Target catalog JSON file (empty: the thesis's "
+                          "seven targets, table 4.3)",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_CALIBRATION,
+      g_param_spec_string("calibration", "Calibration",
+                          "Optional pinhole stereo calibration "
+                          "(OpenCV YAML/JSON): edges are fitted undistorted",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_VIEW,
+      g_param_spec_enum("view", "View",
+                        "Which camera this stream is (picks the calibration's "
+                        "camera and labels the meta)",
+                        GST_TYPE_POSCOM_VIEW, DEFAULT_VIEW, rw));
+  g_object_class_install_property(
+      oc, PROP_GAMMA,
+      g_param_spec_double("gamma", "Gamma",
+                          "Camera response gamma (0.45 for video mode, 1 "
+                          "linear)",
+                          0.1, 10.0, DEFAULT_GAMMA, rw));
+  g_object_class_install_property(
+      oc, PROP_BLACK_LEVEL,
+      g_param_spec_double("black-level", "Black level",
+                          "Pixel value of no light (DN)", 0.0, 65535.0,
+                          DEFAULT_BLACK_LEVEL, rw));
+  g_object_class_install_property(
+      oc, PROP_WHITE_LEVEL,
+      g_param_spec_double("white-level", "White level",
+                          "Pixel value of full scale (DN; 0 = "
+                          "255 or 65535 by format)",
+                          0.0, 65535.0, DEFAULT_WHITE_LEVEL, rw));
+  g_object_class_install_property(
+      oc, PROP_SCAN_SPACING,
+      g_param_spec_int(
+          "scan-spacing", "Scan spacing",
+          "Coarse search scans every n-th row "
+          "and column (px): smaller finds smaller targets, larger is faster",
+          1, 64, DEFAULT_SCAN_SPACING, rw));
+  g_object_class_install_property(
+      oc, PROP_MIN_GRADIENT,
+      g_param_spec_double("min-gradient", "Minimum gradient",
+                          "Smallest edge gradient of a seed "
+                          "(linear intensity, full scale 1)",
+                          0.0, 1.0, DEFAULT_MIN_GRADIENT, rw));
+  g_object_class_install_property(
+      oc, PROP_POST_MESSAGES,
+      g_param_spec_boolean("post-messages", "Post messages",
+                           "Post a poscom-detections element "
+                           "message per frame",
+                           DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(oc, PROP_FRAMES,
+                                  g_param_spec_uint64("frames", "Frames",
+                                                      "Frames analysed", 0,
+                                                      G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_TARGETS,
+      g_param_spec_uint64("targets", "Targets", "Targets found over all frames",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_REJECTIONS,
+      g_param_spec_uint64("rejections", "Rejections",
+                          "Target hypotheses rejected over all "
+                          "frames",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_LAST_DETECT_MS,
+      g_param_spec_double("last-detect-ms", "Last detection time",
+                          "Time the detector took on "
+                          "the last frame (ms)",
+                          0.0, G_MAXDOUBLE, 0.0, ro));
 }
 
 static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {

@@ -33,8 +33,7 @@ static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
                             GST_STATIC_CAPS("application/x-ndjson"));
 
-G_DEFINE_TYPE_WITH_CODE(GstPoscomJson, gst_poscom_json,
-                        GST_TYPE_BASE_TRANSFORM,
+G_DEFINE_TYPE_WITH_CODE(GstPoscomJson, gst_poscom_json, GST_TYPE_BASE_TRANSFORM,
                         GST_DEBUG_CATEGORY_INIT(gst_poscom_json_debug,
                                                 "poscomjson", 0,
                                                 "POSCOM JSON lines"));
@@ -71,7 +70,8 @@ static void append_detections(std::string &out, GstBuffer *buf,
                               GstClockTime pts) {
   if (GstPoscomStereoMeta *s = gst_buffer_get_poscom_stereo_meta(buf))
     append_line(out, gst_poscom_stereo_meta_to_json(s, pts));
-  else if (GstPoscomDetectionMeta *d = gst_buffer_get_poscom_detection_meta(buf))
+  else if (GstPoscomDetectionMeta *d =
+               gst_buffer_get_poscom_detection_meta(buf))
     append_line(out, gst_poscom_detection_meta_to_json(d, pts));
 }
 
@@ -104,8 +104,9 @@ static GstCaps *gst_poscom_json_transform_caps(GstBaseTransform *trans,
 
 // The output size is known only once the text is written, so the text
 // buffer is made here; transform() has nothing left to do.
-static GstFlowReturn gst_poscom_json_prepare_output_buffer(
-    GstBaseTransform *trans, GstBuffer *input, GstBuffer **outbuf) {
+static GstFlowReturn
+gst_poscom_json_prepare_output_buffer(GstBaseTransform *trans, GstBuffer *input,
+                                      GstBuffer **outbuf) {
   auto *self = GST_POSCOM_JSON(trans);
   GST_OBJECT_LOCK(self);
   const GstPoscomJsonWhat what = self->what;
@@ -190,21 +191,26 @@ static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
   oc->set_property = gst_poscom_json_set_property;
   oc->get_property = gst_poscom_json_get_property;
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(oc, PROP_WHAT, g_param_spec_enum(
-      "what", "What", "Which metadata to write", GST_TYPE_POSCOM_JSON_WHAT,
-      DEFAULT_WHAT, GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                GST_PARAM_MUTABLE_PLAYING)));
-  g_object_class_install_property(oc, PROP_LINES, g_param_spec_uint64(
-      "lines", "Lines", "JSON lines written", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_SKIPPED, g_param_spec_uint64(
-      "skipped", "Skipped", "Buffers without the requested metadata", 0,
-      G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_WHAT,
+      g_param_spec_enum("what", "What", "Which metadata to write",
+                        GST_TYPE_POSCOM_JSON_WHAT, DEFAULT_WHAT,
+                        GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                    GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(oc, PROP_LINES,
+                                  g_param_spec_uint64("lines", "Lines",
+                                                      "JSON lines written", 0,
+                                                      G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_SKIPPED,
+      g_param_spec_uint64("skipped", "Skipped",
+                          "Buffers without the requested metadata", 0,
+                          G_MAXUINT64, 0, ro));
   gst_element_class_add_static_pad_template(ec, &sink_template);
   gst_element_class_add_static_pad_template(ec, &src_template);
   gst_element_class_set_static_metadata(
       ec, "POSCOM JSON lines", "Formatter/Metadata",
-      "Writes target detections and poses as JSON lines",
-      "POSCOM developers");
+      "Writes target detections and poses as JSON lines", "POSCOM developers");
   tc->transform_caps = gst_poscom_json_transform_caps;
   tc->prepare_output_buffer = gst_poscom_json_prepare_output_buffer;
   tc->transform = gst_poscom_json_transform;

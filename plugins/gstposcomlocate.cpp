@@ -26,8 +26,8 @@
  */
 #include "gstposcomlocate.h"
 
-#include "gstposcomcommon.h"
 #include "gst/poscom/poscom-bridge.h"
+#include "gstposcomcommon.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/locator.h"
 
@@ -59,7 +59,8 @@ enum {
 };
 
 #define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
-#define DEFAULT_MAX_REPROJECTION_PX (poscom::LocatorOptions{}.max_reprojection_px)
+#define DEFAULT_MAX_REPROJECTION_PX                                            \
+  (poscom::LocatorOptions{}.max_reprojection_px)
 #define DEFAULT_POST_MESSAGES TRUE
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -238,8 +239,9 @@ static gboolean gst_poscom_locate_stop(GstBaseTransform *trans) {
   return TRUE;
 }
 
-static GstFlowReturn gst_poscom_locate_prepare_output_buffer(
-    GstBaseTransform *, GstBuffer *input, GstBuffer **outbuf) {
+static GstFlowReturn
+gst_poscom_locate_prepare_output_buffer(GstBaseTransform *, GstBuffer *input,
+                                        GstBuffer **outbuf) {
   *outbuf = gst_buffer_is_writable(input)
                 ? input
                 : gst_buffer_make_writable(gst_buffer_ref(input));
@@ -298,8 +300,8 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
       poses = loc->locate(poscom::gstbridge::from_c(stereo->views[0]),
                           poscom::gstbridge::from_c(stereo->views[1]), &stats);
     } catch (const std::exception &e) {
-      GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Pose computation failed: %s",
-                        e.what()), (nullptr));
+      GST_ELEMENT_ERROR(self, STREAM, FAILED,
+                        ("Pose computation failed: %s", e.what()), (nullptr));
       return GST_FLOW_ERROR;
     }
   }
@@ -354,40 +356,69 @@ static void install_properties(GObjectClass *oc) {
   const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                               GST_PARAM_MUTABLE_PLAYING);
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(oc, PROP_CALIBRATION, g_param_spec_string(
-      "calibration", "Calibration", "Stereo calibration file (required): "
-      "OpenCV YAML/JSON pinhole or dlt, or the thesis .txt coefficients",
-      nullptr, rw));
-  g_object_class_install_property(oc, PROP_CATALOG, g_param_spec_string(
-      "catalog", "Catalog", "Target catalog JSON file (empty: the thesis's "
-      "seven targets)", nullptr, rw));
-  g_object_class_install_property(oc, PROP_WORLD_MAP, g_param_spec_string(
-      "world-map", "World map", "Fixed targets of the cell (JSON); places the "
-      "rig in the cell frame", nullptr, rw));
-  g_object_class_install_property(oc, PROP_REFERENCE, g_param_spec_string(
-      "reference", "Reference", "Frame of the poses: left-camera, world, "
-      "model, a target id, or empty for automatic", nullptr, rw));
-  g_object_class_install_property(oc, PROP_MAX_RMS_MM, g_param_spec_double(
-      "max-rms-mm", "Maximum RMS", "Reject a target whose vertices miss the "
-      "fitted model by more than this (mm)", 0.0, 1000.0, DEFAULT_MAX_RMS_MM,
-      rw));
-  g_object_class_install_property(oc, PROP_MAX_REPROJECTION_PX,
-      g_param_spec_double("max-reprojection-px", "Maximum reprojection",
-      "Reject a target whose fitted model reprojects worse than this (px)",
-      0.0, 1000.0, DEFAULT_MAX_REPROJECTION_PX, rw));
-  g_object_class_install_property(oc, PROP_POST_MESSAGES, g_param_spec_boolean(
-      "post-messages", "Post messages", "Post a poscom-pose element message "
-      "per frame", DEFAULT_POST_MESSAGES, rw));
-  g_object_class_install_property(oc, PROP_FRAMES, g_param_spec_uint64(
-      "frames", "Frames", "Stereo frames processed", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_LOCATED, g_param_spec_uint64(
-      "located", "Located", "Target poses published", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_REJECTED, g_param_spec_uint64(
-      "rejected", "Rejected", "Paired targets rejected (id, triangulation, "
-      "RMS, reprojection)", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_LAST_RMS_MM, g_param_spec_double(
-      "last-rms-mm", "Last RMS", "RMS model fit of the first pose of the last "
-      "frame that had one (mm)", 0.0, G_MAXDOUBLE, 0.0, ro));
+  g_object_class_install_property(
+      oc, PROP_CALIBRATION,
+      g_param_spec_string(
+          "calibration", "Calibration",
+          "Stereo calibration file (required): "
+          "OpenCV YAML/JSON pinhole or dlt, or the thesis .txt coefficients",
+          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_CATALOG,
+      g_param_spec_string("catalog", "Catalog",
+                          "Target catalog JSON file (empty: the thesis's "
+                          "seven targets)",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_WORLD_MAP,
+      g_param_spec_string("world-map", "World map",
+                          "Fixed targets of the cell (JSON); places the "
+                          "rig in the cell frame",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_REFERENCE,
+      g_param_spec_string("reference", "Reference",
+                          "Frame of the poses: left-camera, world, "
+                          "model, a target id, or empty for automatic",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_MAX_RMS_MM,
+      g_param_spec_double("max-rms-mm", "Maximum RMS",
+                          "Reject a target whose vertices miss the "
+                          "fitted model by more than this (mm)",
+                          0.0, 1000.0, DEFAULT_MAX_RMS_MM, rw));
+  g_object_class_install_property(
+      oc, PROP_MAX_REPROJECTION_PX,
+      g_param_spec_double(
+          "max-reprojection-px", "Maximum reprojection",
+          "Reject a target whose fitted model reprojects worse than this (px)",
+          0.0, 1000.0, DEFAULT_MAX_REPROJECTION_PX, rw));
+  g_object_class_install_property(
+      oc, PROP_POST_MESSAGES,
+      g_param_spec_boolean("post-messages", "Post messages",
+                           "Post a poscom-pose element message "
+                           "per frame",
+                           DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(oc, PROP_FRAMES,
+                                  g_param_spec_uint64("frames", "Frames",
+                                                      "Stereo frames processed",
+                                                      0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(oc, PROP_LOCATED,
+                                  g_param_spec_uint64("located", "Located",
+                                                      "Target poses published",
+                                                      0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_REJECTED,
+      g_param_spec_uint64("rejected", "Rejected",
+                          "Paired targets rejected (id, triangulation, "
+                          "RMS, reprojection)",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_LAST_RMS_MM,
+      g_param_spec_double("last-rms-mm", "Last RMS",
+                          "RMS model fit of the first pose of the last "
+                          "frame that had one (mm)",
+                          0.0, G_MAXDOUBLE, 0.0, ro));
 }
 
 static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {

@@ -18,8 +18,8 @@
  */
 #include "gstposcomoverlay.h"
 
-#include "gstposcomcommon.h"
 #include "gst/poscom/poscom-bridge.h"
+#include "gstposcomcommon.h"
 #include "poscom/core/target.h"
 
 #include <cmath>
@@ -53,8 +53,8 @@ enum {
 #define DEFAULT_FONT_SCALE 0.6
 #define DEFAULT_DRAW_TEXT TRUE
 
-#define OVERLAY_FORMATS                                                       \
-  "{ GRAY8, RGB, BGR, RGBx, BGRx, xRGB, xBGR, RGBA, BGRA, ARGB, ABGR, I420, " \
+#define OVERLAY_FORMATS                                                        \
+  "{ GRAY8, RGB, BGR, RGBx, BGRx, xRGB, xBGR, RGBA, BGRA, ARGB, ABGR, I420, "  \
   "NV12 }"
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -86,9 +86,11 @@ struct Canvas {
   bool text = true;
 
   cv::Scalar colour(Hue h) const {
-    static const double rgb[5][3] = {
-        {255, 255, 0}, {255, 255, 255}, {255, 40, 40}, {40, 255, 40},
-        {60, 120, 255}};
+    static const double rgb[5][3] = {{255, 255, 0},
+                                     {255, 255, 255},
+                                     {255, 40, 40},
+                                     {40, 255, 40},
+                                     {60, 120, 255}};
     if (gray) {
       const double luma[5] = {255, 255, 200, 140, 80};
       return cv::Scalar(luma[h]);
@@ -115,16 +117,34 @@ bool make_canvas(GstVideoFrame *frame, Canvas *c) {
   case GST_VIDEO_FORMAT_NV12:
     c->gray = true;
     break;
-  case GST_VIDEO_FORMAT_RGB: type = CV_8UC3; *c = {{}, 0, 1, 2}; break;
-  case GST_VIDEO_FORMAT_BGR: type = CV_8UC3; *c = {{}, 2, 1, 0}; break;
+  case GST_VIDEO_FORMAT_RGB:
+    type = CV_8UC3;
+    *c = {{}, 0, 1, 2};
+    break;
+  case GST_VIDEO_FORMAT_BGR:
+    type = CV_8UC3;
+    *c = {{}, 2, 1, 0};
+    break;
   case GST_VIDEO_FORMAT_RGBx:
-  case GST_VIDEO_FORMAT_RGBA: type = CV_8UC4; *c = {{}, 0, 1, 2}; break;
+  case GST_VIDEO_FORMAT_RGBA:
+    type = CV_8UC4;
+    *c = {{}, 0, 1, 2};
+    break;
   case GST_VIDEO_FORMAT_BGRx:
-  case GST_VIDEO_FORMAT_BGRA: type = CV_8UC4; *c = {{}, 2, 1, 0}; break;
+  case GST_VIDEO_FORMAT_BGRA:
+    type = CV_8UC4;
+    *c = {{}, 2, 1, 0};
+    break;
   case GST_VIDEO_FORMAT_xRGB:
-  case GST_VIDEO_FORMAT_ARGB: type = CV_8UC4; *c = {{}, 1, 2, 3}; break;
+  case GST_VIDEO_FORMAT_ARGB:
+    type = CV_8UC4;
+    *c = {{}, 1, 2, 3};
+    break;
   case GST_VIDEO_FORMAT_xBGR:
-  case GST_VIDEO_FORMAT_ABGR: type = CV_8UC4; *c = {{}, 3, 2, 1}; break;
+  case GST_VIDEO_FORMAT_ABGR:
+    type = CV_8UC4;
+    *c = {{}, 3, 2, 1};
+    break;
   default:
     return false;
   }
@@ -188,8 +208,8 @@ void draw_axes_2d(const Canvas &c, const GstPoscomTarget &t, double dx) {
 /// One view of the picture: its detections and where it sits.
 struct ViewSlot {
   const GstPoscomViewDetections *dets;
-  int view;   // 0 left, 1 right
-  double dx;  // x offset of the view in the picture
+  int view;  // 0 left, 1 right
+  double dx; // x offset of the view in the picture
 };
 
 // Pose point (meta reference frame) -> the stereo model's frame, if known.
@@ -203,10 +223,10 @@ to_model_frame(const poscom::StereoModel &model, const GstPoscomPoseMeta &m,
   if (ref == "left-camera") {
     X_left = X;
   } else if (ref == "world" && m.has_rig_pose) {
-    X_left = poscom::gstbridge::isometry_from_c(m.rig_position_mm,
-                                                m.rig_rotation)
-                 .inverse() *
-             X;
+    X_left =
+        poscom::gstbridge::isometry_from_c(m.rig_position_mm, m.rig_rotation)
+            .inverse() *
+        X;
   } else {
     return std::nullopt; // relative to a target: no camera frame to draw in
   }
@@ -221,8 +241,8 @@ static bool draw_pose_3d(const Canvas &c, const poscom::StereoModel &model,
   const double scale = model.image_width() > 0 && slot.dets->width > 0
                            ? double(slot.dets->width) / model.image_width()
                            : 1.0;
-  const Eigen::Vector3d pts[4] = {{0, 0, 0}, {axis_mm, 0, 0}, {0, axis_mm, 0},
-                                  {0, 0, axis_mm}};
+  const Eigen::Vector3d pts[4] = {
+      {0, 0, 0}, {axis_mm, 0, 0}, {0, axis_mm, 0}, {0, 0, axis_mm}};
   cv::Point2d img[4];
   for (int k = 0; k < 4; ++k) {
     const auto X = to_model_frame(model, m, T * pts[k]);
@@ -409,31 +429,49 @@ static void install_properties(GObjectClass *oc) {
   const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                               GST_PARAM_MUTABLE_PLAYING);
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(oc, PROP_CALIBRATION, g_param_spec_string(
-      "calibration", "Calibration", "Stereo calibration: project pose axes "
-      "(empty: axes from the detection homography)", nullptr,
-      GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                  GST_PARAM_MUTABLE_READY)));
-  g_object_class_install_property(oc, PROP_AXIS_LENGTH_MM, g_param_spec_double(
-      "axis-length-mm", "Axis length", "Length of the drawn pose axes (mm)",
-      1.0, 10000.0, DEFAULT_AXIS_LENGTH_MM, rw));
-  g_object_class_install_property(oc, PROP_LINE_WIDTH, g_param_spec_int(
-      "line-width", "Line width", "Thickness of lines (px)", 1, 32,
-      DEFAULT_LINE_WIDTH, rw));
-  g_object_class_install_property(oc, PROP_FONT_SCALE, g_param_spec_double(
-      "font-scale", "Font scale", "Size of labels (OpenCV font scale)", 0.1,
-      10.0, DEFAULT_FONT_SCALE, rw));
-  g_object_class_install_property(oc, PROP_DRAW_TEXT, g_param_spec_boolean(
-      "draw-text", "Draw text", "Label ids, ratios and pose errors",
-      DEFAULT_DRAW_TEXT, rw));
-  g_object_class_install_property(oc, PROP_FRAMES, g_param_spec_uint64(
-      "frames", "Frames", "Frames annotated", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_TARGETS_DRAWN, g_param_spec_uint64(
-      "targets-drawn", "Targets drawn", "Targets drawn over all frames", 0,
-      G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_POSES_DRAWN, g_param_spec_uint64(
-      "poses-drawn", "Poses drawn", "Pose axes projected through the "
-      "calibration over all frames", 0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_CALIBRATION,
+      g_param_spec_string("calibration", "Calibration",
+                          "Stereo calibration: project pose axes "
+                          "(empty: axes from the detection homography)",
+                          nullptr,
+                          GParamFlags(G_PARAM_READWRITE |
+                                      G_PARAM_STATIC_STRINGS |
+                                      GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(
+      oc, PROP_AXIS_LENGTH_MM,
+      g_param_spec_double("axis-length-mm", "Axis length",
+                          "Length of the drawn pose axes (mm)", 1.0, 10000.0,
+                          DEFAULT_AXIS_LENGTH_MM, rw));
+  g_object_class_install_property(oc, PROP_LINE_WIDTH,
+                                  g_param_spec_int("line-width", "Line width",
+                                                   "Thickness of lines (px)", 1,
+                                                   32, DEFAULT_LINE_WIDTH, rw));
+  g_object_class_install_property(
+      oc, PROP_FONT_SCALE,
+      g_param_spec_double("font-scale", "Font scale",
+                          "Size of labels (OpenCV font scale)", 0.1, 10.0,
+                          DEFAULT_FONT_SCALE, rw));
+  g_object_class_install_property(
+      oc, PROP_DRAW_TEXT,
+      g_param_spec_boolean("draw-text", "Draw text",
+                           "Label ids, ratios and pose errors",
+                           DEFAULT_DRAW_TEXT, rw));
+  g_object_class_install_property(oc, PROP_FRAMES,
+                                  g_param_spec_uint64("frames", "Frames",
+                                                      "Frames annotated", 0,
+                                                      G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_TARGETS_DRAWN,
+      g_param_spec_uint64("targets-drawn", "Targets drawn",
+                          "Targets drawn over all frames", 0, G_MAXUINT64, 0,
+                          ro));
+  g_object_class_install_property(
+      oc, PROP_POSES_DRAWN,
+      g_param_spec_uint64("poses-drawn", "Poses drawn",
+                          "Pose axes projected through the "
+                          "calibration over all frames",
+                          0, G_MAXUINT64, 0, ro));
 }
 
 static void gst_poscom_overlay_class_init(GstPoscomOverlayClass *klass) {

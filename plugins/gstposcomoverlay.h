@@ -7,8 +7,8 @@
 G_BEGIN_DECLS
 
 #define GST_TYPE_POSCOM_OVERLAY (gst_poscom_overlay_get_type())
-G_DECLARE_FINAL_TYPE(GstPoscomOverlay, gst_poscom_overlay, GST,
-                     POSCOM_OVERLAY, GstVideoFilter)
+G_DECLARE_FINAL_TYPE(GstPoscomOverlay, gst_poscom_overlay, GST, POSCOM_OVERLAY,
+                     GstVideoFilter)
 
 typedef struct _GstPoscomOverlayState GstPoscomOverlayState;
 

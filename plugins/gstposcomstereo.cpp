@@ -25,10 +25,10 @@
  */
 #include "gstposcomstereo.h"
 
-#include <gst/video/video.h>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <gst/video/video.h>
 #include <vector>
 
 GST_DEBUG_CATEGORY_STATIC(gst_poscom_stereo_debug);
@@ -49,8 +49,8 @@ enum {
 #define DEFAULT_TOLERANCE (5 * GST_MSECOND)
 #define DEFAULT_MODE GST_POSCOM_STEREO_MODE_SIDE_BY_SIDE
 
-#define STEREO_FORMATS                                                        \
-  "{ GRAY8, GRAY16_LE, RGB, BGR, RGBx, BGRx, xRGB, xBGR, RGBA, BGRA, ARGB, " \
+#define STEREO_FORMATS                                                         \
+  "{ GRAY8, GRAY16_LE, RGB, BGR, RGBx, BGRx, xRGB, xBGR, RGBA, BGRA, ARGB, "   \
   "ABGR, I420, NV12 }"
 
 static GstStaticPadTemplate sink_0_template = GST_STATIC_PAD_TEMPLATE(
@@ -63,8 +63,7 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
     GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(STEREO_FORMATS)));
 
-G_DEFINE_TYPE_WITH_CODE(GstPoscomStereo, gst_poscom_stereo,
-                        GST_TYPE_AGGREGATOR,
+G_DEFINE_TYPE_WITH_CODE(GstPoscomStereo, gst_poscom_stereo, GST_TYPE_AGGREGATOR,
                         GST_DEBUG_CATEGORY_INIT(gst_poscom_stereo_debug,
                                                 "poscomstereo", 0,
                                                 "POSCOM stereo pairing"));
@@ -168,8 +167,8 @@ static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
 
 // Targets paired by id; an id seen several times pairs the nearest rows
 // (the views of a rig are roughly rectified), one to one.
-static std::vector<GstPoscomPair>
-pair_by_id(const GstPoscomViewDetections &l, const GstPoscomViewDetections &r) {
+static std::vector<GstPoscomPair> pair_by_id(const GstPoscomViewDetections &l,
+                                             const GstPoscomViewDetections &r) {
   std::vector<GstPoscomPair> pairs;
   std::vector<bool> used(r.n_targets, false);
   for (guint i = 0; i < l.n_targets; ++i) {
@@ -265,17 +264,18 @@ static GstFlowReturn push_pair(GstPoscomStereo *self, GstClockTimeDiff delta) {
                       (nullptr));
     return GST_FLOW_ERROR;
   }
-  gst_buffer_add_poscom_stereo_meta(
-      out, frame, &l, &r, GST_BUFFER_PTS(lb), GST_BUFFER_PTS(rb), delta,
-      pairs.data(), guint(pairs.size()), sbs);
+  gst_buffer_add_poscom_stereo_meta(out, frame, &l, &r, GST_BUFFER_PTS(lb),
+                                    GST_BUFFER_PTS(rb), delta, pairs.data(),
+                                    guint(pairs.size()), sbs);
   gst_buffer_unref(rb);
   gst_buffer_unref(lb);
-  GST_LOG_OBJECT(self, "pair %" G_GUINT64_FORMAT ": delta %" GST_STIME_FORMAT
-                 ", %zu target pairs", frame, GST_STIME_ARGS(delta),
-                 pairs.size());
+  GST_LOG_OBJECT(self,
+                 "pair %" G_GUINT64_FORMAT ": delta %" GST_STIME_FORMAT
+                 ", %zu target pairs",
+                 frame, GST_STIME_ARGS(delta), pairs.size());
   gst_aggregator_selected_samples(GST_AGGREGATOR(self), GST_BUFFER_PTS(out),
-                                  GST_BUFFER_DTS(out),
-                                  GST_BUFFER_DURATION(out), nullptr);
+                                  GST_BUFFER_DTS(out), GST_BUFFER_DURATION(out),
+                                  nullptr);
   return gst_aggregator_finish_buffer(GST_AGGREGATOR(self), out);
 }
 
@@ -408,9 +408,9 @@ static void gst_poscom_stereo_get_property(GObject *object, guint prop_id,
 static GstAggregatorPad *add_sink_pad(GstPoscomStereo *self,
                                       GstStaticPadTemplate *tmpl) {
   GstPadTemplate *templ = gst_static_pad_template_get(tmpl);
-  auto *pad = GST_AGGREGATOR_PAD(g_object_new(
-      GST_TYPE_AGGREGATOR_PAD, "name", tmpl->name_template, "direction",
-      GST_PAD_SINK, "template", templ, nullptr));
+  auto *pad = GST_AGGREGATOR_PAD(
+      g_object_new(GST_TYPE_AGGREGATOR_PAD, "name", tmpl->name_template,
+                   "direction", GST_PAD_SINK, "template", templ, nullptr));
   gst_object_unref(templ);
   gst_element_add_pad(GST_ELEMENT(self), GST_PAD(pad));
   return pad;
@@ -427,27 +427,45 @@ static void gst_poscom_stereo_init(GstPoscomStereo *self) {
 
 static void install_properties(GObjectClass *oc) {
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(oc, PROP_TOLERANCE, g_param_spec_uint64(
-      "tolerance", "Tolerance", "Largest running-time difference of a pair "
-      "(ns)", 0, GST_SECOND, DEFAULT_TOLERANCE,
-      GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                  GST_PARAM_MUTABLE_PLAYING)));
-  g_object_class_install_property(oc, PROP_MODE, g_param_spec_enum(
-      "mode", "Mode", "Output picture: both views side by side, or the left "
-      "buffer", GST_TYPE_POSCOM_STEREO_MODE, DEFAULT_MODE,
-      GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                  GST_PARAM_MUTABLE_READY)));
-  g_object_class_install_property(oc, PROP_PAIRS, g_param_spec_uint64(
-      "pairs", "Pairs", "Stereo pairs output", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_DROPPED_LEFT, g_param_spec_uint64(
-      "dropped-left", "Dropped left", "Left buffers dropped without a "
-      "partner", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_DROPPED_RIGHT, g_param_spec_uint64(
-      "dropped-right", "Dropped right", "Right buffers dropped without a "
-      "partner", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(oc, PROP_LAST_DELTA, g_param_spec_int64(
-      "last-delta", "Last delta", "Running time left minus right of the last "
-      "pair (ns)", G_MININT64, G_MAXINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_TOLERANCE,
+      g_param_spec_uint64("tolerance", "Tolerance",
+                          "Largest running-time difference of a pair "
+                          "(ns)",
+                          0, GST_SECOND, DEFAULT_TOLERANCE,
+                          GParamFlags(G_PARAM_READWRITE |
+                                      G_PARAM_STATIC_STRINGS |
+                                      GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      oc, PROP_MODE,
+      g_param_spec_enum("mode", "Mode",
+                        "Output picture: both views side by side, or the left "
+                        "buffer",
+                        GST_TYPE_POSCOM_STEREO_MODE, DEFAULT_MODE,
+                        GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                    GST_PARAM_MUTABLE_READY)));
+  g_object_class_install_property(oc, PROP_PAIRS,
+                                  g_param_spec_uint64("pairs", "Pairs",
+                                                      "Stereo pairs output", 0,
+                                                      G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_DROPPED_LEFT,
+      g_param_spec_uint64("dropped-left", "Dropped left",
+                          "Left buffers dropped without a "
+                          "partner",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_DROPPED_RIGHT,
+      g_param_spec_uint64("dropped-right", "Dropped right",
+                          "Right buffers dropped without a "
+                          "partner",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_LAST_DELTA,
+      g_param_spec_int64("last-delta", "Last delta",
+                         "Running time left minus right of the last "
+                         "pair (ns)",
+                         G_MININT64, G_MAXINT64, 0, ro));
 }
 
 static void gst_poscom_stereo_class_init(GstPoscomStereoClass *klass) {
@@ -457,16 +475,17 @@ static void gst_poscom_stereo_class_init(GstPoscomStereoClass *klass) {
   oc->set_property = gst_poscom_stereo_set_property;
   oc->get_property = gst_poscom_stereo_get_property;
   install_properties(oc);
-  gst_element_class_add_static_pad_template_with_gtype(
-      ec, &sink_0_template, GST_TYPE_AGGREGATOR_PAD);
-  gst_element_class_add_static_pad_template_with_gtype(
-      ec, &sink_1_template, GST_TYPE_AGGREGATOR_PAD);
-  gst_element_class_add_static_pad_template_with_gtype(
-      ec, &src_template, GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_add_static_pad_template_with_gtype(ec, &sink_0_template,
+                                                       GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_add_static_pad_template_with_gtype(ec, &sink_1_template,
+                                                       GST_TYPE_AGGREGATOR_PAD);
+  gst_element_class_add_static_pad_template_with_gtype(ec, &src_template,
+                                                       GST_TYPE_AGGREGATOR_PAD);
   gst_element_class_set_static_metadata(
       ec, "POSCOM stereo pairing", "Combiner/Video",
       "Pairs left and right views by running time and attaches both views' "
-      "target detections", "POSCOM developers");
+      "target detections",
+      "POSCOM developers");
   ac->aggregate = gst_poscom_stereo_aggregate;
   ac->get_next_time = gst_poscom_stereo_get_next_time;
   ac->update_src_caps = gst_poscom_stereo_update_src_caps;

@@ -18,10 +18,11 @@ const gchar *gst_poscom_view_to_string(GstPoscomView view) {
 void gst_poscom_view_detections_copy_into(GstPoscomViewDetections *dst,
                                           const GstPoscomViewDetections *src) {
   *dst = *src;
-  dst->targets = src->n_targets
-                     ? static_cast<GstPoscomTarget *>(g_memdup2(
-                           src->targets, sizeof(GstPoscomTarget) * src->n_targets))
-                     : nullptr;
+  dst->targets =
+      src->n_targets
+          ? static_cast<GstPoscomTarget *>(g_memdup2(
+                src->targets, sizeof(GstPoscomTarget) * src->n_targets))
+          : nullptr;
 }
 
 void gst_poscom_view_detections_clear(GstPoscomViewDetections *dets) {
@@ -129,7 +130,8 @@ GstPoscomDetectionMeta *gst_buffer_add_poscom_detection_meta(
   return m;
 }
 
-GstPoscomDetectionMeta *gst_buffer_get_poscom_detection_meta(GstBuffer *buffer) {
+GstPoscomDetectionMeta *
+gst_buffer_get_poscom_detection_meta(GstBuffer *buffer) {
   return reinterpret_cast<GstPoscomDetectionMeta *>(
       gst_buffer_get_meta(buffer, GST_POSCOM_DETECTION_META_API_TYPE));
 }
@@ -167,11 +169,11 @@ GstStructure *
 gst_poscom_view_detections_to_structure(const GstPoscomViewDetections *dets,
                                         guint64 frame) {
   g_return_val_if_fail(dets != nullptr, nullptr);
-  GstStructure *s = gst_structure_new(
-      "poscom-detections", "view", G_TYPE_STRING,
-      gst_poscom_view_to_string(dets->view), "width", G_TYPE_INT, dets->width,
-      "height", G_TYPE_INT, dets->height, "frame", G_TYPE_UINT64, frame,
-      nullptr);
+  GstStructure *s =
+      gst_structure_new("poscom-detections", "view", G_TYPE_STRING,
+                        gst_poscom_view_to_string(dets->view), "width",
+                        G_TYPE_INT, dets->width, "height", G_TYPE_INT,
+                        dets->height, "frame", G_TYPE_UINT64, frame, nullptr);
   GValue arr = G_VALUE_INIT;
   gst_value_array_init(&arr, dets->n_targets);
   for (guint k = 0; k < dets->n_targets; ++k)

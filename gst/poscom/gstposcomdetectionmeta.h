@@ -53,8 +53,8 @@ gst_poscom_view_detections_clear(GstPoscomViewDetections *dets);
 /** Map every pixel coordinate to an image of new_width x new_height with the
  * pixel-centre convention: x' = (x + 0.5) * new_width / width - 0.5. */
 GST_POSCOM_API void
-gst_poscom_view_detections_scale(GstPoscomViewDetections *dets,
-                                 gint new_width, gint new_height);
+gst_poscom_view_detections_scale(GstPoscomViewDetections *dets, gint new_width,
+                                 gint new_height);
 
 /** Detections of one view attached to the buffer of that view. */
 typedef struct {
@@ -65,7 +65,7 @@ typedef struct {
 } GstPoscomDetectionMeta;
 
 GST_POSCOM_API GType gst_poscom_detection_meta_api_get_type(void);
-#define GST_POSCOM_DETECTION_META_API_TYPE                                    \
+#define GST_POSCOM_DETECTION_META_API_TYPE                                     \
   (gst_poscom_detection_meta_api_get_type())
 
 GST_POSCOM_API const GstMetaInfo *gst_poscom_detection_meta_get_info(void);

@@ -31,8 +31,8 @@ static void pose_meta_free(GstMeta *meta, GstBuffer *) {
 
 // Poses are in millimetres: no image transform changes them, so every
 // transform copies.
-static gboolean pose_meta_transform(GstBuffer *dest, GstMeta *meta,
-                                    GstBuffer *, GQuark, gpointer) {
+static gboolean pose_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *,
+                                    GQuark, gpointer) {
   auto *src = reinterpret_cast<GstPoscomPoseMeta *>(meta);
   GstPoscomPoseMeta *dst =
       gst_buffer_add_poscom_pose_meta(dest, src->frame, src->reference);
@@ -61,10 +61,10 @@ GType gst_poscom_pose_meta_api_get_type(void) {
 const GstMetaInfo *gst_poscom_pose_meta_get_info(void) {
   static const GstMetaInfo *info = nullptr;
   if (g_once_init_enter(&info)) {
-    const GstMetaInfo *mi = gst_meta_register(
-        GST_POSCOM_POSE_META_API_TYPE, "GstPoscomPoseMeta",
-        sizeof(GstPoscomPoseMeta), pose_meta_init, pose_meta_free,
-        pose_meta_transform);
+    const GstMetaInfo *mi =
+        gst_meta_register(GST_POSCOM_POSE_META_API_TYPE, "GstPoscomPoseMeta",
+                          sizeof(GstPoscomPoseMeta), pose_meta_init,
+                          pose_meta_free, pose_meta_transform);
     g_once_init_leave(&info, mi);
   }
   return info;
@@ -90,13 +90,12 @@ GstPoscomPoseMeta *gst_buffer_get_poscom_pose_meta(GstBuffer *buffer) {
 }
 
 void gst_poscom_pose_meta_set_poses(GstPoscomPoseMeta *meta,
-                                    const GstPoscomPose *poses,
-                                    guint n_poses) {
+                                    const GstPoscomPose *poses, guint n_poses) {
   g_return_if_fail(meta != nullptr);
   g_return_if_fail(n_poses == 0 || poses != nullptr);
   g_free(meta->poses);
-  meta->poses = n_poses ? static_cast<GstPoscomPose *>(g_memdup2(
-                              poses, sizeof(GstPoscomPose) * n_poses))
+  meta->poses = n_poses ? static_cast<GstPoscomPose *>(
+                              g_memdup2(poses, sizeof(GstPoscomPose) * n_poses))
                         : nullptr;
   meta->n_poses = n_poses;
   for (guint k = 0; k < n_poses; ++k)
@@ -116,8 +115,8 @@ void gst_poscom_pose_meta_add_reason(GstPoscomPoseMeta *meta,
       return;
     }
   }
-  meta->reasons = static_cast<GstPoscomReason *>(g_realloc_n(
-      meta->reasons, meta->n_reasons + 1, sizeof(GstPoscomReason)));
+  meta->reasons = static_cast<GstPoscomReason *>(
+      g_realloc_n(meta->reasons, meta->n_reasons + 1, sizeof(GstPoscomReason)));
   meta->reasons[meta->n_reasons++] = {interned, count};
 }
 
@@ -157,10 +156,10 @@ gchar *gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta,
 
 static GstStructure *pose_to_structure(const GstPoscomPose *p) {
   GstStructure *s = gst_structure_new(
-      "poscom-target-pose", "id", G_TYPE_INT, p->id, "angle-deg",
-      G_TYPE_DOUBLE, p->angle_deg, "rms-mm", G_TYPE_DOUBLE, p->rms_mm,
-      "reprojection-px", G_TYPE_DOUBLE, p->reprojection_px, "symmetry",
-      G_TYPE_STRING, p->symmetry ? p->symmetry : "", nullptr);
+      "poscom-target-pose", "id", G_TYPE_INT, p->id, "angle-deg", G_TYPE_DOUBLE,
+      p->angle_deg, "rms-mm", G_TYPE_DOUBLE, p->rms_mm, "reprojection-px",
+      G_TYPE_DOUBLE, p->reprojection_px, "symmetry", G_TYPE_STRING,
+      p->symmetry ? p->symmetry : "", nullptr);
   set_double_array(s, "position-mm", p->position_mm, 3);
   set_double_array(s, "rotation", p->rotation, 9);
   set_double_array(s, "vertices-mm", &p->vertices_mm[0][0],

@@ -75,14 +75,13 @@ gst_poscom_pose_meta_set_rig_pose(GstPoscomPoseMeta *meta,
                                   const gdouble position_mm[3],
                                   const gdouble rotation[9]);
 /** Count of a reason, 0 when absent. */
-GST_POSCOM_API guint
-gst_poscom_pose_meta_get_reason(const GstPoscomPoseMeta *meta,
-                                const gchar *reason);
+GST_POSCOM_API guint gst_poscom_pose_meta_get_reason(
+    const GstPoscomPoseMeta *meta, const gchar *reason);
 
 /** One JSON line (no newline) of the poses contract, with "reasons" added
  * when any target went without a pose. Free with g_free(). */
-GST_POSCOM_API gchar *gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta,
-                                                   GstClockTime pts);
+GST_POSCOM_API gchar *
+gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta, GstClockTime pts);
 
 /** "poscom-pose": frame, reference, targets (array of "poscom-target-pose":
  * id, position-mm[3], rotation[9], vertices-mm[24], angle-deg, rms-mm,

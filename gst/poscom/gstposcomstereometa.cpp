@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <cstring>
-#include <initializer_list>
 #include <gst/video/video.h>
+#include <initializer_list>
 
 using namespace poscom::gstbridge;
 
@@ -115,8 +115,8 @@ GstPoscomStereoMeta *gst_buffer_add_poscom_stereo_meta(
   m->pts[1] = pts_right;
   m->running_time_delta = running_time_delta;
   m->n_pairs = n_pairs;
-  m->pairs = n_pairs ? static_cast<GstPoscomPair *>(g_memdup2(
-                           pairs, sizeof(GstPoscomPair) * n_pairs))
+  m->pairs = n_pairs ? static_cast<GstPoscomPair *>(
+                           g_memdup2(pairs, sizeof(GstPoscomPair) * n_pairs))
                      : nullptr;
   m->side_by_side = side_by_side;
   return m;
@@ -130,28 +130,29 @@ GstPoscomStereoMeta *gst_buffer_get_poscom_stereo_meta(GstBuffer *buffer) {
 gchar *gst_poscom_stereo_meta_to_json(const GstPoscomStereoMeta *meta,
                                       GstClockTime pts) {
   g_return_val_if_fail(meta != nullptr, nullptr);
-  gchar *left = gst_poscom_view_detections_to_json(&meta->views[0],
-                                                   meta->frame, pts);
-  gchar *right = gst_poscom_view_detections_to_json(&meta->views[1],
-                                                    meta->frame, pts);
+  gchar *left =
+      gst_poscom_view_detections_to_json(&meta->views[0], meta->frame, pts);
+  gchar *right =
+      gst_poscom_view_detections_to_json(&meta->views[1], meta->frame, pts);
   gchar *both = g_strconcat(left, "\n", right, nullptr);
   g_free(left);
   g_free(right);
   return both;
 }
 
-GstStructure *gst_poscom_stereo_meta_to_structure(const GstPoscomStereoMeta *m) {
+GstStructure *
+gst_poscom_stereo_meta_to_structure(const GstPoscomStereoMeta *m) {
   g_return_val_if_fail(m != nullptr, nullptr);
-  GstStructure *left = gst_poscom_view_detections_to_structure(&m->views[0],
-                                                               m->frame);
-  GstStructure *right = gst_poscom_view_detections_to_structure(&m->views[1],
-                                                                m->frame);
+  GstStructure *left =
+      gst_poscom_view_detections_to_structure(&m->views[0], m->frame);
+  GstStructure *right =
+      gst_poscom_view_detections_to_structure(&m->views[1], m->frame);
   GstStructure *s = gst_structure_new(
       "poscom-stereo", "frame", G_TYPE_UINT64, m->frame, "left",
-      GST_TYPE_STRUCTURE, left, "right", GST_TYPE_STRUCTURE, right,
-      "pts-left", G_TYPE_UINT64, m->pts[0], "pts-right", G_TYPE_UINT64,
-      m->pts[1], "running-time-delta", G_TYPE_INT64, m->running_time_delta,
-      "side-by-side", G_TYPE_BOOLEAN, m->side_by_side, nullptr);
+      GST_TYPE_STRUCTURE, left, "right", GST_TYPE_STRUCTURE, right, "pts-left",
+      G_TYPE_UINT64, m->pts[0], "pts-right", G_TYPE_UINT64, m->pts[1],
+      "running-time-delta", G_TYPE_INT64, m->running_time_delta, "side-by-side",
+      G_TYPE_BOOLEAN, m->side_by_side, nullptr);
   gst_structure_free(left);
   gst_structure_free(right);
   GValue arr = G_VALUE_INIT;

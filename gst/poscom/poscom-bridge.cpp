@@ -104,8 +104,7 @@ FramePoses from_c(const GstPoscomPoseMeta &meta) {
     out.targets.push_back(p);
   }
   if (meta.has_rig_pose)
-    out.T_world_left =
-        isometry_from_c(meta.rig_position_mm, meta.rig_rotation);
+    out.T_world_left = isometry_from_c(meta.rig_position_mm, meta.rig_rotation);
   return out;
 }
 

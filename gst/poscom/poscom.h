@@ -3,7 +3,7 @@
  * Include this one header from applications. */
 #pragma once
 
-#include <gst/poscom/poscom-prelude.h>
 #include <gst/poscom/gstposcomdetectionmeta.h>
-#include <gst/poscom/gstposcomstereometa.h>
 #include <gst/poscom/gstposcomposemeta.h>
+#include <gst/poscom/gstposcomstereometa.h>
+#include <gst/poscom/poscom-prelude.h>

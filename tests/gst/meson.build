@@ -1,1 +1,35 @@
-# GStreamer element tests (filled in below).
+# GStreamer element and pipeline tests (GstHarness). The plugin must be in
+# <build>/plugins, where test_env points GST_PLUGIN_PATH_1_0.
+# tests/meson.build's test_env hides every system plugin; these tests also
+# need GStreamer's own elements (queue, tee, videoconvert, pngdec, ...), so
+# they see exactly two folders: ours and GStreamer's installed plugins.
+gst_system_plugins = gst_dep.get_variable(pkgconfig : 'pluginsdir')
+gst_test_env = environment()
+gst_test_env.set('POSCOM_SHARED_DIR', shared_dir)
+gst_test_env.set('POSCOM_PHOTO_DIR', photo_dir)
+gst_test_env.set('POSCOM_SOURCE_DIR', meson.project_source_root())
+gst_test_env.set('POSCOM_BUILD_DIR', meson.project_build_root())
+gst_test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
+gst_test_env.set('GST_PLUGIN_PATH_1_0',
+  meson.project_build_root() / 'plugins' + ':' + gst_system_plugins)
+gst_test_env.set('GST_REGISTRY_1_0',
+  meson.project_build_root() / 'tests' / 'registry-gst.bin')
+
+gst_test_deps = [gstposcom_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
+                 poscom_dep, gtest_dep, json_dep]
+foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
+             'test_json', 'test_overlay', 'test_pipelines']
+  if fs.exists(t + '.cpp')
+    test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
+                       include_directories : [test_common_inc, gstposcom_inc]),
+      env : gst_test_env, suite : 'gst', timeout : 300,
+      depends : gstposcom_plugin, is_parallel : false)
+  endif
+endforeach
+
+if fs.exists('bench_pipeline.cpp')
+  benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
+      dependencies : gst_test_deps,
+      include_directories : [test_common_inc, gstposcom_inc]),
+    env : gst_test_env, suite : 'gst', timeout : 600, depends : gstposcom_plugin)
+endif
