@@ -27,7 +27,8 @@ cv::Mat load_photo_reflectance(const std::string &path, int width, int height) {
 }
 
 /// The last photograph loaded, so a sequence of renders reads it once.
-cv::Mat photo_reflectance(const std::string &path, int width, int height) {
+const cv::Mat &photo_reflectance(const std::string &path, int width,
+                                 int height) {
   static std::mutex mutex;
   static std::string cached_path;
   static std::filesystem::file_time_type cached_time;
@@ -41,7 +42,7 @@ cv::Mat photo_reflectance(const std::string &path, int width, int height) {
     cached_path = path;
     cached_time = time;
   }
-  return cached.clone();
+  return cached;
 }
 
 } // namespace
@@ -79,23 +80,23 @@ std::vector<ImagePolygon> make_clutter(int count, int view, int width,
   return edges;
 }
 
-cv::Mat background_reflectance(const RenderConditions &c, int view, int width,
-                               int height) {
+void background_reflectance(const RenderConditions &c, int view, int width,
+                            int height, cv::Mat &refl) {
   if (!(c.background_reflectance >= 0 && c.background_reflectance <= 1))
     throw Error("conditions: background_reflectance: must be in [0, 1]");
   if (c.clutter_count < 0)
     throw Error("conditions: clutter_count: must be >= 0");
-  cv::Mat refl =
-      c.background_image.empty()
-          ? cv::Mat(height, width, CV_32F, cv::Scalar(c.background_reflectance))
-          : photo_reflectance(c.background_image, width, height);
+  refl.create(height, width, CV_32F); // reuses the caller's buffer
+  if (c.background_image.empty())
+    refl.setTo(c.background_reflectance);
+  else
+    photo_reflectance(c.background_image, width, height).copyTo(refl);
   for (const auto &p :
        make_clutter(c.clutter_count, view, width, height, c.seed))
     paint_polygon(refl, p.vertices_px, p.factor, PaintMode::kReplace);
   for (const auto &p : c.background_polygons)
     if (p.view == view)
       paint_polygon(refl, p.vertices_px, p.factor, PaintMode::kReplace);
-  return refl;
 }
 
 } // namespace poscom

@@ -78,9 +78,12 @@ RenderedView render_view(const Scene &scene, int view) {
   validate_conditions(c);
   const int w = cam.intrinsics.width, h = cam.intrinsics.height;
   RenderedView out;
-  cv::Mat refl = background_reflectance(c, view, w, h);
-  cv::Mat depth(h, w, CV_32F,
-                cv::Scalar(std::numeric_limits<float>::infinity()));
+  // Scratch images kept per thread: fresh 5 MB buffers cost page faults
+  // that, on a busy machine, take longer than drawing into them.
+  thread_local cv::Mat refl, depth;
+  background_reflectance(c, view, w, h, refl);
+  depth.create(h, w, CV_32F);
+  depth.setTo(std::numeric_limits<float>::infinity());
   // Far to near, so a nearer card's edge pixels blend over the farther one.
   std::vector<size_t> order(scene.targets.size());
   std::iota(order.begin(), order.end(), 0);

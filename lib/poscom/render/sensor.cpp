@@ -80,37 +80,30 @@ cv::Mat expose(const cv::Mat &reflectance, const RenderConditions &c,
 cv::Mat sensor_output(const cv::Mat &linear, const RenderConditions &c,
                       int view) {
   const double white = c.bit_depth == 8 ? 255 : 65535;
-  const float black = float(c.black_level), span = float(white - c.black_level);
-  const float gamma = float(c.gamma);
-  const bool noisy = c.electrons_per_dn > 0 || c.read_noise_dn > 0;
-  const float read_var = float(c.read_noise_dn * c.read_noise_dn);
-  const float inv_e =
-      c.electrons_per_dn > 0 ? float(1 / c.electrons_per_dn) : 0.f;
-  // Standard normals for the whole image from one seeded generator
-  // (OpenCV's, the same on every platform).
-  cv::Mat normal;
-  if (noisy) {
+  const double span = white - c.black_level;
+  // Whole-image operations (vectorised by OpenCV) on per-thread scratch
+  // buffers; linear >= 0 always.
+  thread_local cv::Mat signal, normal, sigma;
+  cv::min(linear, 1.0, signal);
+  if (c.gamma != 1)
+    cv::pow(signal, c.gamma, signal);
+  signal.convertTo(signal, CV_32F, span);
+  if (c.electrons_per_dn > 0 || c.read_noise_dn > 0) {
+    // Standard normals from one seeded generator (OpenCV's, the same on
+    // every platform), scaled by the per-pixel sigma.
     normal.create(linear.size(), CV_32F);
     cv::RNG rng(c.seed * 0xD1B54A32D192ED03ull + 104729 * uint64_t(view + 1) +
                 1);
     rng.fill(normal, cv::RNG::NORMAL, 0.0, 1.0);
-  }
-  cv::Mat value(linear.size(), CV_32F);
-  for (int y = 0; y < linear.rows; ++y) {
-    const float *in = linear.ptr<float>(y);
-    const float *nz = noisy ? normal.ptr<float>(y) : nullptr;
-    float *out = value.ptr<float>(y);
-    for (int x = 0; x < linear.cols; ++x) {
-      const float l = std::clamp(in[x], 0.f, 1.f);
-      const float signal = span * (gamma == 1.f ? l : std::pow(l, gamma));
-      float v = black + signal;
-      if (noisy)
-        v += std::sqrt(read_var + signal * inv_e) * nz[x];
-      out[x] = v;
-    }
+    const double inv_e = c.electrons_per_dn > 0 ? 1 / c.electrons_per_dn : 0;
+    signal.convertTo(sigma, CV_32F, inv_e, c.read_noise_dn * c.read_noise_dn);
+    cv::sqrt(sigma, sigma);
+    cv::multiply(sigma, normal, sigma);
+    cv::add(signal, sigma, signal);
   }
   cv::Mat result; // convertTo rounds to nearest and saturates
-  value.convertTo(result, c.bit_depth == 8 ? CV_8U : CV_16U);
+  signal.convertTo(result, c.bit_depth == 8 ? CV_8U : CV_16U, 1.0,
+                   c.black_level);
   return result;
 }
 
