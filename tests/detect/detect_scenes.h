@@ -139,10 +139,9 @@ inline Scene random_seven(const PinholeCamera &cam, std::mt19937_64 &rng,
     const double gy = (i < 4 ? -0.15 : 0.17) + 0.02 * (u(rng) - 0.5);
     const double inplane = 360 * u(rng), tilt = tilt_max_deg * u(rng),
                  axis = 360 * u(rng);
-    s.targets.push_back(
-        make_target(cat.entries()[order[i]],
-                    card_pose({gx * z, gy * z, z}, inplane, tilt, axis),
-                    reflectance));
+    s.targets.push_back(make_target(
+        cat.entries()[order[i]],
+        card_pose({gx * z, gy * z, z}, inplane, tilt, axis), reflectance));
   }
   return s;
 }

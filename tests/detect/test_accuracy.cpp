@@ -47,7 +47,8 @@ ErrorStats measure(bool distorted, bool give_intrinsics, int frames,
     s.conditions.blur_sigma_px = getenv("BLUR") ? atof(getenv("BLUR")) : 0.7;
     s.conditions.read_noise_dn = getenv("NOISE") ? atof(getenv("NOISE")) : 2.0;
     s.conditions.seed = seed * 1000 + f;
-    if (getenv("BITS")) s.conditions.bit_depth = atoi(getenv("BITS"));
+    if (getenv("BITS"))
+      s.conditions.bit_depth = atoi(getenv("BITS"));
     const RenderedView v = render_view(s, 0);
     const ViewDetections d = det.detect(v.image);
     for (const auto &t : v.truth) {
@@ -58,9 +59,11 @@ ErrorStats measure(bool distorted, bool give_intrinsics, int frames,
       if (!m.found) {
         ++es.missed;
         if (getenv("POSCOM_DETECT_VERBOSE"))
-          printf("missed id %d frame %d: v0 (%.1f %.1f) v1 (%.1f %.1f) v3 (%.1f %.1f)\n", t.id, f,
-                 t.vertices_px[0].x(), t.vertices_px[0].y(), t.vertices_px[1].x(),
-                 t.vertices_px[1].y(), t.vertices_px[3].x(), t.vertices_px[3].y());
+          printf("missed id %d frame %d: v0 (%.1f %.1f) v1 (%.1f %.1f) v3 "
+                 "(%.1f %.1f)\n",
+                 t.id, f, t.vertices_px[0].x(), t.vertices_px[0].y(),
+                 t.vertices_px[1].x(), t.vertices_px[1].y(),
+                 t.vertices_px[3].x(), t.vertices_px[3].y());
         continue;
       }
       es.wrong_id += m.id != t.id;
@@ -74,8 +77,8 @@ ErrorStats measure(bool distorted, bool give_intrinsics, int frames,
 void report(const char *what, const ErrorStats &es) {
   printf("%s: %d targets, %d missed, %d wrong ids, %d vertices\n", what,
          es.targets, es.missed, es.wrong_id, es.n);
-  printf("  RMS %.4f px (x %.4f, y %.4f), bias x %+.4f y %+.4f px\n",
-         es.rms(), es.rms_x(), es.rms_y(), es.bias_x(), es.bias_y());
+  printf("  RMS %.4f px (x %.4f, y %.4f), bias x %+.4f y %+.4f px\n", es.rms(),
+         es.rms_x(), es.rms_y(), es.bias_x(), es.bias_y());
   for (const auto &[id, v] : es.per_id)
     printf("  id %2d: RMS %.4f px over %d vertices\n", id,
            std::sqrt(v.first / v.second), v.second);

@@ -74,7 +74,7 @@ struct DetectorOptions {
   /// Consecutive failed steps that end a trace (bridges small defects).
   int trace_max_gap = 2;
   /// Segments with fewer points are dropped.
-  int min_segment_points = 8;
+  int min_segment_points = 6;
   /// Side levels are averaged over this many neighbouring points (each
   /// way) before the sub-pixel position is computed: less noise.
   int level_smoothing_points = 20;

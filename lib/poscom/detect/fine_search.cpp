@@ -61,13 +61,14 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
   for (int b = seed.b + dir;; b += dir) {
     const double a_pred = a_last + slope * (b - b_last);
     Profile p;
-    const bool ok = measure(img, axis, a_pred, b, slope, o, p) &&
-                    (p.right > p.left) == rising &&
-                    std::abs(p.a - a_pred) <= o.trace_max_deviation_px &&
-                    std::abs(ratio_of(p.left, p.right) - ref_ratio) <=
-                        o.trace_ratio_tolerance &&
-                    std::abs(p.left - ml) <= o.trace_level_tolerance * std::max(ml, mr) &&
-                    std::abs(p.right - mr) <= o.trace_level_tolerance * std::max(ml, mr);
+    const bool ok =
+        measure(img, axis, a_pred, b, slope, o, p) &&
+        (p.right > p.left) == rising &&
+        std::abs(p.a - a_pred) <= o.trace_max_deviation_px &&
+        std::abs(ratio_of(p.left, p.right) - ref_ratio) <=
+            o.trace_ratio_tolerance &&
+        std::abs(p.left - ml) <= o.trace_level_tolerance * std::max(ml, mr) &&
+        std::abs(p.right - mr) <= o.trace_level_tolerance * std::max(ml, mr);
     if (!ok) {
       if (++misses > o.trace_max_gap || b < 0 || b >= img.size_b(axis))
         break;

@@ -46,16 +46,25 @@ struct EdgeSegment {
 class TraceMask {
 public:
   TraceMask(int width, int height)
-      : w_((width >> 2) + 1),
+      : w_((width >> 2) + 1), width_(width), height_(height),
         cells_(static_cast<size_t>(w_) * ((height >> 2) + 1), 0) {}
   bool used(int x, int y) const { return cells_[index(x, y)] != 0; }
-  void mark(int x, int y) { cells_[index(x, y)] = 1; }
+  /// Marks the cells around an edge point: seeds sit on the gradient
+  /// maximum, up to a pixel from the sub-pixel edge.
+  void mark(int x, int y) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int u = x + 2 * dx, v = y + 2 * dy;
+        if (u >= 0 && v >= 0 && u < width_ && v < height_)
+          cells_[index(u, v)] = 1;
+      }
+  }
 
 private:
   size_t index(int x, int y) const {
     return static_cast<size_t>(y >> 2) * w_ + (x >> 2);
   }
-  int w_;
+  int w_, width_, height_;
   std::vector<uint8_t> cells_;
 };
 

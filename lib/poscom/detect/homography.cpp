@@ -51,6 +51,26 @@ fit_homography(const std::vector<Eigen::Vector2d> &model,
   return H;
 }
 
+std::optional<Eigen::Matrix3d>
+fit_affine(const std::vector<Eigen::Vector2d> &model,
+           const std::vector<Eigen::Vector2d> &image) {
+  const size_t n = model.size();
+  if (n < 3 || image.size() != n)
+    return std::nullopt;
+  Eigen::MatrixXd A(n, 3);
+  Eigen::MatrixXd B(n, 2);
+  for (size_t i = 0; i < n; ++i) {
+    A.row(i) << model[i].x(), model[i].y(), 1;
+    B.row(i) << image[i].x(), image[i].y();
+  }
+  const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(B);
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H.topRows(2) = X.transpose();
+  if (!H.allFinite() || std::abs(H.topLeftCorner<2, 2>().determinant()) < 1e-9)
+    return std::nullopt;
+  return H;
+}
+
 Eigen::Vector2d apply_homography(const Eigen::Matrix3d &H,
                                  const Eigen::Vector2d &p) {
   const Eigen::Vector3d q = H * p.homogeneous();

@@ -14,6 +14,13 @@ std::optional<Eigen::Matrix3d>
 fit_homography(const std::vector<Eigen::Vector2d> &model,
                const std::vector<Eigen::Vector2d> &image);
 
+/// Least-squares affine map (as a 3x3 with last row 0 0 1) on >= 3
+/// correspondences. Far better conditioned than a 4-point homography when
+/// the points are rough (a stripe's corners before the refit).
+std::optional<Eigen::Matrix3d>
+fit_affine(const std::vector<Eigen::Vector2d> &model,
+           const std::vector<Eigen::Vector2d> &image);
+
 /// H applied to a model point; NaN behind the horizon.
 Eigen::Vector2d apply_homography(const Eigen::Matrix3d &H,
                                  const Eigen::Vector2d &p);

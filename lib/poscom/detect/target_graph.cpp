@@ -26,12 +26,14 @@ bool is_stripe_pair(const EdgeSegment &a, const EdgeSegment &b,
                db = b.line.distance(a.centre());
   if (da > -o.min_stripe_width_px || db > -o.min_stripe_width_px)
     return false;
-  // Overlap along a's direction: both sides of one stripe face each other.
-  const double b0 = a.line.along(b.line.point + b.t_min * b.line.dir);
-  const double b1 = a.line.along(b.line.point + b.t_max * b.line.dir);
-  const double lo = std::max(a.t_min, std::min(b0, b1));
-  const double hi = std::min(a.t_max, std::max(b0, b1));
-  return hi - lo > 0.2 * std::min(a.length(), b.length());
+  // Under tilt a stripe is a parallelogram: opposite sides need not
+  // overlap, but they are not far apart compared with their lengths.
+  const double reach = 4 * std::max(a.length(), b.length()) + 10;
+  if (-da > reach)
+    return false;
+  const double shift =
+      std::abs(a.line.along(b.centre()) - 0.5 * (a.t_min + a.t_max));
+  return shift < -da + reach;
 }
 
 // Segment s must lie on its quad side (corners p, q) within slack.
@@ -78,6 +80,33 @@ bool make_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
   return true;
 }
 
+bool pair_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
+               const DetectorOptions &o, StripeCandidate &out) {
+  const EdgeSegment &a = segs[P.a], &b = segs[P.b];
+  // Only long sides: at least as long as the stripe is wide.
+  const double width = -a.line.distance(b.centre());
+  if (a.length() < 0.8 * width || b.length() < 0.8 * width)
+    return false;
+  const Eigen::Vector2d a0 = a.line.point + a.t_min * a.line.dir,
+                        a1 = a.line.point + a.t_max * a.line.dir;
+  Eigen::Vector2d b0 = b.line.point + b.t_min * b.line.dir,
+                  b1 = b.line.point + b.t_max * b.line.dir;
+  if ((b0 - a0).squaredNorm() + (b1 - a1).squaredNorm() >
+      (b1 - a0).squaredNorm() + (b0 - a1).squaredNorm())
+    std::swap(b0, b1);
+  std::vector<Eigen::Vector2d> poly = {a0, a1, b1, b0};
+  const double area = signed_area(poly);
+  if (std::abs(area) < o.min_stripe_width_px * o.min_stripe_width_px)
+    return false;
+  if (area > 0)
+    std::reverse(poly.begin(), poly.end());
+  out.segments = {P.a, P.b, P.a, P.b};
+  std::copy(poly.begin(), poly.end(), out.corners.begin());
+  out.ratio = 0.5f * (a.ratio + b.ratio);
+  out.points = static_cast<int>(a.points.size() + b.points.size());
+  return true;
+}
+
 bool same_quad(const StripeCandidate &x, const StripeCandidate &y) {
   // Corners may start at different indices: compare as sets.
   for (const auto &p : x.corners) {
@@ -117,9 +146,22 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
         out.push_back(c);
     }
   }
+  std::vector<char> in_quad(segs.size(), 0);
+  for (const auto &c : out)
+    for (int k : c.segments)
+      in_quad[k] = 1;
   std::stable_sort(out.begin(), out.end(), [](const auto &x, const auto &y) {
     return x.points > y.points;
   });
+  // Small or strongly tilted stripes may lack short sides long enough to
+  // trace: a pair of long sides alone, closed at its segment ends, still
+  // predicts the target well enough for the refit to take over.
+  for (const SegmentPair &P : pairs)
+    if (!in_quad[P.a] && !in_quad[P.b]) {
+      StripeCandidate c;
+      if (pair_quad(segs, P, o, c))
+        out.push_back(c);
+    }
   std::vector<StripeCandidate> unique;
   for (const auto &c : out) {
     bool dup = false;
@@ -141,7 +183,7 @@ stripe_hypotheses(const StripeCandidate &stripe, int index,
     std::vector<Eigen::Vector2d> img(4);
     for (int i = 0; i < 4; ++i)
       img[i] = stripe.corners[(k + i) % 4];
-    const auto H = fit_homography(model, img);
+    const auto H = fit_affine(model, img);
     if (!H)
       continue;
     TargetHypothesis h;

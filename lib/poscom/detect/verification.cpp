@@ -40,9 +40,9 @@ void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
   const double len = (B - A).norm();
   const Eigen::Vector2d u = (B - A) / len;
   const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
-  const double margin = 1.5 * o.edge_halfwidth_px + 1;
+  const double margin = o.edge_halfwidth_px + 0.5;
   s.usable_px += std::max(
-      0.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
+      1.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
                                    std::min(std::abs(u.x()), std::abs(u.y()))));
   for (const EdgeSegment &seg : segs) {
     if (seg.line.normal.dot(n) < cos_par ||
@@ -113,11 +113,12 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
     }
     const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
     out.min_coverage = std::min(out.min_coverage, coverage);
-    if (coverage < o.min_edge_coverage ||
-        static_cast<int>(s.pts.size()) < o.min_segment_points)
+    // Short lines of small targets have few usable points; 4 still fix a
+    // line when the coverage is there.
+    if (coverage < o.min_edge_coverage || s.pts.size() < 4)
       return false;
     const auto line = fit_line_robust(s.pts);
-    if (!line || line->inliers < o.min_segment_points)
+    if (!line || line->inliers < 4)
       return false;
     out.lines[l] = *line;
     out.points += line->inliers;
@@ -204,11 +205,14 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
                              const DetectorOptions &o) {
   const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
   const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+  // Median of three samples along the stripe axis, near the centre line:
+  // the hypothesis may still be a few pixels off at the ends.
   auto mean3 = [&](double x) {
-    float s = 0;
-    for (double y : {-0.25 * L, 0.0, 0.25 * L})
-      s += sample(img, o, hyp.H, x, y);
-    return s / 3;
+    std::array<float, 3> v;
+    for (int k = 0; k < 3; ++k)
+      v[k] = sample(img, o, hyp.H, x, 0.15 * L * (k - 1));
+    std::sort(v.begin(), v.end());
+    return v[1];
   };
   const float s0 = mean3(-h - w / 2), gap = mean3(0), s1 = mean3(h + w / 2),
               out = mean3(h + w + off);
@@ -225,10 +229,11 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   Eigen::Matrix3d H = hyp.H;
   VerifiedTarget t;
   LineFits fits;
-  // Pass 1 gathers loosely around the prediction of one stripe; pass 2
-  // tightly around the refitted target.
+  // Pass 1 gathers loosely around the prediction from one stripe, later
+  // passes tightly around the refitted target.
   for (double tol :
-       {std::max(2.0, 3 * o.support_distance_px), o.support_distance_px}) {
+       {std::max(3.0, 4 * o.support_distance_px),
+        std::max(1.5, 2 * o.support_distance_px), o.support_distance_px}) {
     if (!refit_lines(H, g, hyp.ratio, tol, segs, o, fits)) {
       why = DetectorRejection::kMissingEdge;
       return std::nullopt;
