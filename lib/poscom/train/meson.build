@@ -1,5 +1,12 @@
 # Sources of this area; each file is one idea.
 poscom_train_sources = files(
+  'ratio_table.cpp',
+  'target_set_choice.cpp',
+  'printer_response.cpp',
+  'print_layout.cpp',
+  'print_svg.cpp',
+  'print_pdf.cpp',
+  'print_raster.cpp',
 )
 poscom_train_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
 if poscom_train_sources.length() > 0
