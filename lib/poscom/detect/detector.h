@@ -49,7 +49,7 @@ struct DetectorOptions {
   int gradient_window_px = 5;
   /// Minimum central-difference gradient (linear intensity, full scale 1)
   /// of a seed. Lower finds dim, low-contrast targets, costs more traces.
-  double min_gradient = 0.016;
+  double min_gradient = 0.012;
   /// Distance (px) from the seed at which the two side brightnesses are
   /// probed.
   int probe_offset_px = 4;
@@ -62,7 +62,7 @@ struct DetectorOptions {
   /// profile levels are taken beyond it. Covers blur sigma up to ~0.9 px.
   double edge_halfwidth_px = 2.0;
   /// Minimum step between the side levels (linear intensity).
-  double min_contrast = 0.012;
+  double min_contrast = 0.009;
   /// A traced point may be this far (px) from the position predicted by
   /// the edge so far.
   double trace_max_deviation_px = 1.0;

@@ -180,6 +180,14 @@ double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
   for (double xs : {xs0, xs1}) {
     pair(xs, -0.4 * L, xs, -L / 2 - off);
     pair(xs, 0.4 * L, xs, L / 2 + off);
+    // Beyond the gap's ends and diagonally off the outer corners the card
+    // is bright too; a chessboard (dark, light, dark in a row, which a
+    // homography can stretch into a tilted target) is dark there.
+    pair(xs, -0.4 * L, 0, -L / 2 - off);
+    pair(xs, 0.4 * L, 0, L / 2 + off);
+    const double xo = xs < 0 ? -h - w - off : h + w + off;
+    pair(xs, -0.4 * L, xo, -L / 2 - off);
+    pair(xs, 0.4 * L, xo, L / 2 + off);
   }
   return valid >= 12 ? static_cast<double>(agree) / valid : 0.0;
 }
