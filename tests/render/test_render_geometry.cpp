@@ -309,6 +309,66 @@ TEST(RenderView, NearerCardWinsRegardlessOfOrder) {
   }
 }
 
+/// Reflectance of target t where the pixel ray `xn` (normalised) meets its
+/// plane, and the camera z there; z = inf where it misses the card.
+std::pair<double, double> surface_along_ray(const RenderTarget &t,
+                                            const Eigen::Vector2d &xn) {
+  const Eigen::Vector3d ray(xn.x(), xn.y(), 1);
+  const Eigen::Vector3d n = t.T_world_target.linear().col(2);
+  const double s = n.dot(t.T_world_target.translation()) / n.dot(ray);
+  const Eigen::Vector3d p = t.T_world_target.inverse() * (s * ray);
+  const TargetRegion r = classify_target_point(t.geometry, p.x(), p.y());
+  if (r == TargetRegion::kOffCard)
+    return {0, std::numeric_limits<double>::infinity()};
+  return {r == TargetRegion::kStripe ? t.card_reflectance * t.ratio
+                                     : t.card_reflectance,
+          s};
+}
+
+TEST(RenderView, InterpenetratingCardsNearerWinsPerPixel) {
+  Scene s;
+  s.cameras = {test_camera()};
+  s.targets = {test_target(1, 0.5, facing_pose({0, 0, 1000}, 0)),
+               test_target(2, 0.2, facing_pose({5, 3, 1000}, 90, 0, 50))};
+  s.conditions = clean_conditions();
+  const RenderedView v = render_view(s, 0);
+  const PinholeCamera &cam = s.cameras[0].intrinsics;
+  int checked[2] = {0, 0}; // pixels won by target 0, by target 1
+  for (int y = 400; y < 624; y += 3)
+    for (int x = 520; x < 760; x += 3) {
+      // Only pixels whose whole footprint shows one region of each card.
+      std::pair<double, double> first[2];
+      bool uniform = true;
+      for (int k = 0; k < 5 && uniform; ++k) {
+        const Eigen::Vector2d px(x + (k == 0  ? 0
+                                      : k % 2 ? -0.5
+                                              : 0.5),
+                                 y + (k == 0  ? 0
+                                      : k < 3 ? -0.5
+                                              : 0.5));
+        const Eigen::Vector2d xn = *cam.pixel_to_normalized(px);
+        for (int t = 0; t < 2; ++t) {
+          const auto sr = surface_along_ray(s.targets[t], xn);
+          if (k == 0)
+            first[t] = sr;
+          uniform = uniform && sr.first == first[t].first &&
+                    std::isinf(sr.second) == std::isinf(first[t].second);
+        }
+      }
+      if (!uniform || std::isinf(first[0].second) ||
+          std::isinf(first[1].second) ||
+          std::abs(first[0].second - first[1].second) < 2)
+        continue; // near the line where the cards cross
+      const int winner = first[0].second < first[1].second ? 0 : 1;
+      EXPECT_NEAR(v.linear.at<float>(y, x), first[winner].first, 1e-6)
+          << x << "," << y;
+      ++checked[winner];
+    }
+  EXPECT_GT(checked[0], 200);
+  EXPECT_GT(checked[1], 200);
+  EXPECT_GT(v.stats.pixels_occluded, 1000);
+}
+
 TEST(RenderView, CardCrossingTheCameraPlaneStaysFinite) {
   Scene s;
   s.cameras = {test_camera(-0.05)};
