@@ -1,0 +1,118 @@
+// poscom-locate: one stereo pair of images -> one pose JSON line (DESIGN.md
+// "JSON lines / Poses").
+//   poscom-locate --calibration FILE [--catalog FILE] [--world-map FILE]
+//                 [--reference left-camera|world|target:ID] [--gamma G]
+//                 [--frame N] LEFT RIGHT
+// Counted rejection reasons go to stderr.
+#include "poscom/core/catalog.h"
+#include "poscom/core/error.h"
+#include "poscom/core/image_io.h"
+#include "poscom/core/json_lines.h"
+#include "poscom/detect/detector.h"
+#include "poscom/stereo/locator.h"
+#include "poscom/stereo/pinhole_model.h"
+#include "poscom/stereo/world_map.h"
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+using namespace poscom;
+
+namespace {
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: poscom-locate --calibration FILE [--catalog FILE] "
+               "[--world-map FILE] [--reference left-camera|world|target:ID] "
+               "[--gamma G] [--frame N] LEFT RIGHT\n");
+}
+
+struct Args {
+  std::string calibration, catalog, world_map, reference;
+  double gamma = 1.0;
+  long frame = 0;
+  std::vector<std::string> images;
+};
+
+Args parse(int argc, char **argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc)
+        throw Error(s + ": missing value");
+      return argv[++i];
+    };
+    if (s == "--calibration")
+      a.calibration = next();
+    else if (s == "--catalog")
+      a.catalog = next();
+    else if (s == "--world-map")
+      a.world_map = next();
+    else if (s == "--reference")
+      a.reference = next();
+    else if (s == "--gamma")
+      a.gamma = std::stod(next());
+    else if (s == "--frame")
+      a.frame = std::stol(next());
+    else if (!s.empty() && s[0] == '-')
+      throw Error(s + ": unknown option");
+    else
+      a.images.push_back(s);
+  }
+  if (a.calibration.empty() || a.images.size() != 2)
+    throw Error("need --calibration FILE and two images LEFT RIGHT");
+  return a;
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  try {
+    const Args a = parse(argc, argv);
+    const auto model = load_stereo_calibration(a.calibration);
+    const Catalog catalog =
+        a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
+    const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
+    ViewDetections det[2];
+    for (int v = 0; v < 2; ++v) {
+      const cv::Mat img = load_gray_image(a.images[v]);
+      if (img.cols != model->image_width() || img.rows != model->image_height())
+        throw Error(a.images[v] + ": image size " + std::to_string(img.cols) +
+                    "x" + std::to_string(img.rows) +
+                    " differs from the calibration's " +
+                    std::to_string(model->image_width()) + "x" +
+                    std::to_string(model->image_height()));
+      DetectorOptions o;
+      o.response.gamma = a.gamma;
+      if (pin) // edges are straight only in undistorted coordinates
+        o.camera = pin->camera(v);
+      det[v] = Detector(catalog, o).detect(img);
+    }
+    LocatorOptions lo;
+    lo.reference = a.reference;
+    if (!a.world_map.empty())
+      lo.world_map = load_world_map(a.world_map);
+    LocateStats st;
+    const FramePoses poses =
+        Locator(model, catalog, lo).locate(det[0], det[1], &st);
+    std::cout << poses_json_line(a.frame, -1, poses) << "\n";
+    std::fprintf(stderr,
+                 "poscom-locate: %zu/%zu targets left/right, %d pairs, %d "
+                 "located; rejected: unknown id %d, triangulation %d, rms %d, "
+                 "reprojection %d; unmatched %d/%d%s%s\n",
+                 det[0].targets.size(), det[1].targets.size(), st.match.pairs,
+                 st.located, st.rejected_unknown_id, st.rejected_triangulation,
+                 st.rejected_rms, st.rejected_reprojection,
+                 st.match.unmatched_left, st.match.unmatched_right,
+                 st.reference_problem.empty() ? "" : "; ",
+                 st.reference_problem.c_str());
+    return 0;
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "poscom-locate: %s\n", e.what());
+    usage();
+    return 1;
+  }
+}
