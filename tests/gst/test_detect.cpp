@@ -1,0 +1,294 @@
+// poscomdetect: caps, meta contents against the library and the rendered
+// ground truth, ROI metas, no frame copy, formats, messages, properties,
+// errors on bad files.
+#include "gst_fixture.h"
+
+#include "poscom/core/catalog.h"
+#include "poscom/detect/detector.h"
+
+#include <fstream>
+
+using namespace poscom::test;
+
+namespace {
+
+const poscom::RenderedView &left_view() { return default_pair().left; }
+int width() { return left_view().image.cols; }
+int height() { return left_view().image.rows; }
+
+GstHarness *detect_harness(const char *props = "",
+                           const char *format = "GRAY8") {
+  gst_setup();
+  const std::string desc = std::string("poscomdetect ") + props;
+  GstHarness *h = gst_harness_new_parse(desc.c_str());
+  gst_harness_set_src_caps_str(h, gray_caps(width(), height(), format).c_str());
+  return h;
+}
+
+// Largest vertex distance to the truth of the same id, modulo the half turn.
+double vertex_error_px(const GstPoscomTarget &t) {
+  for (const auto &truth : left_view().truth) {
+    if (truth.id != t.id)
+      continue;
+    double best = 1e9;
+    for (bool half : {false, true}) {
+      double worst = 0;
+      for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i) {
+        const int j = half ? poscom::TargetGeometry::kHalfTurn[i] : i;
+        const Eigen::Vector2d d =
+            Eigen::Vector2d(t.vertices_px[i][0], t.vertices_px[i][1]) -
+            truth.vertices_px[j];
+        worst = std::max(worst, d.norm());
+      }
+      best = std::min(best, worst);
+    }
+    return best;
+  }
+  return 1e9;
+}
+
+GstPoscomDetectionMeta *push_pull(GstHarness *h, GstBuffer **out) {
+  EXPECT_EQ(gst_harness_push(h, buffer_from_mat(left_view().image, 0)),
+            GST_FLOW_OK);
+  *out = gst_harness_pull(h);
+  return *out ? gst_buffer_get_poscom_detection_meta(*out) : nullptr;
+}
+
+} // namespace
+
+TEST(Detect, RefusesColourCaps) {
+  gst_setup();
+  GstHarness *h = gst_harness_new("poscomdetect");
+  GstCaps *rgb = gst_caps_from_string("video/x-raw,format=RGB,width=64,"
+                                      "height=48,framerate=10/1");
+  EXPECT_FALSE(gst_pad_query_accept_caps(h->srcpad, rgb) &&
+               gst_pad_peer_query_accept_caps(h->srcpad, rgb));
+  gst_caps_unref(rgb);
+  gst_harness_teardown(h);
+}
+
+// The meta holds exactly what the library finds on the same pixels, and
+// that is within 0.1 px of the rendered truth.
+TEST(Detect, MetaEqualsLibraryAndTruth) {
+  GstHarness *h = detect_harness();
+  GstBuffer *out = nullptr;
+  GstPoscomDetectionMeta *m = push_pull(h, &out);
+  ASSERT_NE(m, nullptr);
+  const poscom::Detector det(poscom::Catalog::thesis_default());
+  const poscom::ViewDetections lib = det.detect(left_view().image);
+  ASSERT_EQ(m->detections.n_targets, lib.targets.size());
+  EXPECT_EQ(m->detections.width, width());
+  EXPECT_EQ(m->detections.view, GST_POSCOM_VIEW_LEFT);
+  int in_view = 0;
+  for (const auto &t : left_view().truth)
+    in_view += t.in_view;
+  EXPECT_GE(int(m->detections.n_targets), in_view - 1);
+  double worst = 0;
+  for (guint k = 0; k < m->detections.n_targets; ++k) {
+    const GstPoscomTarget &t = m->detections.targets[k];
+    EXPECT_EQ(t.id, lib.targets[k].id);
+    for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i) {
+      EXPECT_EQ(t.vertices_px[i][0], lib.targets[k].vertices_px[i].x());
+      EXPECT_EQ(t.vertices_px[i][1], lib.targets[k].vertices_px[i].y());
+    }
+    const double e = vertex_error_px(t);
+    EXPECT_LT(e, 0.1) << "id " << t.id;
+    worst = std::max(worst, e);
+  }
+  std::printf("[ figures  ] %u of %d in-view targets, worst vertex error "
+              "%.4f px\n",
+              m->detections.n_targets, in_view, worst);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+}
+
+TEST(Detect, RegionOfInterestMetas) {
+  GstHarness *h = detect_harness();
+  GstBuffer *out = nullptr;
+  GstPoscomDetectionMeta *m = push_pull(h, &out);
+  ASSERT_NE(m, nullptr);
+  guint n = 0;
+  gpointer state = nullptr;
+  GstMeta *meta;
+  while ((meta = gst_buffer_iterate_meta_filtered(
+              out, &state, GST_VIDEO_REGION_OF_INTEREST_META_API_TYPE))) {
+    auto *roi = reinterpret_cast<GstVideoRegionOfInterestMeta *>(meta);
+    EXPECT_EQ(roi->roi_type, g_quark_from_string("poscom-target"));
+    GstStructure *p =
+        gst_video_region_of_interest_meta_get_param(roi, "poscom-target");
+    ASSERT_NE(p, nullptr);
+    int id = -1;
+    gst_structure_get_int(p, "id", &id);
+    ASSERT_LT(guint(roi->id), m->detections.n_targets);
+    const GstPoscomTarget &t = m->detections.targets[roi->id];
+    EXPECT_EQ(id, t.id);
+    // The box holds every vertex.
+    for (const auto &v : t.vertices_px) {
+      EXPECT_GE(v[0], roi->x - 0.5);
+      EXPECT_LE(v[0], roi->x + roi->w - 0.5);
+      EXPECT_GE(v[1], roi->y - 0.5);
+      EXPECT_LE(v[1], roi->y + roi->h - 0.5);
+    }
+    ++n;
+  }
+  EXPECT_EQ(n, m->detections.n_targets);
+  EXPECT_GT(n, 0u);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+}
+
+// Passthrough: the same GstMemory and bytes come out, even when the caller
+// keeps a reference (the buffer is not writable then).
+TEST(Detect, NoFrameCopy) {
+  GstHarness *h = detect_harness();
+  GstBuffer *in = buffer_from_mat(left_view().image, 0);
+  GstMemory *mem = gst_buffer_peek_memory(in, 0);
+  GstMapInfo map_in;
+  gst_buffer_map(in, &map_in, GST_MAP_READ);
+  const guint8 *data = map_in.data;
+  gst_buffer_unmap(in, &map_in);
+  ASSERT_EQ(gst_harness_push(h, gst_buffer_ref(in)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  ASSERT_NE(out, nullptr);
+  EXPECT_EQ(gst_buffer_peek_memory(out, 0), mem);
+  GstMapInfo map_out;
+  gst_buffer_map(out, &map_out, GST_MAP_READ);
+  EXPECT_EQ(map_out.data, data);
+  gst_buffer_unmap(out, &map_out);
+  EXPECT_NE(gst_buffer_get_poscom_detection_meta(out), nullptr);
+  EXPECT_EQ(gst_buffer_get_poscom_detection_meta(in), nullptr); // untouched
+  gst_buffer_unref(out);
+  gst_buffer_unref(in);
+  gst_harness_teardown(h);
+}
+
+// 16-bit (x257, same linear light) and the Y plane of I420 find the same.
+TEST(Detect, Gray16AndI420) {
+  GstHarness *h8 = detect_harness();
+  GstBuffer *o8 = nullptr;
+  GstPoscomDetectionMeta *m8 = push_pull(h8, &o8);
+  ASSERT_NE(m8, nullptr);
+  GstHarness *h16 = detect_harness("", "GRAY16_LE");
+  cv::Mat img16;
+  left_view().image.convertTo(img16, CV_16UC1, 257.0);
+  ASSERT_EQ(gst_harness_push(h16, buffer_from_mat(img16, 0)), GST_FLOW_OK);
+  GstBuffer *o16 = gst_harness_pull(h16);
+  auto *m16 = gst_buffer_get_poscom_detection_meta(o16);
+  ASSERT_NE(m16, nullptr);
+  ASSERT_EQ(m16->detections.n_targets, m8->detections.n_targets);
+  for (guint k = 0; k < m8->detections.n_targets; ++k) {
+    EXPECT_EQ(m16->detections.targets[k].id, m8->detections.targets[k].id);
+    EXPECT_NEAR(m16->detections.targets[k].vertices_px[0][0],
+                m8->detections.targets[k].vertices_px[0][0], 0.02);
+  }
+  // I420: Y plane = the gray image, chroma neutral.
+  GstHarness *hy = detect_harness("", "I420");
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_I420, width(), height());
+  GstBuffer *yuv = gst_buffer_new_allocate(nullptr, info.size, nullptr);
+  GstVideoFrame f;
+  gst_video_frame_map(&f, &info, yuv, GST_MAP_WRITE);
+  for (int y = 0; y < height(); ++y)
+    memcpy(static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&f, 0)) +
+               y * GST_VIDEO_FRAME_PLANE_STRIDE(&f, 0),
+           left_view().image.ptr(y), width());
+  for (int p = 1; p < 3; ++p)
+    memset(GST_VIDEO_FRAME_PLANE_DATA(&f, p), 128,
+           GST_VIDEO_FRAME_PLANE_STRIDE(&f, p) *
+               GST_VIDEO_FRAME_COMP_HEIGHT(&f, p));
+  gst_video_frame_unmap(&f);
+  ASSERT_EQ(gst_harness_push(hy, yuv), GST_FLOW_OK);
+  GstBuffer *oy = gst_harness_pull(hy);
+  auto *my = gst_buffer_get_poscom_detection_meta(oy);
+  ASSERT_NE(my, nullptr);
+  ASSERT_EQ(my->detections.n_targets, m8->detections.n_targets);
+  EXPECT_EQ(0, memcmp(my->detections.targets, m8->detections.targets,
+                      sizeof(GstPoscomTarget) * m8->detections.n_targets));
+  for (GstBuffer *b : {o8, o16, oy})
+    gst_buffer_unref(b);
+  for (GstHarness *h : {h8, h16, hy})
+    gst_harness_teardown(h);
+}
+
+TEST(Detect, MessagesAndStatistics) {
+  gst_setup();
+  GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  gst_util_set_object_arg(G_OBJECT(e), "view", "right");
+  g_object_set(e, "post-messages", TRUE, nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_harness_set_src_caps_str(h, gray_caps(width(), height()).c_str());
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  GstBuffer *out = nullptr;
+  GstPoscomDetectionMeta *m = push_pull(h, &out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->detections.view, GST_POSCOM_VIEW_RIGHT);
+  GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT);
+  ASSERT_NE(msg, nullptr);
+  const GstStructure *s = gst_message_get_structure(msg);
+  EXPECT_TRUE(gst_structure_has_name(s, "poscom-detections"));
+  EXPECT_STREQ(gst_structure_get_string(s, "view"), "right");
+  EXPECT_EQ(gst_value_array_get_size(gst_structure_get_value(s, "targets")),
+            m->detections.n_targets);
+  gst_message_unref(msg);
+  guint64 frames = 0, targets = 0;
+  g_object_get(e, "frames", &frames, "targets", &targets, nullptr);
+  EXPECT_EQ(frames, 1u);
+  EXPECT_EQ(targets, m->detections.n_targets);
+  gst_buffer_unref(out);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
+// A catalog set while playing applies from the next frame on.
+TEST(Detect, CatalogChangeWhilePlaying) {
+  const std::string dir = temp_dir("detect-catalog");
+  const poscom::Catalog all = poscom::Catalog::thesis_default();
+  poscom::save_catalog(poscom::Catalog({*all.find(4)}, "test"),
+                       dir + "/only4.json");
+  gst_setup();
+  GstElement *det = gst_element_factory_make("poscomdetect", nullptr);
+  GstHarness *h = gst_harness_new_with_element(det, "sink", "src");
+  gst_harness_set_src_caps_str(h, gray_caps(width(), height()).c_str());
+  GstBuffer *out = nullptr;
+  auto *m = push_pull(h, &out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_GT(m->detections.n_targets, 1u);
+  gst_buffer_unref(out);
+  g_object_set(det, "catalog", (dir + "/only4.json").c_str(), nullptr);
+  m = push_pull(h, &out);
+  ASSERT_NE(m, nullptr);
+  ASSERT_EQ(m->detections.n_targets, 1u);
+  EXPECT_EQ(m->detections.targets[0].id, 4);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(det);
+}
+
+// A bad file fails READY->PAUSED with an error naming it, before buffers.
+TEST(Detect, BadFilesFailTheStateChange) {
+  gst_setup();
+  const std::string dir = temp_dir("detect-bad");
+  { std::ofstream(dir + "/broken.json") << "{ \"poscom_catalog\": 1, "; }
+  for (const std::string prop :
+       {"catalog=" + dir + "/missing.json", "catalog=" + dir + "/broken.json",
+        "calibration=" + dir + "/missing.yml"}) {
+    const std::string desc =
+        "videotestsrc num-buffers=1 ! video/x-raw,format=GRAY8 ! "
+        "poscomdetect " +
+        prop + " ! fakesink";
+    GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(gst_element_set_state(p, GST_STATE_PAUSED),
+              GST_STATE_CHANGE_FAILURE);
+    GstBus *bus = gst_element_get_bus(p);
+    const std::string err = bus_error(bus);
+    const std::string file = prop.substr(prop.find('=') + 1);
+    EXPECT_NE(err.find(file), std::string::npos) << err;
+    gst_object_unref(bus);
+    gst_element_set_state(p, GST_STATE_NULL);
+    gst_object_unref(p);
+  }
+}
