@@ -15,7 +15,7 @@ gst_test_env.set('GST_PLUGIN_PATH_1_0',
 gst_test_env.set('GST_REGISTRY_1_0',
   meson.project_build_root() / 'tests' / 'registry-gst.bin')
 
-gst_test_deps = [gstposcom_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
+gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
                  poscom_dep, gtest_dep, json_dep]
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines']

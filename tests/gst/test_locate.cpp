@@ -1,0 +1,173 @@
+// poscomlocate: poses equal the library's on the same detections, error
+// against the rendered truth, messages, reference, reasons, bad files.
+#include "gst_fixture.h"
+
+#include "gst/poscom/poscom-bridge.h"
+#include "poscom/core/catalog.h"
+#include "poscom/detect/detector.h"
+#include "poscom/stereo/locator.h"
+
+using namespace poscom::test;
+
+namespace {
+
+struct Views {
+  poscom::ViewDetections left, right;
+};
+
+const Views &detections() {
+  static const Views v = [] {
+    const poscom::Detector det(poscom::Catalog::thesis_default());
+    return Views{det.detect(default_pair().left.image),
+                 det.detect(default_pair().right.image)};
+  }();
+  return v;
+}
+
+// A left-view buffer with the stereo meta poscomstereo would attach.
+GstBuffer *stereo_buffer(GstClockTime pts) {
+  GstBuffer *buf = buffer_from_mat(default_pair().left.image, pts);
+  auto l = poscom::gstbridge::to_c_targets(detections().left);
+  auto r = poscom::gstbridge::to_c_targets(detections().right);
+  const auto &img = default_pair().left.image;
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, img.cols, img.rows,
+                             guint(l.size()), l.data()};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, img.cols, img.rows,
+                             guint(r.size()), r.data()};
+  gst_buffer_add_poscom_stereo_meta(buf, 3, &lv, &rv, pts, pts, 0, nullptr, 0,
+                                    FALSE);
+  return buf;
+}
+
+GstHarness *locate_harness(GstElement **element, const char *reference = "") {
+  gst_setup();
+  *element = gst_element_factory_make("poscomlocate", nullptr);
+  g_object_set(*element, "calibration", default_calibration().c_str(),
+               "reference", reference, nullptr);
+  GstHarness *h = gst_harness_new_with_element(*element, "sink", "src");
+  const auto &img = default_pair().left.image;
+  gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
+  return h;
+}
+
+Eigen::Vector3d true_position(int id, const std::string &reference) {
+  const poscom::Scene &s = default_pair().scene;
+  for (const auto &t : s.targets) {
+    if (t.id != id)
+      continue;
+    const Eigen::Vector3d p = t.T_world_target.translation();
+    return reference == "world" ? p : s.cameras[0].T_cam_world * p;
+  }
+  return Eigen::Vector3d::Constant(1e9);
+}
+
+} // namespace
+
+TEST(Locate, PosesEqualTheLibraryAndTheTruth) {
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e);
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->frame, 3u);
+  const poscom::Locator loc(
+      poscom::load_stereo_calibration(default_calibration()),
+      poscom::Catalog::thesis_default());
+  const poscom::FramePoses lib =
+      loc.locate(detections().left, detections().right);
+  EXPECT_EQ(std::string(m->reference), lib.reference);
+  ASSERT_EQ(m->n_poses, lib.targets.size());
+  ASSERT_GE(m->n_poses, 5u);
+  double sum_sq = 0, worst = 0;
+  for (guint k = 0; k < m->n_poses; ++k) {
+    const GstPoscomPose &p = m->poses[k];
+    EXPECT_EQ(p.id, lib.targets[k].id);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(p.position_mm[i], lib.targets[k].position_mm()(i));
+    EXPECT_EQ(p.rms_mm, lib.targets[k].rms_mm);
+    const double e_mm =
+        (Eigen::Vector3d(p.position_mm[0], p.position_mm[1], p.position_mm[2]) -
+         true_position(p.id, m->reference))
+            .norm();
+    EXPECT_LT(e_mm, 0.5) << "id " << p.id;
+    sum_sq += e_mm * e_mm;
+    worst = std::max(worst, e_mm);
+  }
+  std::printf("[ figures  ] %u poses, position error RMS %.4f mm, worst "
+              "%.4f mm (reference %s)\n",
+              m->n_poses, std::sqrt(sum_sq / m->n_poses), worst, m->reference);
+  GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT);
+  ASSERT_NE(msg, nullptr);
+  const GstStructure *s = gst_message_get_structure(msg);
+  EXPECT_TRUE(gst_structure_has_name(s, "poscom-pose"));
+  EXPECT_EQ(gst_value_array_get_size(gst_structure_get_value(s, "targets")),
+            m->n_poses);
+  gst_message_unref(msg);
+  guint64 located = 0;
+  g_object_get(e, "located", &located, nullptr);
+  EXPECT_EQ(located, m->n_poses);
+  gst_buffer_unref(out);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
+TEST(Locate, ReferenceTargetAndReasons) {
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e, "4");
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_STREQ(m->reference, "target:4");
+  for (guint k = 0; k < m->n_poses; ++k)
+    if (m->poses[k].id == 4)
+      EXPECT_NEAR(m->poses[k].position_mm[0], 0.0, 1e-6);
+  gst_buffer_unref(out);
+  // A buffer without a stereo meta: no poses, and the reason says why.
+  const auto &img = default_pair().left.image;
+  ASSERT_EQ(gst_harness_push(h, buffer_from_mat(img, GST_SECOND)), GST_FLOW_OK);
+  out = gst_harness_pull(h);
+  m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->n_poses, 0u);
+  EXPECT_EQ(gst_poscom_pose_meta_get_reason(m, "no-stereo-meta"), 1u);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
+TEST(Locate, BadFilesFailTheStateChange) {
+  gst_setup();
+  const std::string dir = temp_dir("locate-bad");
+  struct Case {
+    std::string props, expect;
+  } cases[] = {
+      {"", "calibration"},
+      {"calibration=" + dir + "/missing.yml", dir + "/missing.yml"},
+      {"calibration=" + default_calibration() + " world-map=" + dir +
+           "/nomap.json",
+       dir + "/nomap.json"},
+      {"calibration=" + default_calibration() + " reference=elsewhere",
+       "elsewhere"},
+  };
+  for (const Case &c : cases) {
+    const std::string desc =
+        "videotestsrc num-buffers=1 ! poscomlocate " + c.props + " ! fakesink";
+    GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(gst_element_set_state(p, GST_STATE_PAUSED),
+              GST_STATE_CHANGE_FAILURE)
+        << c.props;
+    GstBus *bus = gst_element_get_bus(p);
+    const std::string err = bus_error(bus);
+    EXPECT_NE(err.find(c.expect), std::string::npos) << err;
+    gst_object_unref(bus);
+    gst_element_set_state(p, GST_STATE_NULL);
+    gst_object_unref(p);
+  }
+}
