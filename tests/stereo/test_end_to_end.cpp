@@ -1,12 +1,16 @@
 // End to end on rendered stereo frames of the default cell (1 m, baseline
 // 300 mm, f ~1500 px): renderer -> detector -> stereo matching -> pose.
+#include "poscom/core/json_lines.h"
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
+#include "poscom/stereo/collect.h"
 #include "poscom/stereo/locator.h"
+#include "poscom/stereo/pinhole_calibration.h"
 #include "poscom/stereo/pinhole_model.h"
 
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <random>
 
 using namespace poscom;
 
@@ -109,4 +113,65 @@ TEST(EndToEnd, DefaultCellPoses) {
   EXPECT_GE(f.poses, f.expected * 9 / 10);
   EXPECT_LE(centre_rms, 0.10);
   EXPECT_LE(angle_rms, 0.05);
+}
+
+// Collection (thesis 5.2) on rendered frames: detection JSON lines + the
+// renderer's truth.json -> correspondences, labelled like the truth, then a
+// calibration from them.
+TEST(EndToEnd, CollectThenCalibrate) {
+  const Scene base = make_default_cell();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::string left_lines, right_lines,
+      truth = "{\"poscom_truth\": 1, \"frames\": [";
+  std::vector<Scene> scenes;
+  for (int frame = 0; frame < 8; ++frame) {
+    Scene s = base;
+    s.conditions.read_noise_dn = 1.0;
+    s.conditions.seed = 100 + uint64_t(frame);
+    for (auto &t : s.targets) // move every card: points spread in depth
+      t.T_world_target.translation() +=
+          Eigen::Vector3d(30 * u(rng), 30 * u(rng), 150 * u(rng));
+    for (int v = 0; v < 2; ++v) {
+      DetectorOptions o;
+      o.camera = s.cameras[v].intrinsics;
+      const ViewDetections d = Detector(Catalog::thesis_default(), o)
+                                   .detect(render_view(s, v).image);
+      (v ? right_lines : left_lines) +=
+          detections_json_line(frame, -1, v ? "right" : "left", d) + "\n";
+    }
+    truth += (frame ? "," : "") + truth_json(s, frame);
+    scenes.push_back(s);
+  }
+  truth += "]}";
+  DetectionSequence seq;
+  read_detection_lines(left_lines, "left.jsonl", 0, seq);
+  read_detection_lines(right_lines, "right.jsonl", 1, seq);
+  const MeasuredSequence m =
+      read_measured_positions(truth, "truth.json", Catalog::thesis_default());
+  CollectStats st;
+  const auto corr = collect_correspondences(seq, m, {}, &st);
+  std::printf("collect: %zu correspondences from %d targets, half turns "
+              "%d/%d\n",
+              corr.size(), st.targets_used, st.half_turns[0], st.half_turns[1]);
+  ASSERT_GE(corr.size(), 150u);
+  // Every pixel is the detection of the very corner whose world point it
+  // carries.
+  const auto model = true_model(base);
+  double worst = 0;
+  for (const auto &c : corr)
+    for (int v = 0; v < 2; ++v)
+      worst =
+          std::max(worst, (*model->project(v, c.world_mm) - c.px[v]).norm());
+  EXPECT_LT(worst, 0.5);
+  CalibrationOptions co;
+  co.image_width = 1280;
+  co.image_height = 1024;
+  const PinholeCalibration cal = calibrate_pinhole(corr, co);
+  std::printf("pinhole from collected corners: rms %.4f / %.4f px, fx %.2f "
+              "(true 1500)\n",
+              cal.report.cameras[0].rms_px, cal.report.cameras[1].rms_px,
+              cal.params.left.K(0, 0));
+  EXPECT_LT(cal.report.cameras[0].rms_px, 0.1);
+  EXPECT_NEAR(cal.params.left.K(0, 0), 1500, 5);
 }

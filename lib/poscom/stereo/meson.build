@@ -3,6 +3,7 @@ poscom_stereo_sources = files(
   'calibration_io.cpp',
   'calibration_report.cpp',
   'camera_fit.cpp',
+  'collect.cpp',
   'correspondences.cpp',
   'dlt_calibration.cpp',
   'dlt_model.cpp',

@@ -1,0 +1,315 @@
+#include "poscom/stereo/collect.h"
+
+#include "poscom/core/error.h"
+#include "poscom/stereo/dlt_calibration.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace poscom {
+
+using nlohmann::json;
+
+namespace {
+
+Eigen::Vector3d vec3(const json &j, const std::string &where) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() ||
+      !j[1].is_number() || !j[2].is_number())
+    throw Error(where + ": expected [x, y, z]");
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
+
+std::vector<json> json_objects(const std::string &text,
+                               const std::string &source) {
+  std::vector<json> out;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] == '{') {
+    try { // a whole document (e.g. truth.json)?
+      json doc = json::parse(text);
+      if (doc.contains("frames") && doc["frames"].is_array()) {
+        for (auto &f : doc["frames"])
+          out.push_back(f);
+        return out;
+      }
+      out.push_back(doc);
+      return out;
+    } catch (const json::exception &) {
+      // fall through: JSON lines
+    }
+  }
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos)
+      continue;
+    try {
+      out.push_back(json::parse(line));
+    } catch (const json::exception &e) {
+      throw Error(source + ": line " + std::to_string(n) +
+                  ": not valid JSON (" + e.what() + ")");
+    }
+  }
+  return out;
+}
+
+Eigen::Isometry3d pose_of(const json &t, const std::string &where) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  if (t.contains("T_world_target")) {
+    const json &m = t["T_world_target"];
+    if (!m.is_array() || m.size() != 4)
+      throw Error(where + ".T_world_target: expected 4x4");
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c)
+        T.matrix()(r, c) = m.at(r).at(c).get<double>();
+    return T;
+  }
+  if (!t.contains("position_mm") || !t.contains("rotation") ||
+      !t["rotation"].is_array() || t["rotation"].size() != 9)
+    throw Error(where + ": needs vertices_mm, T_world_target or "
+                        "position_mm + rotation");
+  T.translation() = vec3(t["position_mm"], where + ".position_mm");
+  for (int i = 0; i < 9; ++i)
+    T.linear()(i / 3, i % 3) = t["rotation"][i].get<double>();
+  return T;
+}
+
+MeasuredSequence measured_json(const std::string &text,
+                               const std::string &source,
+                               const Catalog &catalog) {
+  MeasuredSequence out;
+  for (const json &f : json_objects(text, source)) {
+    if (!f.contains("frame") || !f["frame"].is_number_integer() ||
+        !f.contains("targets") || !f["targets"].is_array())
+      throw Error(source + ": frame object without frame or targets");
+    const int64_t frame = f["frame"].get<int64_t>();
+    for (const json &t : f["targets"]) {
+      const int id = t.at("id").get<int>();
+      const std::string where = source + ": frame " + std::to_string(frame) +
+                                ": id " + std::to_string(id);
+      auto &v = out[frame][id];
+      const char *key = t.contains("vertices_world_mm") ? "vertices_world_mm"
+                        : t.contains("vertices_mm")     ? "vertices_mm"
+                                                        : nullptr;
+      if (key) {
+        if (!t[key].is_array() || t[key].size() != 8)
+          throw Error(where + "." + key + ": expected 8 points");
+        for (int i = 0; i < 8; ++i)
+          v[i] = vec3(t[key][i], where + "." + key);
+        continue;
+      }
+      const Eigen::Isometry3d T = pose_of(t, where);
+      const CatalogEntry *e = catalog.find(id);
+      const auto model = (e ? e->geometry : TargetGeometry{}).vertices_mm();
+      for (int i = 0; i < 8; ++i)
+        v[i] = T * model[i];
+    }
+  }
+  return out;
+}
+
+MeasuredSequence measured_csv(const std::string &text,
+                              const std::string &source) {
+  MeasuredSequence out;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[0] == '#')
+      continue;
+    if (!header) {
+      if (line.rfind("frame,id,vertex,x,y,z", 0) != 0)
+        throw Error(source + ": line " + std::to_string(n) +
+                    ": header: expected frame,id,vertex,x,y,z");
+      header = true;
+      continue;
+    }
+    double v[6];
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1],
+                    &v[2], &v[3], &v[4], &v[5]) != 6 ||
+        !std::isfinite(v[3] + v[4] + v[5]) || v[2] < 0 || v[2] > 7)
+      throw Error(source + ": line " + std::to_string(n) +
+                  ": expected frame,id,vertex (0..7),x,y,z numbers");
+    out[int64_t(v[0])][int(v[1])][int(v[2])] =
+        Eigen::Vector3d(v[3], v[4], v[5]);
+  }
+  return out;
+}
+
+} // namespace
+
+void read_detection_lines(const std::string &text, const std::string &source,
+                          int view, DetectionSequence &seq) {
+  for (const json &j : json_objects(text, source)) {
+    int v = view;
+    if (v < 0) {
+      const std::string name = j.value("view", "");
+      if (name != "left" && name != "right")
+        throw Error(source + ": view: expected \"left\" or \"right\"");
+      v = name == "left" ? 0 : 1;
+    }
+    if (!j.contains("frame") || !j["frame"].is_number_integer())
+      throw Error(source + ": frame: missing or not an integer");
+    ViewDetections &d = seq[j["frame"].get<int64_t>()][v];
+    for (const json &t : j.at("targets")) {
+      TargetDetection td;
+      td.id = t.at("id").get<int>();
+      const json &vp = t.at("vertices_px");
+      if (!vp.is_array() || vp.size() != 8)
+        throw Error(source + ": vertices_px: expected 8 points");
+      for (int i = 0; i < 8; ++i)
+        td.vertices_px[i] = {vp[i].at(0).get<double>(),
+                             vp[i].at(1).get<double>()};
+      if (t.contains("center_px"))
+        td.center_px = {t["center_px"][0].get<double>(),
+                        t["center_px"][1].get<double>()};
+      d.targets.push_back(td);
+    }
+  }
+}
+
+MeasuredSequence read_measured_positions(const std::string &text,
+                                         const std::string &source,
+                                         const Catalog &catalog) {
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string::npos)
+    throw Error(source + ": empty");
+  if (text[first] == '{')
+    return measured_json(text, source, catalog);
+  return measured_csv(text, source);
+}
+
+namespace {
+
+struct Group {
+  int64_t frame;
+  int id;
+  std::vector<int> vertices;
+  std::vector<Eigen::Vector3d> world;
+  const TargetDetection *det[2];
+  bool half[2] = {false, false};
+};
+
+Eigen::Vector2d pixel(const Group &g, int v, size_t k) {
+  const int i = g.vertices[k];
+  return g.det[v]->vertices_px[g.half[v] ? TargetGeometry::kHalfTurn[i] : i];
+}
+
+// Linear DLT on all groups of view v; flip groups that fit better turned.
+void resolve_half_turns(std::vector<Group> &groups, int v) {
+  for (int round = 0; round < 6; ++round) {
+    Eigen::Vector3d lo = groups[0].world[0], hi = lo;
+    for (const auto &g : groups)
+      for (const auto &X : g.world) {
+        lo = lo.cwiseMin(X);
+        hi = hi.cwiseMax(X);
+      }
+    const Eigen::Vector3d off = 0.5 * (lo + hi);
+    const Eigen::Vector3d sc = (0.5 * (hi - lo)).cwiseMax(1e-3);
+    std::vector<Eigen::Vector3d> Xn;
+    std::vector<Eigen::Vector2d> fn;
+    for (const auto &g : groups)
+      for (size_t k = 0; k < g.world.size(); ++k) {
+        Xn.push_back((g.world[k] - off).cwiseQuotient(sc));
+        fn.push_back(pixel(g, v, k) / 1000.0);
+      }
+    if (Xn.size() < 12)
+      return;
+    DltCamera cam;
+    cam.a = solve_linear_dlt(Xn, fn);
+    bool changed = false;
+    for (auto &g : groups) {
+      const bool before = g.half[v];
+      double e[2] = {0, 0};
+      for (int h = 0; h < 2; ++h) {
+        g.half[v] = h;
+        for (size_t k = 0; k < g.world.size(); ++k) {
+          const auto p = cam.dlt((g.world[k] - off).cwiseQuotient(sc));
+          e[h] += p ? (*p * 1000.0 - pixel(g, v, k)).squaredNorm() : 1e30;
+        }
+      }
+      g.half[v] = e[1] < e[0];
+      changed = changed || g.half[v] != before;
+    }
+    if (!changed)
+      return;
+  }
+}
+
+} // namespace
+
+std::vector<Correspondence>
+collect_correspondences(const DetectionSequence &det,
+                        const MeasuredSequence &measured,
+                        const CollectOptions &opts, CollectStats *stats) {
+  if (opts.vertices != 4 && opts.vertices != 8)
+    throw Error("collect: vertices: must be 4 or 8");
+  CollectStats st;
+  std::vector<int> which = opts.vertices == 4
+                               ? std::vector<int>{0, 5, 6, 3}
+                               : std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7};
+  std::vector<Group> groups;
+  for (const auto &[frame, views] : det) {
+    ++st.frames;
+    const auto m = measured.find(frame);
+    std::map<int, std::array<std::vector<const TargetDetection *>, 2>> by_id;
+    for (int v = 0; v < 2; ++v)
+      for (const auto &t : views[v].targets)
+        by_id[t.id][v].push_back(&t);
+    for (const auto &[id, tv] : by_id) {
+      if (tv[0].empty() || tv[1].empty()) {
+        ++st.skipped_missing_view;
+        continue;
+      }
+      if (tv[0].size() > 1 || tv[1].size() > 1) {
+        ++st.skipped_duplicate_id; // which instance was measured is unknown
+        continue;
+      }
+      if (m == measured.end() || !m->second.count(id)) {
+        ++st.skipped_not_measured;
+        continue;
+      }
+      const auto &mv = m->second.at(id);
+      Group g{frame, id, which, {}, {tv[0][0], tv[1][0]}};
+      bool complete = true;
+      for (int i : which) {
+        complete = complete && mv[i].has_value();
+        if (mv[i])
+          g.world.push_back(*mv[i]);
+      }
+      if (!complete) {
+        ++st.skipped_missing_vertex;
+        continue;
+      }
+      groups.push_back(g);
+    }
+  }
+  if (opts.resolve_half_turn && !groups.empty())
+    for (int v = 0; v < 2; ++v)
+      resolve_half_turns(groups, v);
+  std::vector<Correspondence> out;
+  for (const auto &g : groups) {
+    ++st.targets_used;
+    for (int v = 0; v < 2; ++v)
+      st.half_turns[v] += g.half[v];
+    for (size_t k = 0; k < g.world.size(); ++k) {
+      Correspondence c;
+      c.world_mm = g.world[k];
+      c.px[0] = pixel(g, 0, k);
+      c.px[1] = pixel(g, 1, k);
+      c.frame = int(g.frame);
+      c.id = g.id;
+      c.vertex = g.vertices[k];
+      out.push_back(c);
+    }
+  }
+  if (stats)
+    *stats = st;
+  return out;
+}
+
+} // namespace poscom
