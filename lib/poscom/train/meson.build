@@ -7,6 +7,9 @@ poscom_train_sources = files(
   'print_svg.cpp',
   'print_pdf.cpp',
   'print_raster.cpp',
+  'brightness_probe.cpp',
+  'seed_locate.cpp',
+  'brightness_training.cpp',
 )
 poscom_train_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
 if poscom_train_sources.length() > 0
