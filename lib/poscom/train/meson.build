@@ -10,6 +10,7 @@ poscom_train_sources = files(
   'brightness_probe.cpp',
   'seed_locate.cpp',
   'brightness_training.cpp',
+  'gray_step_response.cpp',
 )
 poscom_train_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
 if poscom_train_sources.length() > 0

@@ -107,4 +107,38 @@ std::vector<std::string> write_png(const PrintDocument &doc,
   return files;
 }
 
+cv::Mat rasterize_card_texture(const PrintPage &page, const PlacedTarget &t,
+                               double dpi, double *mm_per_px) {
+  const TargetGeometry &g = t.entry.geometry;
+  const double mpp = 25.4 / dpi;
+  // Whole pixels, centred on the origin, as the renderer maps textures.
+  const int cols = static_cast<int>(
+      std::ceil((g.total_width_mm() + 2 * g.margin_mm) / mpp - 1e-9));
+  const int rows = static_cast<int>(
+      std::ceil((g.stripe_length_mm + 2 * g.margin_mm) / mpp - 1e-9));
+  const Eigen::Vector4d region(t.origin_mm.x() - cols * mpp / 2,
+                               t.origin_mm.y() - rows * mpp / 2, cols * mpp,
+                               rows * mpp);
+  RasterOptions o;
+  o.dpi = dpi;
+  o.draw_text = false;
+  if (mm_per_px)
+    *mm_per_px = mpp;
+  return rasterize_region(page, region, o);
+}
+
+cv::Mat gray_to_reflectance(const cv::Mat &gray, const PrinterResponse &r,
+                            double paper_reflectance) {
+  if (gray.empty() || gray.type() != CV_8UC1)
+    throw Error("texture: must be a non-empty 8-bit gray image");
+  float lut[256];
+  for (int v = 0; v < 256; ++v)
+    lut[v] = static_cast<float>(paper_reflectance * r.ratio_for_gray(v));
+  cv::Mat out(gray.size(), CV_32F);
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x)
+      out.at<float>(y, x) = lut[gray.at<uchar>(y, x)];
+  return out;
+}
+
 } // namespace poscom

@@ -32,4 +32,17 @@ std::vector<std::string> write_png(const PrintDocument &doc,
                                    const std::string &path,
                                    const RasterOptions &options);
 
+/// The card of one placed target as a renderer texture
+/// (RenderTarget::texture): centred on the target origin, covering the
+/// surround (not the label band), no text. `mm_per_px` receives the scale.
+cv::Mat rasterize_card_texture(const PrintPage &page, const PlacedTarget &t,
+                               double dpi, double *mm_per_px);
+
+/// Printer gray levels -> linear reflectance (CV_32F) through the printer
+/// response: paper (255) reflects `paper_reflectance`, gray g reflects
+/// paper_reflectance * ratio(g).
+cv::Mat gray_to_reflectance(const cv::Mat &gray,
+                            const PrinterResponse &response,
+                            double paper_reflectance);
+
 } // namespace poscom

@@ -1,0 +1,152 @@
+// Round trip: a generated target PNG, read back, is the surface texture of
+// a rendered card; the target is trained from a rectangle (it is in no
+// catalog) and then detected with the trained catalog. Plus the tools'
+// messages for bad input.
+#include "poscom/core/error.h"
+#include "poscom/detect/detector.h"
+#include "poscom/render/scene.h"
+#include "poscom/train/brightness_training.h"
+#include "poscom/train/print_raster.h"
+#include "poscom/train/seed_locate.h"
+#include "test_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <unistd.h>
+
+using namespace poscom;
+
+namespace {
+
+std::string temp_path(const std::string &name) {
+  return "/tmp/poscom-train-test-" + std::to_string(getpid()) + "-" + name;
+}
+
+// Run a tool, return its exit code and stderr.
+int run_tool(const std::string &args, std::string *err) {
+  const std::string e = temp_path("stderr.txt");
+  const int rc = std::system(
+      (test::build_dir() + "/tools/" + args + " > /dev/null 2> " + e).c_str());
+  std::ifstream in(e);
+  std::stringstream s;
+  s << in.rdbuf();
+  *err = s.str();
+  std::remove(e.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// One textured card 0.9 m in front of the left camera, slightly turned.
+Scene textured_scene(const cv::Mat &reflectance, double mm_per_px, double gain,
+                     uint64_t seed) {
+  Scene base = make_default_cell();
+  Scene s;
+  s.cameras = base.cameras;
+  RenderTarget t = base.targets[4]; // a pose that faces the rig
+  t.id = 21;
+  t.texture = reflectance;
+  t.texture_mm_per_px = mm_per_px;
+  s.targets = {t};
+  s.conditions.lighting_gain = gain;
+  s.conditions.lighting_gradient = {0.15, -0.1};
+  s.conditions.blur_sigma_px = 0.6;
+  s.conditions.electrons_per_dn = 25;
+  s.conditions.read_noise_dn = 1.0;
+  s.conditions.supersampling = 4;
+  s.conditions.seed = seed;
+  return s;
+}
+
+} // namespace
+
+TEST(RoundTrip, PrintedPngRenderedTrainedDetected) {
+  CatalogEntry wanted;
+  wanted.id = 21;
+  wanted.ratio = 0.45;
+  PrintOptions po;
+  po.sheet = SheetSize::kFit;
+  const PrinterResponse printer = PrinterResponse::thesis_default();
+  const PrintDocument doc = layout_targets({wanted}, printer, po);
+  const PlacedTarget &placed = doc.pages[0].targets[0];
+  double mm_per_px = 0;
+  const cv::Mat png =
+      rasterize_card_texture(doc.pages[0], placed, 254.0, &mm_per_px);
+  const std::string file = temp_path("target21.png");
+  ASSERT_TRUE(cv::imwrite(file, png));
+  const cv::Mat back = cv::imread(file, cv::IMREAD_GRAYSCALE);
+  std::remove(file.c_str());
+  ASSERT_EQ(back.size(), png.size());
+  const cv::Mat refl = gray_to_reflectance(back, printer, 0.85);
+
+  std::vector<TargetMeasurement> ms;
+  for (int k = 0; k < 3; ++k) {
+    const Scene s = textured_scene(refl, mm_per_px, 0.5 + 0.2 * k, 30 + k);
+    const RenderedView rv = render_view(s, 0);
+    ASSERT_TRUE(rv.truth[0].in_view);
+    Eigen::Vector2d lo = rv.truth[0].vertices_px[0], hi = lo;
+    for (const auto &p : rv.truth[0].vertices_px)
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const cv::Rect rect(int(lo.x()) - 15, int(lo.y()) - 15,
+                        int(hi.x() - lo.x()) + 30, int(hi.y() - lo.y()) + 30);
+    TargetMeasurement m;
+    m.id = 21;
+    m.camera = "left";
+    m.probes = probe_target(rv.image, locate_target_in_rect(rv.image, rect, {}),
+                            {}, &m.stats);
+    EXPECT_EQ(m.stats.valid, 32);
+    ms.push_back(m);
+  }
+  const Catalog trained = trained_catalog(summarize_pooled(ms, {}));
+  ASSERT_EQ(trained.size(), 1u);
+  const double truth = placed.printed_ratio; // whole gray level printed
+  EXPECT_NEAR(trained.entries()[0].ratio, truth, 0.005);
+  EXPECT_NEAR(truth, 0.45, 0.002);
+  std::printf("printed gray %.0f, printed ratio %.4f, trained %.4f\n",
+              placed.stripe_gray, truth, trained.entries()[0].ratio);
+
+  const Detector det(trained);
+  const RenderedView rv =
+      render_view(textured_scene(refl, mm_per_px, 0.8, 77), 0);
+  const auto found = det.detect(rv.image).targets;
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].id, 21);
+  EXPECT_LT((found[0].center_px - rv.truth[0].center_px).norm(), 0.5);
+}
+
+TEST(Tools, BadInputGivesClearMessages) {
+  std::string err;
+  EXPECT_EQ(run_tool("poscom-train --id 1 /nonexistent/a.png", &err), 1);
+  EXPECT_NE(err.find("/nonexistent/a.png"), std::string::npos) << err;
+
+  // An image without any target.
+  const std::string blank = temp_path("blank.png");
+  cv::imwrite(blank, cv::Mat(300, 400, CV_8UC1, cv::Scalar(128)));
+  EXPECT_EQ(run_tool("poscom-train --id 1 " + blank, &err), 1);
+  EXPECT_NE(err.find("no target found"), std::string::npos) << err;
+  EXPECT_EQ(run_tool("poscom-train --id 1 --seed 200,150 " + blank, &err), 1);
+  EXPECT_NE(err.find("seed (200.0, 150.0): not on a target stripe"),
+            std::string::npos)
+      << err;
+  std::remove(blank.c_str());
+
+  // A catalog whose ranges overlap.
+  const std::string cat = temp_path("overlap.json");
+  std::ofstream(cat) << R"({"poscom_catalog": 1, "targets": [
+    {"id": 1, "ratio": 0.30, "tolerance": 0.05},
+    {"id": 2, "ratio": 0.36, "tolerance": 0.05}]})";
+  EXPECT_EQ(run_tool("poscom-train --label-with " + cat + " x.png", &err), 1);
+  EXPECT_NE(err.find("overlaps id 1"), std::string::npos) << err;
+  EXPECT_EQ(
+      run_tool("poscom-target --catalog " + cat + " --pdf /tmp/x.pdf", &err),
+      1);
+  EXPECT_NE(err.find("overlaps id 1"), std::string::npos) << err;
+  std::remove(cat.c_str());
+
+  EXPECT_EQ(run_tool("poscom-choose --table /nonexistent.csv", &err), 1);
+  EXPECT_NE(err.find("/nonexistent.csv: cannot open"), std::string::npos)
+      << err;
+}
