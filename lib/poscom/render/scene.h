@@ -38,8 +38,14 @@ struct RenderTarget {
   /// Target frame in the world: X_world = T_world_target * X_target.
   Eigen::Isometry3d T_world_target = Eigen::Isometry3d::Identity();
   /// Optional surface texture (a generated target PNG, linear reflectance
-  /// 0..1 after decoding) covering the card; mm per texture pixel.
+  /// 0..1 after decoding: CV_8U / 255, CV_16U / 65535, or CV_32F as is)
+  /// replacing the drawn stripes on the face. Centred on the target origin;
+  /// texel (i, j) covers x in [(i - cols/2), (i + 1 - cols/2)] * mm_per_px and
+  /// row 0 is at +y (the top of the card seen from +z with x to the right).
+  /// Outside the texture the card shows card_reflectance.
   cv::Mat texture;
+  /// mm per texel; 0 = stretch the texture's width over the card's width
+  /// (stripes + margins).
   double texture_mm_per_px = 0.0;
 };
 
@@ -78,7 +84,8 @@ struct RenderConditions {
   /// Explicit background polygons (factor = reflectance), drawn over the
   /// clutter and under the targets, e.g. clutter of a target-like ratio.
   std::vector<ImagePolygon> background_polygons;
-  /// Samples per pixel edge where the renderer integrates coverage.
+  /// Samples per pixel edge for textures (n x n per pixel). Card regions and
+  /// polygons are integrated exactly, without samples.
   int supersampling = 8;
   uint64_t seed = 1;
 };
