@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 using namespace poscom;
@@ -31,6 +32,8 @@ const char *kUsage =
   --svg FILE         SVG, one file per page (FILE-pN.svg when several)
   --pdf FILE         PDF 1.4, all pages
   --png FILE         PNG per page at --dpi (default 300)
+  --gray-steps G,G,..  print a gray-step chart of these levels instead
+                     (for poscom-train --steps-rect); e.g. 0,32,...,224,255
 Print at 100 % (no "fit to page"); check the scale bar with a ruler.
 )";
 
@@ -78,6 +81,7 @@ int run(int argc, char **argv) {
   std::string catalog_path, response_path, svg, pdf, png;
   std::optional<int> id;
   std::optional<double> ratio, margin;
+  std::vector<double> steps;
   PrintOptions po;
   RasterOptions ro;
   for (int i = 1; i < argc; ++i) {
@@ -108,6 +112,11 @@ int run(int argc, char **argv) {
       pdf = value();
     } else if (a == "--png") {
       png = value();
+    } else if (a == "--gray-steps") {
+      std::stringstream ss(value());
+      std::string item;
+      while (std::getline(ss, item, ','))
+        steps.push_back(parse_number(a, item));
     } else if (a == "--dpi") {
       ro.dpi = parse_number(a, value());
     } else {
@@ -121,8 +130,10 @@ int run(int argc, char **argv) {
   const PrinterResponse response = response_path.empty()
                                        ? PrinterResponse::thesis_default()
                                        : load_printer_response(response_path);
-  const auto entries = select_entries(catalog, id, ratio, margin);
-  const PrintDocument doc = layout_targets(entries, response, po);
+  const PrintDocument doc =
+      steps.empty() ? layout_targets(select_entries(catalog, id, ratio, margin),
+                                     response, po)
+                    : layout_gray_steps(steps, po);
   for (size_t p = 0; p < doc.pages.size(); ++p)
     for (const auto &t : doc.pages[p].targets)
       std::printf("page %zu: target %d ratio %.3f -> gray %.0f (prints "

@@ -172,4 +172,44 @@ PrintDocument layout_targets(const std::vector<CatalogEntry> &entries,
   return doc;
 }
 
+PrintDocument layout_gray_steps(const std::vector<double> &grays,
+                                const PrintOptions &o, double patch_mm) {
+  if (grays.size() < 3)
+    throw Error("gray steps: need at least 3 levels");
+  for (double g : grays)
+    if (!(g >= 0 && g <= 255))
+      throw Error("gray steps: levels must be in 0..255");
+  if (!(patch_mm > 0))
+    throw Error("gray steps: patch size must be > 0");
+  const double margin = 10.0, reach = crop_reach_mm(o);
+  const double w = grays.size() * patch_mm + 2 * margin;
+  const double h = patch_mm + 2 * margin + o.label_band_mm;
+  PrintPage page;
+  if (o.sheet == SheetSize::kFit) {
+    page.width_mm = w + 2 * reach, page.height_mm = h + 2 * reach;
+  } else {
+    const Eigen::Vector2d s = sheet_size_mm(o.sheet);
+    page.width_mm = s.x(), page.height_mm = s.y();
+  }
+  const double x0 =
+      o.sheet == SheetSize::kFit ? reach : o.page_margin_mm + reach;
+  if (x0 + w + reach > page.width_mm)
+    throw Error("gray steps: chart of " + std::to_string(w) +
+                " mm does not fit on the sheet");
+  const Eigen::Vector4d card(x0, x0, w, h);
+  page.rects.push_back({x0, x0, w, h, 255, "card", -1});
+  for (size_t k = 0; k < grays.size(); ++k)
+    page.rects.push_back({x0 + margin + k * patch_mm, x0 + margin, patch_mm,
+                          patch_mm, std::round(grays[k]), "step", -1});
+  add_crop_marks(page, card, -1, o);
+  std::string text = "POSCOM gray steps:";
+  for (double g : grays)
+    text += " " + std::to_string(static_cast<int>(std::round(g)));
+  page.texts.push_back(
+      {x0 + margin, x0 + h - o.label_band_mm / 2, o.label_size_mm, text});
+  PrintDocument doc;
+  doc.pages.push_back(page);
+  return doc;
+}
+
 } // namespace poscom

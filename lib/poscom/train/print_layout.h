@@ -90,6 +90,14 @@ PrintDocument layout_targets(const std::vector<CatalogEntry> &entries,
                              const PrinterResponse &response,
                              const PrintOptions &options = PrintOptions());
 
+/// A gray-step chart for measuring the camera response (tools/poscom-train
+/// --steps-rect): square patches of the given printed gray levels side by
+/// side in one row on a white card, with crop marks and a label. Rects of
+/// role "step" in the order of `grays`.
+PrintDocument layout_gray_steps(const std::vector<double> &grays,
+                                const PrintOptions &options = PrintOptions(),
+                                double patch_mm = 15.0);
+
 /// Page size of a sheet (mm); kFit has none (throws).
 Eigen::Vector2d sheet_size_mm(SheetSize sheet);
 
