@@ -150,6 +150,13 @@ locate(const cv::Mat &img, const std::string &file, const State &st) {
       if (!best ||
           std::abs(e.ratio - d.ratio) < std::abs(best->ratio - d.ratio))
         best = &e;
+    for (const auto &o : out)
+      if (o.first == best->id)
+        std::fprintf(stderr,
+                     "poscom-train: warning: %s: two targets took id "
+                     "%d: ratios do not match the --label-with catalog "
+                     "(camera not linear? see --gamma, --black)\n",
+                     file.c_str(), best->id);
     out.push_back({best->id, d.vertices_px});
   }
   return out;
