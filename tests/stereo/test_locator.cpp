@@ -4,6 +4,7 @@
 #include "poscom/core/error.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pose_fit.h"
+#include "poscom/stereo/relative_poses.h"
 #include "poscom/stereo/world_map.h"
 #include "stereo_fixtures.h"
 
@@ -167,6 +168,18 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   for (const auto &p : out.targets)
     if (p.id == 10)
       EXPECT_LT((p.position_mm() - W * E.translation()).norm(), 1e-6);
+  // The cameras relative to a target, and one target relative to another
+  // (modulo the half turns the symmetry convention chose).
+  const auto cam_in_10 = left_camera_in_target(out, *f.model, 10);
+  ASSERT_TRUE(cam_in_10);
+  EXPECT_NEAR(cam_in_10->translation().norm(), E.translation().norm(), 1e-6);
+  EXPECT_NEAR(std::abs(cam_in_10->translation().z()),
+              std::abs((E.inverse().translation()).z()), 1e-6);
+  const auto e_in_1 = relative_pose(out, 1, 10);
+  ASSERT_TRUE(e_in_1);
+  EXPECT_NEAR(e_in_1->translation().norm(),
+              (A.inverse() * E).translation().norm(), 1e-6);
+  EXPECT_FALSE(relative_pose(out, 1, 77));
 
   // A mapped target that moved 20 mm is dropped, the rest still place the rig.
   l.targets[2] = detect(*f.model, 0, 6, Eigen::Translation3d(20, 0, 0) * C);

@@ -12,6 +12,7 @@ poscom_stereo_sources = files(
   'pinhole_calibration.cpp',
   'pinhole_model.cpp',
   'pose_fit.cpp',
+  'relative_poses.cpp',
   'rig_placement.cpp',
   'stereo_match.cpp',
   'stereo_model.cpp',
