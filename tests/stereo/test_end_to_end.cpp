@@ -4,10 +4,12 @@
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
 #include "poscom/stereo/collect.h"
+#include "poscom/stereo/dlt_calibration.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pinhole_calibration.h"
 #include "poscom/stereo/pinhole_model.h"
 
+#include <chrono>
 #include <cstdio>
 #include <gtest/gtest.h>
 #include <random>
@@ -44,7 +46,8 @@ double angle_mod_half_turn_deg(const Eigen::Matrix3d &a,
 
 struct Figures {
   double centre_ss = 0, angle_ss = 0, worst_centre = 0, worst_angle = 0;
-  int poses = 0, mismatched = 0, expected = 0;
+  int poses = 0, mismatched = 0, expected = 0, frames = 0;
+  double locate_ms = 0;
 };
 
 void run_frame(const Scene &scene, const Locator &loc, Figures &f) {
@@ -74,7 +77,12 @@ void run_frame(const Scene &scene, const Locator &loc, Figures &f) {
     f.mismatched += !ok;
   }
   LocateStats st;
+  const auto t0c = std::chrono::steady_clock::now();
   const FramePoses poses = loc.locate(det[0], det[1], &st);
+  f.locate_ms += std::chrono::duration<double, std::milli>(
+                     std::chrono::steady_clock::now() - t0c)
+                     .count();
+  ++f.frames;
   for (const auto &p : poses.targets) {
     const RenderTarget *t = truth_of(scene, p.id);
     ASSERT_TRUE(t);
@@ -109,6 +117,9 @@ TEST(EndToEnd, DefaultCellPoses) {
               "rms %.4f deg (worst %.4f)\n",
               f.poses, f.expected, f.mismatched, centre_rms, f.worst_centre,
               angle_rms, f.worst_angle);
+  std::printf("Locator::locate: %.2f ms per frame of 7 targets (wall clock, "
+              "informative)\n",
+              f.locate_ms / std::max(1, f.frames));
   EXPECT_EQ(f.mismatched, 0);
   EXPECT_GE(f.poses, f.expected * 9 / 10);
   EXPECT_LE(centre_rms, 0.10);
@@ -174,4 +185,29 @@ TEST(EndToEnd, CollectThenCalibrate) {
               cal.params.left.K(0, 0));
   EXPECT_LT(cal.report.cameras[0].rms_px, 0.1);
   EXPECT_NEAR(cal.params.left.K(0, 0), 1500, 5);
+
+  // The thesis DLT (cubic) from the same corners, then poses of the default
+  // cell located with it (detector without intrinsics, as in the thesis).
+  const DltCalibration dcal = calibrate_dlt(corr, co);
+  const auto dlt = std::make_shared<DltStereoModel>(dcal.params);
+  Scene s = base;
+  s.conditions.read_noise_dn = 1.0;
+  ViewDetections det[2];
+  for (int v = 0; v < 2; ++v)
+    det[v] =
+        Detector(Catalog::thesis_default()).detect(render_view(s, v).image);
+  const FramePoses poses =
+      Locator(dlt, Catalog::thesis_default()).locate(det[0], det[1]);
+  EXPECT_EQ(poses.reference, "world");
+  double ss = 0;
+  for (const auto &p : poses.targets)
+    ss += (p.position_mm() - truth_of(s, p.id)->T_world_target.translation())
+              .squaredNorm();
+  const double rms = std::sqrt(ss / std::max<size_t>(1, poses.targets.size()));
+  std::printf("dlt from collected corners: rms %.4f / %.4f px; default cell "
+              "located with it: %zu targets, centre rms %.4f mm\n",
+              dcal.report.cameras[0].rms_px, dcal.report.cameras[1].rms_px,
+              poses.targets.size(), rms);
+  EXPECT_EQ(poses.targets.size(), 7u);
+  EXPECT_LT(rms, 0.05);
 }
