@@ -105,7 +105,7 @@ TEST(RoundTrip, PrintedPngRenderedTrainedDetected) {
   const double truth = placed.printed_ratio; // whole gray level printed
   EXPECT_NEAR(trained.entries()[0].ratio, truth, 0.005);
   EXPECT_NEAR(truth, 0.45, 0.002);
-  std::printf("printed gray %.0f, printed ratio %.4f, trained %.4f\n",
+  std::printf("printed gray %.0f, printed ratio %.5f, trained %.5f\n",
               placed.stripe_gray, truth, trained.entries()[0].ratio);
 
   const Detector det(trained);
