@@ -1,0 +1,101 @@
+// Throughput of the element chain (a benchmark, not a test): 1280x1024
+// stereo pairs through poscomdetect x2 -> poscomstereo -> poscomlocate ->
+// poscomjson -> fakesink, fed from memory by appsrc (no decode). Prints
+// pairs/s for both stereo modes and the detector's single-frame time.
+#include "gst_fixture.h"
+
+#include "poscom/core/catalog.h"
+#include "poscom/detect/detector.h"
+
+#include <chrono>
+
+using namespace poscom::test;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double pairs_per_second(int n_pairs, const char *mode) {
+  const auto &pair = default_pair();
+  const int w = pair.left.image.cols, h = pair.left.image.rows;
+  const std::string caps = gray_caps(w, h, "GRAY8", "100/1");
+  const std::string desc =
+      "appsrc name=l format=time caps=" + caps +
+      " ! poscomdetect ! queue ! s.sink_0 appsrc name=r format=time caps=" +
+      caps +
+      " ! poscomdetect view=right ! queue ! s.sink_1 poscomstereo "
+      "name=s mode=" +
+      mode + " ! poscomlocate calibration=" + default_calibration() +
+      " ! poscomjson ! fakesink sync=false";
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  GstElement *src[2] = {gst_bin_get_by_name(GST_BIN(p), "l"),
+                        gst_bin_get_by_name(GST_BIN(p), "r")};
+  GstBuffer *base[2] = {buffer_from_mat(pair.left.image, 0),
+                        buffer_from_mat(pair.right.image, 0)};
+  // Queue every pair up front: shallow copies share the frame memory.
+  for (int i = 0; i < n_pairs; ++i)
+    for (int v = 0; v < 2; ++v) {
+      GstBuffer *b = gst_buffer_copy(base[v]);
+      GST_BUFFER_PTS(b) = i * 10 * GST_MSECOND;
+      GST_BUFFER_DURATION(b) = 10 * GST_MSECOND;
+      GstFlowReturn ret = GST_FLOW_OK;
+      g_signal_emit_by_name(src[v], "push-buffer", b, &ret);
+      gst_buffer_unref(b);
+    }
+  for (int v = 0; v < 2; ++v) {
+    GstFlowReturn ret = GST_FLOW_OK;
+    g_signal_emit_by_name(src[v], "end-of-stream", &ret);
+  }
+  const auto t0 = Clock::now();
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(p);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, GST_CLOCK_TIME_NONE,
+      GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  const double dt = seconds_since(t0);
+  if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
+    std::fprintf(stderr, "pipeline error: %s\n", bus_error(bus).c_str());
+  gst_message_unref(m);
+  guint64 pairs = 0;
+  GstElement *s = gst_bin_get_by_name(GST_BIN(p), "s");
+  g_object_get(s, "pairs", &pairs, nullptr);
+  gst_object_unref(s);
+  gst_element_set_state(p, GST_STATE_NULL);
+  for (int v = 0; v < 2; ++v) {
+    gst_buffer_unref(base[v]);
+    gst_object_unref(src[v]);
+  }
+  gst_object_unref(bus);
+  gst_object_unref(p);
+  return double(pairs) / dt;
+}
+
+double detector_ms() {
+  const poscom::Detector det(poscom::Catalog::thesis_default());
+  const cv::Mat &img = default_pair().left.image;
+  det.detect(img); // warm caches
+  const int n = 20;
+  const auto t0 = Clock::now();
+  for (int i = 0; i < n; ++i)
+    det.detect(img);
+  return 1000.0 * seconds_since(t0) / n;
+}
+
+} // namespace
+
+int main() {
+  gst_setup();
+  const double ms = detector_ms();
+  const int n = 200;
+  const double left = pairs_per_second(n, "left");
+  const double sbs = pairs_per_second(n, "side-by-side");
+  std::printf("detector single frame (1280x1024, default cell): %.2f ms\n", ms);
+  std::printf("chain, mode=left:         %.1f pairs/s (%d pairs)\n", left, n);
+  std::printf("chain, mode=side-by-side: %.1f pairs/s (%d pairs)\n", sbs, n);
+  std::printf("target >= 300 pairs/s: %s\n", left >= 300 ? "met" : "MISSED");
+  return 0;
+}
