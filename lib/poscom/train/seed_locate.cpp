@@ -81,8 +81,9 @@ Quad refine_quad(const Quad &q, const std::vector<cv::Point> &contour) {
   return out;
 }
 
-// Corners of one region: its convex hull simplified to 4 points, or the
-// minimum-area rectangle when the hull does not reduce to 4.
+// Corners of one region: its convex hull simplified to 4 points (or the
+// minimum-area rectangle when it does not reduce to 4), then refined by
+// line fits to the sides (refine_quad).
 Quad region_quad(const cv::Mat &labels, int label, const cv::Point &offset) {
   const cv::Mat mask = labels == label;
   std::vector<std::vector<cv::Point>> contours;
