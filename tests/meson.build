@@ -15,6 +15,6 @@ subdir('detect')
 subdir('stereo')
 subdir('train')
 subdir('fuzz')
-if fs.is_dir('gst') and gst_dep.found() and gstcheck_dep.found()
+if fs.exists('gst/meson.build') and gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif

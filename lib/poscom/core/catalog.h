@@ -26,6 +26,9 @@ struct CatalogEntry {
   Polarity polarity = Polarity::kDarkOnLight;
   /// Optional measured figures (brightness calibration, thesis appendix A).
   std::optional<double> ratio_stddev;
+  /// Smallest edge gradient measured, in the thesis's unit: 3x3 Sobel
+  /// magnitude in DN of an 8-bit full scale (table 4.3's "Min. GR").
+  /// Informational: the detector applies its own gradient threshold.
   std::optional<double> min_gradient;
   std::optional<std::string> camera;
 
