@@ -102,38 +102,36 @@ static GstCaps *gst_poscom_json_transform_caps(GstBaseTransform *trans,
   return caps;
 }
 
-// The output size is known only once the text is written, so the text
-// buffer is made here; transform() has nothing left to do.
-static GstFlowReturn
-gst_poscom_json_prepare_output_buffer(GstBaseTransform *trans, GstBuffer *input,
-                                      GstBuffer **outbuf) {
+// One text buffer per input buffer, or none when there is nothing to write
+// (the output size is known only once the text is written, so the default
+// allocate-then-transform path does not fit).
+static GstFlowReturn gst_poscom_json_generate_output(GstBaseTransform *trans,
+                                                     GstBuffer **outbuf) {
   auto *self = GST_POSCOM_JSON(trans);
+  *outbuf = nullptr;
+  GstBuffer *input = trans->queued_buf;
+  trans->queued_buf = nullptr;
+  if (!input)
+    return GST_FLOW_OK;
   GST_OBJECT_LOCK(self);
   const GstPoscomJsonWhat what = self->what;
   GST_OBJECT_UNLOCK(self);
   const std::string text = json_text(what, input);
-  if (text.empty()) {
-    GST_OBJECT_LOCK(self);
-    self->skipped++;
-    GST_OBJECT_UNLOCK(self);
-    GST_LOG_OBJECT(self, "nothing to write for %" GST_PTR_FORMAT, input);
-    *outbuf = nullptr;
-    return GST_BASE_TRANSFORM_FLOW_DROPPED;
-  }
-  gchar *data = static_cast<gchar *>(g_memdup2(text.data(), text.size()));
-  *outbuf = gst_buffer_new_wrapped(data, text.size());
-  gst_buffer_copy_into(*outbuf, input, GST_BUFFER_COPY_TIMESTAMPS, 0, -1);
   guint n_lines = 0;
   for (char c : text)
     n_lines += c == '\n';
+  if (!text.empty()) {
+    gchar *data = static_cast<gchar *>(g_memdup2(text.data(), text.size()));
+    *outbuf = gst_buffer_new_wrapped(data, text.size());
+    gst_buffer_copy_into(*outbuf, input, GST_BUFFER_COPY_TIMESTAMPS, 0, -1);
+  } else {
+    GST_LOG_OBJECT(self, "nothing to write for %" GST_PTR_FORMAT, input);
+  }
+  gst_buffer_unref(input);
   GST_OBJECT_LOCK(self);
   self->lines += n_lines;
+  self->skipped += text.empty() ? 1 : 0;
   GST_OBJECT_UNLOCK(self);
-  return GST_FLOW_OK;
-}
-
-static GstFlowReturn gst_poscom_json_transform(GstBaseTransform *, GstBuffer *,
-                                               GstBuffer *) {
   return GST_FLOW_OK;
 }
 
@@ -212,8 +210,7 @@ static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
       ec, "POSCOM JSON lines", "Formatter/Metadata",
       "Writes target detections and poses as JSON lines", "POSCOM developers");
   tc->transform_caps = gst_poscom_json_transform_caps;
-  tc->prepare_output_buffer = gst_poscom_json_prepare_output_buffer;
-  tc->transform = gst_poscom_json_transform;
+  tc->generate_output = gst_poscom_json_generate_output;
   tc->start = gst_poscom_json_start;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_JSON_WHAT, GstPluginAPIFlags(0));
 }
