@@ -33,3 +33,11 @@ if fs.exists('bench_pipeline.cpp')
       include_directories : [test_common_inc, gstposcom_inc]),
     env : gst_test_env, suite : 'gst', timeout : 600, depends : gstposcom_plugin)
 endif
+
+# The public headers are C: compile one test as C99.
+if add_languages('c', required : false, native : false)
+  test('test_c_api', executable('test_c_api', 'test_c_api.c',
+      dependencies : [gstposcom_dep],
+      c_args : ['-std=c99', '-Wpedantic']),
+    env : gst_test_env, suite : 'gst')
+endif
