@@ -16,8 +16,8 @@ int main(void) {
   memset(&t, 0, sizeof t);
   t.id = 4;
   t.vertices_px[7][1] = 12.5;
-  m = gst_buffer_add_poscom_detection_meta(b, GST_POSCOM_VIEW_RIGHT, 64, 48,
-                                           &t, 1, 9);
+  m = gst_buffer_add_poscom_detection_meta(b, GST_POSCOM_VIEW_RIGHT, 64, 48, &t,
+                                           1, 9);
   if (gst_buffer_get_poscom_detection_meta(b) != m ||
       m->detections.targets[0].vertices_px[7][1] != 12.5)
     failures++;
