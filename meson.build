@@ -8,6 +8,12 @@ project('poscom', 'cpp',
 fs = import('fs')
 cxx = meson.get_compiler('cpp')
 
+# Fuzzing build (clang): coverage instrumentation everywhere, so libFuzzer
+# sees into the library, not just the fuzz entry points.
+if get_option('fuzzing')
+  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'cpp')
+endif
+
 opencv_dep = dependency('opencv4')
 eigen_dep = dependency('eigen3')
 json_dep = dependency('nlohmann_json')

@@ -15,6 +15,9 @@ subdir('detect')
 subdir('stereo')
 subdir('train')
 subdir('fuzz')
+if fs.exists('hardening/meson.build')
+  subdir('hardening')
+endif
 if fs.exists('gst/meson.build') and gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif

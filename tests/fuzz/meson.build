@@ -11,8 +11,16 @@ fuzz_targets = {
 foreach name, deps : fuzz_targets
   corpus = meson.current_source_dir() / 'corpus' / name.substring(5)
   if get_option('fuzzing')
-    executable(name, name + '.cpp', dependencies : deps,
-      cpp_args : ['-fsanitize=fuzzer-no-link'], link_args : ['-fsanitize=fuzzer'])
+    exe = executable(name, name + '.cpp', dependencies : deps,
+      link_args : ['-fsanitize=fuzzer'])
+    # A short, seeded run per target; new inputs go to the build dir, the
+    # corpus in the repo is only read. Long runs: tests/fuzz/run-long.sh.
+    work = meson.current_build_dir() / name + '-corpus'
+    run_command('mkdir', '-p', work, check : true)
+    test(name + '-run', exe,
+      args : ['-seed=1', '-runs=' + get_option('fuzz_runs').to_string(),
+              '-max_len=20000', '-timeout=10', work, corpus],
+      env : test_env, suite : 'fuzz', timeout : 900)
   else
     exe = executable(name, [name + '.cpp', 'replay_main.cpp'], dependencies : deps)
     test(name, exe, args : [corpus], env : test_env, suite : 'fuzz', timeout : 300)
