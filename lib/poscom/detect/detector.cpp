@@ -133,6 +133,7 @@ std::optional<TargetDetection> to_detection(const Accepted &a,
 std::vector<EdgeSegment> fine_search_all(const LinearImage &img,
                                          const std::vector<EdgeSeed> &seeds,
                                          const DetectorOptions &o,
+                                         double ratio_lo, double ratio_hi,
                                          DetectorStats &st) {
   TraceMask mask(img.width, img.height);
   std::vector<EdgeSegment> segs;
@@ -141,7 +142,12 @@ std::vector<EdgeSegment> fine_search_all(const LinearImage &img,
       ++st.seeds_already_traced;
       continue;
     }
-    if (auto seg = trace_edge(img, s, o, mask)) {
+    auto seg = trace_edge(img, s, o, mask);
+    // The segment's ratio is sharp (median of its points): drop edges no
+    // catalog target can have before the target graph sees them.
+    if (seg && (seg->ratio < ratio_lo - 0.04 || seg->ratio > ratio_hi + 0.04))
+      seg.reset();
+    if (seg) {
       st.edge_points += static_cast<int>(seg->points.size());
       segs.push_back(std::move(*seg));
     }
@@ -181,7 +187,8 @@ ViewDetections Detector::detect(const cv::Mat &image,
                                    catalog_.ratio_ceiling(), st);
   st.coarse_ms = ms_since(t);
   t = Clock::now();
-  const auto segs = fine_search_all(img, seeds, o, st);
+  const auto segs = fine_search_all(img, seeds, o, catalog_.ratio_floor(),
+                                    catalog_.ratio_ceiling(), st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
   const auto stripes = find_stripe_candidates(segs, o);

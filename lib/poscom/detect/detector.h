@@ -94,6 +94,9 @@ struct DetectorOptions {
   /// Fraction of the photometric samples (stripes dark, gap and surround
   /// bright, through the homography) that must agree.
   double min_photometric_agreement = 0.85;
+  /// Largest distance (px) between two sides of one stripe: bounds the
+  /// search of the target graph on busy images (stripes up to ~150 px).
+  double max_stripe_span_px = 160.0;
   /// Smallest accepted stripe width in the image (px).
   double min_stripe_width_px = 8.0;
 };

@@ -121,6 +121,7 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
         continue;
       e.fit = o.camera->normalized_to_ideal_pixel(*xn);
     }
+    e.ratio = ratio_of(prof[i].left, prof[i].right);
     e.dark = std::min(l, r);
     e.bright = std::max(l, r);
     e.window_half_px = static_cast<float>(prof[i].half + 2);
@@ -200,7 +201,7 @@ bool finish_segment(const DetectorOptions &o, EdgeSegment &seg) {
   for (size_t i = 0; i < pts.size(); ++i) {
     if (!inlier[i])
       continue;
-    ratios.push_back(seg.points[i].dark / seg.points[i].bright);
+    ratios.push_back(seg.points[i].ratio);
     const double t = seg.line.along(pts[i]);
     seg.t_min = std::min(seg.t_min, t);
     seg.t_max = std::max(seg.t_max, t);

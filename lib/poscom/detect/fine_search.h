@@ -24,6 +24,9 @@ struct EdgePoint {
   /// intrinsics are known, else raw pixels).
   Eigen::Vector2d fit = Eigen::Vector2d::Zero();
   float dark = 0, bright = 0; // side levels (linear, smoothed)
+  /// dark / bright of this profile's own levels: local, so a shadow
+  /// boundary along the edge does not mix levels of both sides into it.
+  float ratio = 0;
   /// Half extent (px, raw) of the profile window along the scan axis.
   float window_half_px = 0;
 };

@@ -127,16 +127,52 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   const double cos_parallel = std::cos(o.max_parallel_deg * kPi / 180);
   // Stripe sides meet at >= ~30 deg even at 60 deg tilt.
   const double cos_crossing = std::cos(30.0 * kPi / 180);
+  // Segments sorted by centre x: a stripe's sides are near each other, so
+  // each segment is only compared with its neighbours (no O(n^2) on busy
+  // photographs).
+  std::vector<int> order(segs.size());
+  for (size_t i = 0; i < order.size(); ++i)
+    order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int x, int y) {
+    return segs[x].centre().x() < segs[y].centre().x();
+  });
   std::vector<SegmentPair> pairs;
-  for (int i = 0; i < static_cast<int>(segs.size()); ++i)
-    for (int j = i + 1; j < static_cast<int>(segs.size()); ++j)
-      if (is_stripe_pair(segs[i], segs[j], o, cos_parallel))
-        pairs.push_back({i, j});
+  for (size_t oi = 0; oi < order.size(); ++oi) {
+    const EdgeSegment &a = segs[order[oi]];
+    const double reach = std::min(o.max_stripe_span_px, 4 * a.length() + 10);
+    for (size_t oj = oi + 1; oj < order.size(); ++oj) {
+      const EdgeSegment &b = segs[order[oj]];
+      if (b.centre().x() - a.centre().x() > o.max_stripe_span_px)
+        break;
+      if ((b.centre() - a.centre()).norm() > reach + 4 * b.length())
+        continue;
+      if (is_stripe_pair(a, b, o, cos_parallel))
+        pairs.push_back(
+            {std::min(order[oi], order[oj]), std::max(order[oi], order[oj])});
+    }
+  }
+  auto pair_x = [&](const SegmentPair &P) {
+    return 0.5 * (segs[P.a].centre().x() + segs[P.b].centre().x());
+  };
+  std::sort(pairs.begin(), pairs.end(), [&](const auto &x, const auto &y) {
+    return pair_x(x) < pair_x(y);
+  });
   std::vector<StripeCandidate> out;
   for (size_t p = 0; p < pairs.size(); ++p) {
     const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
+    const Eigen::Vector2d cp =
+        0.5 * (segs[pairs[p].a].centre() + segs[pairs[p].b].centre());
+    const double span =
+        (segs[pairs[p].a].centre() - segs[pairs[p].b].centre()).norm() +
+        segs[pairs[p].a].length() + segs[pairs[p].b].length();
     for (size_t q = p + 1; q < pairs.size(); ++q) {
       const SegmentPair &P = pairs[p], &Q = pairs[q];
+      if (pair_x(Q) - cp.x() > span)
+        break;
+      // The other pair of sides of the same stripe is close by.
+      if ((segs[Q.a].centre() - cp).norm() > span ||
+          (segs[Q.b].centre() - cp).norm() > span)
+        continue;
       if (Q.a == P.a || Q.a == P.b || Q.b == P.a || Q.b == P.b)
         continue;
       if (std::abs(dp.dot(segs[Q.a].line.dir)) > cos_crossing)

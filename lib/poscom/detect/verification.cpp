@@ -68,7 +68,7 @@ void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
       if (t - w < margin || len - t - w < margin)
         continue;
       s.pts.push_back(p.fit);
-      s.ratios.push_back(p.dark / p.bright);
+      s.ratios.push_back(p.ratio);
       s.covered_px += step;
     }
   }
@@ -154,6 +154,17 @@ bool ratio_agrees(float dark, float bright, float ratio) {
   return std::abs(dark / bright - ratio) <= 0.08f + 0.25f * ratio;
 }
 
+// Looser, for the sample pairs of the verification: a shadow boundary
+// between the two samples halves or doubles their ratio; a dark sample
+// where the card must be bright (ratio near 1) still fails.
+bool pair_agrees(float dark, float bright, float ratio) {
+  if (!(dark >= 0) || !(bright > 0))
+    return false;
+  const float r = dark / bright;
+  return r >= 0.4f * ratio - 0.03f &&
+         r <= std::min(0.95f, 2.1f * ratio + 0.05f);
+}
+
 // Pairs of (stripe, bright) samples at the same model height: local pairs
 // keep the test valid under shadows and lighting gradients.
 double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
@@ -168,7 +179,7 @@ double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
     if (std::isnan(d) || std::isnan(b))
       return;
     ++valid;
-    agree += ratio_agrees(d, b, ratio);
+    agree += pair_agrees(d, b, ratio);
   };
   for (int j = 0; j < 5; ++j) {
     const double y = L * (-0.4 + 0.2 * j);
