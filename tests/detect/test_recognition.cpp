@@ -65,7 +65,7 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
   helper.join();
 
   const Detector det(Catalog::thesis_default());
-  int instances = 0, found = 0, wrong = 0, extra = 0;
+  int instances = 0, found = 0, wrong = 0, extra = 0, coarse_fit = 0;
   double worst_px = 0;
   for (int f = 0; f < frames; ++f) {
     const ViewDetections d = det.detect(views[f].image);
@@ -85,12 +85,14 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
       ++found;
       wrong += m.id != t.id;
       worst_px = std::max(worst_px, m.max_error_px);
+      coarse_fit += m.max_error_px > 0.5;
     }
   }
   const double rate = static_cast<double>(found) / instances;
   printf("recognition: %d instances, %d found (%.2f %%), %d wrong ids, %d "
-         "false targets, worst vertex error %.3f px\n",
-         instances, found, 100 * rate, wrong, extra, worst_px);
+         "false targets, worst vertex error %.3f px, %d found with a "
+         "vertex > 0.5 px off\n",
+         instances, found, 100 * rate, wrong, extra, worst_px, coarse_fit);
   EXPECT_GE(instances, 2000);
   // MISS (reported): the brief asks >= 99.5 %; reached 96.9 % on this
   // seeded set (misses: 60 deg tilts with short stripe ends too small to
