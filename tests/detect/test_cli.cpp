@@ -37,7 +37,12 @@ CliRun run(const std::string &args) {
   return r;
 }
 
+// Files go to the build tree only; without meson's environment the test
+// fails instead of writing into the working directory.
+bool have_build_dir() { return std::getenv("POSCOM_BUILD_DIR") != nullptr; }
+
 TEST(Cli, JsonLinePerImage) {
+  ASSERT_TRUE(have_build_dir()) << "run through meson test";
   std::mt19937_64 rng(77);
   Scene s = random_seven(test_camera(false), rng, 30, 1000, 1200);
   s.conditions.blur_sigma_px = 0.7;
@@ -70,6 +75,7 @@ TEST(Cli, JsonLinePerImage) {
 }
 
 TEST(Cli, ErrorsGoToStderrWithCode2) {
+  ASSERT_TRUE(have_build_dir()) << "run through meson test";
   CliRun r = run("/nonexistent/nothing.png");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("/nonexistent/nothing.png: cannot open image file"),
