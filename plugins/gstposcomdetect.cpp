@@ -25,6 +25,7 @@
 
 #include <gst/video/gstvideometa.h>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <opencv2/core.hpp>
 
@@ -35,6 +36,9 @@ using namespace poscom::gstelement;
 
 struct _GstPoscomDetectState {
   std::shared_ptr<const poscom::Detector> detector;
+  /// One rebuild at a time: settings are read inside it, so the last
+  /// property set from any thread is the one that ends up in use.
+  std::mutex rebuild;
 };
 
 enum {
@@ -114,6 +118,7 @@ build_detector(GstPoscomDetect *self) {
 // Rebuild after a property change while running; a bad value keeps the
 // detector that works and warns.
 static void rebuild_if_running(GstPoscomDetect *self) {
+  std::lock_guard<std::mutex> one_at_a_time(self->state->rebuild);
   GST_OBJECT_LOCK(self);
   const bool running = self->state->detector != nullptr;
   GST_OBJECT_UNLOCK(self);
@@ -122,7 +127,8 @@ static void rebuild_if_running(GstPoscomDetect *self) {
   try {
     auto det = build_detector(self);
     GST_OBJECT_LOCK(self);
-    self->state->detector = std::move(det);
+    if (self->state->detector) // not stopped meanwhile
+      self->state->detector = std::move(det);
     GST_OBJECT_UNLOCK(self);
   } catch (const std::exception &e) {
     GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
@@ -340,6 +346,30 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   return GST_FLOW_OK;
 }
 
+// Edge undistortion with a calibration of another image size would move
+// every vertex: refuse such caps, naming the file and both sizes.
+static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
+                                           GstVideoInfo *in_info, GstCaps *,
+                                           GstVideoInfo *) {
+  auto *self = GST_POSCOM_DETECT(filter);
+  GST_OBJECT_LOCK(self);
+  std::shared_ptr<const poscom::Detector> det = self->state->detector;
+  const std::string calib = self->calibration ? self->calibration : "";
+  GST_OBJECT_UNLOCK(self);
+  if (!det || !det->options().camera)
+    return TRUE;
+  const poscom::PinholeCamera &cam = *det->options().camera;
+  if (cam.width == in_info->width && cam.height == in_info->height)
+    return TRUE;
+  GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
+                    ("%s: image_width/image_height: calibrated for %dx%d, "
+                     "the stream is %dx%d",
+                     calib.c_str(), cam.width, cam.height, in_info->width,
+                     in_info->height),
+                    (nullptr));
+  return FALSE;
+}
+
 static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->catalog = nullptr;
   self->calibration = nullptr;
@@ -465,5 +495,6 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   tc->stop = gst_poscom_detect_stop;
   tc->prepare_output_buffer = gst_poscom_detect_prepare_output_buffer;
   vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
+  vc->set_info = gst_poscom_detect_set_info;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));
 }

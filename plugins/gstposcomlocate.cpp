@@ -33,6 +33,7 @@
 
 #include <gst/video/video.h>
 #include <memory>
+#include <mutex>
 
 GST_DEBUG_CATEGORY_STATIC(gst_poscom_locate_debug);
 #define GST_CAT_DEFAULT gst_poscom_locate_debug
@@ -41,6 +42,9 @@ using namespace poscom::gstelement;
 
 struct _GstPoscomLocateState {
   std::shared_ptr<const poscom::Locator> locator;
+  /// One rebuild at a time: settings are read inside it, so the last
+  /// property set from any thread is the one that ends up in use.
+  std::mutex rebuild;
 };
 
 enum {
@@ -111,6 +115,7 @@ build_locator(GstPoscomLocate *self) {
 }
 
 static void rebuild_if_running(GstPoscomLocate *self) {
+  std::lock_guard<std::mutex> one_at_a_time(self->state->rebuild);
   GST_OBJECT_LOCK(self);
   const bool running = self->state->locator != nullptr;
   GST_OBJECT_UNLOCK(self);
@@ -119,7 +124,8 @@ static void rebuild_if_running(GstPoscomLocate *self) {
   try {
     auto loc = build_locator(self);
     GST_OBJECT_LOCK(self);
-    self->state->locator = std::move(loc);
+    if (self->state->locator) // not stopped meanwhile
+      self->state->locator = std::move(loc);
     GST_OBJECT_UNLOCK(self);
   } catch (const std::exception &e) {
     GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
@@ -265,6 +271,10 @@ static void add_reasons(GstPoscomPoseMeta *meta, const poscom::LocateStats &s) {
                                   guint(s.world_targets_dropped));
   gst_poscom_pose_meta_add_reason(meta, "reference-unavailable",
                                   s.reference_problem.empty() ? 0u : 1u);
+  // One mapped target only: its half turn is a guess (the rig pose used the
+  // left-view labelling); say so rather than pass it silently.
+  gst_poscom_pose_meta_add_reason(meta, "world-half-turn-ambiguous",
+                                  s.world_half_turn_ambiguous ? 1u : 0u);
 }
 
 static GstPoscomPoseMeta *attach_poses(GstBuffer *buf, guint64 frame,
@@ -283,6 +293,19 @@ static GstPoscomPoseMeta *attach_poses(GstBuffer *buf, guint64 frame,
   return meta;
 }
 
+// Detections of another image size than the calibration's would
+// triangulate to a wrong pose: no pose, a counted reason instead.
+static bool views_match_calibration(const poscom::Locator &loc,
+                                    const GstPoscomStereoMeta &m) {
+  const int w = loc.model().image_width(), h = loc.model().image_height();
+  if (w <= 0 || h <= 0)
+    return true; // the model does not know its image size
+  for (const GstPoscomViewDetections &v : m.views)
+    if (v.width != w || v.height != h)
+      return false;
+  return true;
+}
+
 static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
                                                     GstBuffer *buf) {
   auto *self = GST_POSCOM_LOCATE(trans);
@@ -294,8 +317,10 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   poscom::FramePoses poses;
   poscom::LocateStats stats;
   guint64 frame = 0;
-  if (stereo) {
+  const bool size_ok = !stereo || views_match_calibration(*loc, *stereo);
+  if (stereo)
     frame = stereo->frame;
+  if (stereo && size_ok) {
     try {
       poses = loc->locate(poscom::gstbridge::from_c(stereo->views[0]),
                           poscom::gstbridge::from_c(stereo->views[1]), &stats);
@@ -308,9 +333,16 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   GstPoscomPoseMeta *meta = attach_poses(buf, frame, poses, stats);
   if (!stereo)
     gst_poscom_pose_meta_add_reason(meta, "no-stereo-meta", 1);
+  if (!size_ok) {
+    gst_poscom_pose_meta_add_reason(meta, "image-size-mismatch", 1);
+    GST_WARNING_OBJECT(self, "views %dx%d / %dx%d, calibration %dx%d",
+                       stereo->views[0].width, stereo->views[0].height,
+                       stereo->views[1].width, stereo->views[1].height,
+                       loc->model().image_width(), loc->model().image_height());
+  }
   if (!stats.reference_problem.empty())
     GST_WARNING_OBJECT(self, "reference: %s", stats.reference_problem.c_str());
-  const guint64 rejected = stats.rejected_unknown_id +
+  const guint64 rejected = (size_ok ? 0 : 1) + stats.rejected_unknown_id +
                            stats.rejected_triangulation + stats.rejected_rms +
                            stats.rejected_reprojection;
   GST_OBJECT_LOCK(self);

@@ -121,6 +121,17 @@ static bool video_info_of(GstAggregatorPad *pad, GstVideoInfo *info) {
   return ok;
 }
 
+static bool both_views_queued(GstPoscomStereo *self) {
+  bool both = true;
+  for (GstAggregatorPad *pad : {self->left_pad, self->right_pad}) {
+    GstBuffer *buf = gst_aggregator_pad_peek_buffer(pad);
+    both = both && buf;
+    if (buf)
+      gst_buffer_unref(buf);
+  }
+  return both;
+}
+
 static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
                                                        GstCaps *downstream,
                                                        GstCaps **ret) {
@@ -141,6 +152,12 @@ static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
   } else {
     if (GST_VIDEO_INFO_FORMAT(&left) != GST_VIDEO_INFO_FORMAT(&right) ||
         left.width != right.width || left.height != right.height) {
+      // Both cameras switching size reach us one pad at a time: while a
+      // view has no buffer in the new caps yet, wait for it.
+      if (!both_views_queued(self)) {
+        gst_pad_mark_reconfigure(agg->srcpad);
+        return GST_AGGREGATOR_FLOW_NEED_DATA;
+      }
       GST_ELEMENT_ERROR(
           self, CORE, NEGOTIATION,
           ("side-by-side needs both views in one format and size: left %s "

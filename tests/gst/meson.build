@@ -18,7 +18,8 @@ gst_test_env.set('GST_REGISTRY_1_0',
 gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
                  poscom_dep, gtest_dep, json_dep]
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
-             'test_json', 'test_overlay', 'test_pipelines']
+             'test_json', 'test_overlay', 'test_pipelines',
+             'test_stream_faults', 'test_hardening']
   if fs.exists(t + '.cpp')
     test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
                        include_directories : [test_common_inc, gstposcom_inc]),
@@ -40,4 +41,17 @@ if add_languages('c', required : false, native : false)
       dependencies : [gstposcom_dep],
       c_args : ['-std=c99', '-Wpedantic']),
     env : gst_test_env, suite : 'gst')
+endif
+
+# Soak: 10^5 stereo frames by hand (`soak --frames 100000`); a short run as a
+# test that fails when resident memory grows.
+if fs.exists('soak.cpp')
+  gstapp_dep = dependency('gstreamer-app-1.0', version : '>= 1.22')
+  soak_exe = executable('soak', 'soak.cpp',
+      dependencies : gst_test_deps + [gstapp_dep],
+      include_directories : [test_common_inc, gstposcom_inc])
+  test('soak_short', soak_exe,
+    args : ['--frames', '3000', '--warmup', '1000', '--max-growth-kb', '2048'],
+    env : gst_test_env, suite : 'gst', timeout : 300,
+    depends : gstposcom_plugin, is_parallel : false)
 endif
