@@ -8,8 +8,15 @@ namespace {
 
 struct ScanLimits {
   float min_gradient, min_contrast, ratio_lo, ratio_hi, saturation;
+  float flat_fraction, flat_floor;
   int half_window, probe;
 };
+
+// Range of v over [i, i + 2]: a side that is a card face is flat there.
+float side_range(const std::vector<float> &v, int i) {
+  const auto [lo, hi] = std::minmax({v[i], v[i + 1], v[i + 2]});
+  return hi - lo;
+}
 
 // One scan line: v holds its linear values, grad the central differences.
 void scan_line(const std::vector<float> &v, std::vector<float> &grad,
@@ -37,6 +44,13 @@ void scan_line(const std::vector<float> &v, std::vector<float> &grad,
     const float ratio = dark / bright;
     if (ratio < lim.ratio_lo || ratio > lim.ratio_hi)
       continue;
+    // Photo texture has gradient maxima everywhere; a target edge has flat
+    // card faces on both sides. Cheap, and it removes most seeds on photos.
+    const float flat =
+        std::max(lim.flat_floor, lim.flat_fraction * (bright - dark));
+    if (side_range(v, i - lim.probe - 1) > flat ||
+        side_range(v, i + lim.probe - 1) > flat)
+      continue;
     EdgeSeed s;
     s.x = axis == 0 ? i : b;
     s.y = axis == 0 ? b : i;
@@ -59,6 +73,8 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
       static_cast<float>(std::max(0.0, ratio_lo - o.seed_ratio_slack));
   lim.ratio_hi = static_cast<float>(ratio_hi + o.seed_ratio_slack);
   lim.saturation = static_cast<float>(o.saturation_level);
+  lim.flat_fraction = static_cast<float>(o.seed_flat_fraction);
+  lim.flat_floor = static_cast<float>(o.seed_flat_floor);
   lim.half_window = std::max(1, o.gradient_window_px / 2);
   lim.probe = std::max(2, o.probe_offset_px);
   const int k = std::max(1, o.scan_spacing_px);

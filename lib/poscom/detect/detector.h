@@ -56,6 +56,11 @@ struct DetectorOptions {
   /// Seed ratio may lie this far outside the catalog's ratio span; one
   /// probe is noisy.
   double seed_ratio_slack = 0.08;
+  /// Each side of a seed must be flat over 3 px around its probe: range
+  /// <= max(seed_flat_floor, seed_flat_fraction * side step). Rejects
+  /// photo texture; the floor keeps dim, noisy targets (read noise).
+  double seed_flat_fraction = 0.35;
+  double seed_flat_floor = 0.03;
 
   // Fine search.
   /// Half width (px, along the normal) of the blurred edge transition;

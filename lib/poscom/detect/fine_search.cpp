@@ -91,25 +91,43 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
   }
 }
 
+// Median of a sliding window kept sorted (windows are ~41 values).
+class SlidingMedian {
+public:
+  void insert(float x) {
+    v_.insert(std::upper_bound(v_.begin(), v_.end(), x), x);
+  }
+  void erase(float x) { v_.erase(std::lower_bound(v_.begin(), v_.end(), x)); }
+  float median() const { return v_[v_.size() / 2]; }
+
+private:
+  std::vector<float> v_;
+};
+
 // Side levels averaged over neighbouring profiles (they vary slowly along an
 // edge), then the sub-pixel position from the smoothed levels: less noise.
 void build_segment_points(const std::vector<Profile> &prof, int axis,
                           const DetectorOptions &o, EdgeSegment &seg) {
   const int n = static_cast<int>(prof.size()), m = o.level_smoothing_points;
   seg.points.reserve(n);
-  std::vector<float> ls, rs;
+  // Median, not mean: profiles near a corner or a shadow boundary see
+  // other levels and must not leak into their neighbours. Sliding sorted
+  // windows: one insert and one erase per point instead of a selection.
+  SlidingMedian ls, rs;
+  for (int j = 0; j <= std::min(n - 1, m); ++j) {
+    ls.insert(prof[j].left);
+    rs.insert(prof[j].right);
+  }
   for (int i = 0; i < n; ++i) {
-    // Median, not mean: profiles near a corner or a shadow boundary see
-    // other levels and must not leak into their neighbours.
-    ls.clear();
-    rs.clear();
-    for (int j = std::max(0, i - m); j <= std::min(n - 1, i + m); ++j) {
-      ls.push_back(prof[j].left);
-      rs.push_back(prof[j].right);
+    if (i - m - 1 >= 0) {
+      ls.erase(prof[i - m - 1].left);
+      rs.erase(prof[i - m - 1].right);
     }
-    std::nth_element(ls.begin(), ls.begin() + ls.size() / 2, ls.end());
-    std::nth_element(rs.begin(), rs.begin() + rs.size() / 2, rs.end());
-    const float l = ls[ls.size() / 2], r = rs[rs.size() / 2];
+    if (i > 0 && i + m < n) {
+      ls.insert(prof[i + m].left);
+      rs.insert(prof[i + m].right);
+    }
+    const float l = ls.median(), r = rs.median();
     const double a = edge_position(prof[i], l, r);
     EdgePoint e;
     e.px = axis == 0 ? Eigen::Vector2d(a, prof[i].b)

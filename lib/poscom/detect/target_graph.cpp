@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <unordered_map>
 
 namespace poscom {
 namespace {
@@ -119,6 +120,39 @@ bool same_quad(const StripeCandidate &x, const StripeCandidate &y) {
   return true;
 }
 
+// Duplicates have corners within 2 px, so centres within a few px: look
+// them up in an 8 px grid of centres instead of comparing all pairs.
+std::vector<StripeCandidate>
+unique_quads(const std::vector<StripeCandidate> &all) {
+  std::unordered_map<long long, std::vector<int>> grid;
+  auto cell = [](const StripeCandidate &c) {
+    const Eigen::Vector2d m =
+        0.25 * (c.corners[0] + c.corners[1] + c.corners[2] + c.corners[3]);
+    return std::make_pair(static_cast<long long>(std::floor(m.x() / 8)),
+                          static_cast<long long>(std::floor(m.y() / 8)));
+  };
+  auto key = [](long long x, long long y) {
+    return (x << 32) ^ (y & 0xffffffff);
+  };
+  std::vector<StripeCandidate> unique;
+  for (const auto &c : all) {
+    const auto [cx, cy] = cell(c);
+    bool dup = false;
+    for (long long dy = -1; dy <= 1 && !dup; ++dy)
+      for (long long dx = -1; dx <= 1 && !dup; ++dx) {
+        const auto it = grid.find(key(cx + dx, cy + dy));
+        if (it != grid.end())
+          for (int u : it->second)
+            dup = dup || same_quad(c, unique[u]);
+      }
+    if (dup)
+      continue;
+    grid[key(cx, cy)].push_back(static_cast<int>(unique.size()));
+    unique.push_back(c);
+  }
+  return unique;
+}
+
 } // namespace
 
 std::vector<StripeCandidate>
@@ -133,18 +167,27 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   std::vector<int> order(segs.size());
   for (size_t i = 0; i < order.size(); ++i)
     order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int x, int y) {
-    return segs[x].centre().x() < segs[y].centre().x();
-  });
+  std::vector<Eigen::Vector2d> centre(segs.size());
+  for (size_t i = 0; i < segs.size(); ++i)
+    centre[i] = segs[i].centre();
+  std::sort(order.begin(), order.end(),
+            [&](int x, int y) { return centre[x].x() < centre[y].x(); });
   std::vector<SegmentPair> pairs;
   for (size_t oi = 0; oi < order.size(); ++oi) {
     const EdgeSegment &a = segs[order[oi]];
+    const Eigen::Vector2d &ca = centre[order[oi]];
     const double reach = std::min(o.max_stripe_span_px, 4 * a.length() + 10);
     for (size_t oj = oi + 1; oj < order.size(); ++oj) {
       const EdgeSegment &b = segs[order[oj]];
-      if (b.centre().x() - a.centre().x() > o.max_stripe_span_px)
+      const Eigen::Vector2d &cb = centre[order[oj]];
+      if (cb.x() - ca.x() > o.max_stripe_span_px)
         break;
-      if ((b.centre() - a.centre()).norm() > reach + 4 * b.length())
+      // Cheapest tests first: opposite normals, similar ratio.
+      if (a.line.normal.dot(b.line.normal) > -cos_parallel ||
+          std::abs(a.ratio - b.ratio) > o.trace_ratio_tolerance)
+        continue;
+      if ((cb - ca).squaredNorm() >
+          (reach + 4 * b.length()) * (reach + 4 * b.length()))
         continue;
       if (is_stripe_pair(a, b, o, cos_parallel))
         pairs.push_back(
@@ -152,7 +195,7 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
     }
   }
   auto pair_x = [&](const SegmentPair &P) {
-    return 0.5 * (segs[P.a].centre().x() + segs[P.b].centre().x());
+    return 0.5 * (centre[P.a].x() + centre[P.b].x());
   };
   std::sort(pairs.begin(), pairs.end(), [&](const auto &x, const auto &y) {
     return pair_x(x) < pair_x(y);
@@ -160,18 +203,15 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   std::vector<StripeCandidate> out;
   for (size_t p = 0; p < pairs.size(); ++p) {
     const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
-    const Eigen::Vector2d cp =
-        0.5 * (segs[pairs[p].a].centre() + segs[pairs[p].b].centre());
-    const double span =
-        (segs[pairs[p].a].centre() - segs[pairs[p].b].centre()).norm() +
-        segs[pairs[p].a].length() + segs[pairs[p].b].length();
+    const Eigen::Vector2d cp = 0.5 * (centre[pairs[p].a] + centre[pairs[p].b]);
+    const double span = (centre[pairs[p].a] - centre[pairs[p].b]).norm() +
+                        segs[pairs[p].a].length() + segs[pairs[p].b].length();
     for (size_t q = p + 1; q < pairs.size(); ++q) {
       const SegmentPair &P = pairs[p], &Q = pairs[q];
       if (pair_x(Q) - cp.x() > span)
         break;
       // The other pair of sides of the same stripe is close by.
-      if ((segs[Q.a].centre() - cp).norm() > span ||
-          (segs[Q.b].centre() - cp).norm() > span)
+      if ((centre[Q.a] - cp).norm() > span || (centre[Q.b] - cp).norm() > span)
         continue;
       if (Q.a == P.a || Q.a == P.b || Q.b == P.a || Q.b == P.b)
         continue;
@@ -198,15 +238,7 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
       if (pair_quad(segs, P, o, c))
         out.push_back(c);
     }
-  std::vector<StripeCandidate> unique;
-  for (const auto &c : out) {
-    bool dup = false;
-    for (const auto &u : unique)
-      dup = dup || same_quad(c, u);
-    if (!dup)
-      unique.push_back(c);
-  }
-  return unique;
+  return unique_quads(out);
 }
 
 std::vector<TargetHypothesis>
