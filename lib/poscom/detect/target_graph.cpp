@@ -204,8 +204,13 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   for (size_t p = 0; p < pairs.size(); ++p) {
     const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
     const Eigen::Vector2d cp = 0.5 * (centre[pairs[p].a] + centre[pairs[p].b]);
-    const double span = (centre[pairs[p].a] - centre[pairs[p].b]).norm() +
-                        segs[pairs[p].a].length() + segs[pairs[p].b].length();
+    // The short sides' centres lie within half a stripe length of the
+    // stripe centre: the span never needs to exceed max_stripe_span_px
+    // (long photo edges would otherwise pair with everything around).
+    const double span =
+        std::min(o.max_stripe_span_px,
+                 (centre[pairs[p].a] - centre[pairs[p].b]).norm() +
+                     segs[pairs[p].a].length() + segs[pairs[p].b].length());
     for (size_t q = p + 1; q < pairs.size(); ++q) {
       const SegmentPair &P = pairs[p], &Q = pairs[q];
       if (pair_x(Q) - cp.x() > span)
