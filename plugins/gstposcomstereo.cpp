@@ -112,13 +112,16 @@ static GstClockTime gst_poscom_stereo_get_next_time(GstAggregator *agg) {
   return next;
 }
 
-static bool video_info_of(GstAggregatorPad *pad, GstVideoInfo *info) {
-  GstCaps *caps = gst_pad_get_current_caps(GST_PAD(pad));
-  if (!caps)
+// The caps of the buffer at the head of a pad: the last CAPS event the
+// aggregation thread handled on it (gst_pad_get_current_caps may already
+// be the caps of a later buffer still queued).
+static bool video_info_of(GstPoscomStereo *self, GstAggregatorPad *pad,
+                          GstVideoInfo *info) {
+  const int v = pad == self->left_pad ? 0 : 1;
+  if (!self->view_info_valid[v])
     return false;
-  const bool ok = gst_video_info_from_caps(info, caps);
-  gst_caps_unref(caps);
-  return ok;
+  *info = self->view_info[v];
+  return true;
 }
 
 static bool both_views_queued(GstPoscomStereo *self) {
@@ -140,9 +143,9 @@ static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
   const GstPoscomStereoMode mode = self->mode;
   GST_OBJECT_UNLOCK(self);
   GstVideoInfo left, right;
-  if (!video_info_of(self->left_pad, &left) ||
+  if (!video_info_of(self, self->left_pad, &left) ||
       (mode == GST_POSCOM_STEREO_MODE_SIDE_BY_SIDE &&
-       !video_info_of(self->right_pad, &right))) {
+       !video_info_of(self, self->right_pad, &right))) {
     gst_pad_mark_reconfigure(agg->srcpad);
     return GST_AGGREGATOR_FLOW_NEED_DATA;
   }
@@ -220,8 +223,11 @@ static GstPoscomViewDetections view_of(GstBuffer *buf, GstPoscomView view) {
 // Both frames, plane by plane, into one twice as wide.
 static GstBuffer *compose_side_by_side(GstPoscomStereo *self, GstBuffer *lb,
                                        GstBuffer *rb) {
-  GstVideoInfo in, out;
-  if (!video_info_of(self->left_pad, &in))
+  GstVideoInfo in, rin, out;
+  if (!video_info_of(self, self->left_pad, &in) ||
+      !video_info_of(self, self->right_pad, &rin) ||
+      GST_VIDEO_INFO_FORMAT(&in) != GST_VIDEO_INFO_FORMAT(&rin) ||
+      in.width != rin.width || in.height != rin.height)
     return nullptr;
   gst_video_info_set_format(&out, GST_VIDEO_INFO_FORMAT(&in), 2 * in.width,
                             in.height);
@@ -231,7 +237,7 @@ static GstBuffer *compose_side_by_side(GstPoscomStereo *self, GstBuffer *lb,
     gst_buffer_unref(ob);
     return nullptr;
   }
-  if (!gst_video_frame_map(&rf, &in, rb, GST_MAP_READ)) {
+  if (!gst_video_frame_map(&rf, &rin, rb, GST_MAP_READ)) {
     gst_video_frame_unmap(&lf);
     gst_buffer_unref(ob);
     return nullptr;
@@ -320,9 +326,16 @@ static GstFlowReturn gst_poscom_stereo_aggregate(GstAggregator *agg,
     gst_buffer_unref(lb);
   if (rb)
     gst_buffer_unref(rb);
-  // One view ended: no pair can follow.
-  if ((!lb && l_eos) || (!rb && r_eos))
+  // One view ended: no pair can follow. What the other view still holds is
+  // dropped and counted, so the counters account for every buffer.
+  if ((!lb && l_eos) || (!rb && r_eos)) {
+    GstAggregatorPad *rest = lb ? self->left_pad : self->right_pad;
+    while (GstBuffer *b = gst_aggregator_pad_peek_buffer(rest)) {
+      gst_buffer_unref(b);
+      drop(self, rest);
+    }
     return GST_FLOW_EOS;
+  }
   if (!lb || !rb) {
     if (!timeout)
       return GST_AGGREGATOR_FLOW_NEED_DATA;
@@ -346,9 +359,15 @@ static gboolean gst_poscom_stereo_sink_event(GstAggregator *agg,
                                              GstEvent *event) {
   auto *self = GST_POSCOM_STEREO(agg);
   switch (GST_EVENT_TYPE(event)) {
-  case GST_EVENT_CAPS:
+  case GST_EVENT_CAPS: {
+    GstCaps *caps;
+    gst_event_parse_caps(event, &caps);
+    const int v = pad == self->left_pad ? 0 : 1;
+    self->view_info_valid[v] =
+        gst_video_info_from_caps(&self->view_info[v], caps);
     gst_pad_mark_reconfigure(agg->srcpad);
     break;
+  }
   case GST_EVENT_SEGMENT:
     // Output timestamps are the left view's: so is the output segment.
     if (pad == self->left_pad) {
@@ -370,6 +389,7 @@ static gboolean gst_poscom_stereo_start(GstAggregator *agg) {
   self->pairs = self->dropped_left = self->dropped_right = 0;
   self->last_delta = 0;
   GST_OBJECT_UNLOCK(self);
+  self->view_info_valid[0] = self->view_info_valid[1] = FALSE;
   return TRUE;
 }
 
@@ -438,6 +458,7 @@ static void gst_poscom_stereo_init(GstPoscomStereo *self) {
   self->mode = DEFAULT_MODE;
   self->pairs = self->dropped_left = self->dropped_right = 0;
   self->last_delta = 0;
+  self->view_info_valid[0] = self->view_info_valid[1] = FALSE;
   self->left_pad = add_sink_pad(self, &sink_0_template);
   self->right_pad = add_sink_pad(self, &sink_1_template);
 }

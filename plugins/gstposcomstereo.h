@@ -3,6 +3,7 @@
 #include <gst/base/gstaggregator.h>
 #include <gst/gst.h>
 #include <gst/poscom/poscom.h>
+#include <gst/video/video.h>
 
 G_BEGIN_DECLS
 
@@ -28,6 +29,11 @@ struct _GstPoscomStereo {
   /* properties, under the object lock */
   guint64 tolerance;
   GstPoscomStereoMode mode;
+
+  /* caps of each view as the aggregation thread reached them (in order
+   * with the buffers, unlike the pads' current caps); that thread only */
+  GstVideoInfo view_info[2];
+  gboolean view_info_valid[2];
 
   /* statistics, under the object lock */
   guint64 pairs;

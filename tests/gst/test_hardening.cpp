@@ -109,7 +109,6 @@ TEST(Hardening, DetectCatalogFlipsOnFrameBoundaries) {
   std::thread flipper([&] {
     while (!stop) {
       g_object_set(det, "catalog", (flips % 2) ? "" : only4.c_str(), nullptr);
-      g_object_set(det, "min-gradient", (flips % 2) ? 8.0 : 8.0, nullptr);
       ++flips;
       g_usleep(3000);
     }

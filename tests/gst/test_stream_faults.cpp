@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <csignal>
+#include <thread>
 #include <unistd.h>
 #include <vector>
 
@@ -155,19 +156,23 @@ TEST(StreamFaults, DriftingTimestamps) {
 }
 
 // Both cameras stall (frames 10..19 never come), then the right one
-// recovers 5 frames after the left: pairing resumes at frame 25.
+// recovers 5 frames after the left: pairing resumes at frame 25. Each
+// camera pushes from its own thread, as real sources do (a non-live
+// aggregator holds the left frames until the right ones arrive).
 TEST(StreamFaults, GapThenRecovery) {
   Watchdog dog(60);
   StereoHarness s("mode=left tolerance=5000000");
-  for (int i = 0; i < 40; ++i) {
-    if (i >= 10 && i < 20)
-      continue;
-    gst_harness_push(s.left, frame(0, i * kPeriod));
-    if (i < 20 || i >= 25)
-      gst_harness_push(s.right, frame(1, i * kPeriod));
-  }
-  s.eos();
+  auto camera = [&](GstHarness *h, int view, int resume) {
+    for (int i = 0; i < 40; ++i)
+      if (i < 10 || i >= resume)
+        gst_harness_push(h, frame(view, i * kPeriod));
+    gst_harness_push_event(h, gst_event_new_eos());
+  };
+  std::thread left(camera, s.left, 0, 20);
+  std::thread right(camera, s.right, 1, 25);
   const auto pts = pull_checked(s.left);
+  left.join();
+  right.join();
   ASSERT_EQ(pts.size(), 10u + 15u);
   EXPECT_EQ(pts[9], 9 * kPeriod);
   EXPECT_EQ(pts[10], 25 * kPeriod);
@@ -225,17 +230,25 @@ TEST(StreamFaults, ResolutionChangeOnBothPadsSideBySide) {
     gst_harness_push(s.right, frame(1, i * kPeriod, w, h));
   }
   s.eos();
+  // The harness's caps are already the last ones when we pull: check each
+  // buffer by its size and its stereo meta instead.
   std::vector<int> widths;
   GstBuffer *b = nullptr;
   while (gst_harness_pull_until_eos(s.left, &b) && b) {
-    GstCaps *caps = gst_pad_get_current_caps(s.left->sinkpad);
-    GstVideoInfo info;
-    ASSERT_TRUE(gst_video_info_from_caps(&info, caps));
-    gst_caps_unref(caps);
-    EXPECT_EQ(gst_buffer_get_size(b), info.size);
-    widths.push_back(info.width);
+    auto *m = gst_buffer_get_poscom_stereo_meta(b);
+    ASSERT_NE(m, nullptr);
+    EXPECT_TRUE(m->side_by_side);
+    const int w = m->views[0].width, h = m->views[0].height;
+    EXPECT_EQ(m->views[1].width, w);
+    EXPECT_EQ(gst_buffer_get_size(b), gsize(GST_ROUND_UP_4(2 * w) * h));
+    widths.push_back(2 * w);
     gst_buffer_unref(b);
   }
+  GstCaps *caps = gst_pad_get_current_caps(s.left->sinkpad);
+  GstVideoInfo info;
+  ASSERT_TRUE(gst_video_info_from_caps(&info, caps));
+  gst_caps_unref(caps);
+  EXPECT_EQ(info.width, 4 * kW);
   EXPECT_EQ(bus_error(bus), "");
   ASSERT_EQ(widths.size(), 10u);
   EXPECT_EQ(widths[4], 2 * kW);
