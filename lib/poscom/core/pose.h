@@ -35,11 +35,21 @@ struct TargetPose {
   Eigen::Matrix3d rotation() const { return T_ref_target.linear(); }
 };
 
+/// A target paired in both views whose pose was not published, and why:
+/// "unknown-id", "triangulation", "triangulation-residual", "rms",
+/// "reprojection", "non-finite".
+struct RejectedTarget {
+  int id = -1;
+  std::string reason;
+};
+
 /// All poses of one stereo frame.
 struct FramePoses {
   /// "left-camera", "world" or "target:<id>".
   std::string reference = "left-camera";
   std::vector<TargetPose> targets;
+  /// Paired targets that failed the Locator's checks (not in `targets`).
+  std::vector<RejectedTarget> rejected;
   /// T_world_left when a world map placed the rig in the cell.
   std::optional<Eigen::Isometry3d> T_world_left;
 };

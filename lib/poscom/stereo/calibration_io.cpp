@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <fstream>
 #include <sstream>
+#include <sys/stat.h>
 
 namespace poscom {
 
@@ -24,6 +25,9 @@ std::string extension(const std::string &path) {
 }
 
 std::string read_text(const std::string &path) {
+  struct stat st {};
+  if (stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw Error(path + ": cannot read file: is a folder");
   std::ifstream in(path);
   if (!in)
     throw Error(path + ": cannot read file");

@@ -142,33 +142,65 @@ MeasuredSequence measured_csv(const std::string &text,
 
 } // namespace
 
+namespace {
+
+// A pixel [x, y]: two finite numbers within +-1e7 px (beyond that the
+// file is corrupt; squared distances would overflow).
+Eigen::Vector2d pixel(const json &p, const std::string &where) {
+  if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
+    throw Error(where + ": expected [x, y]");
+  const Eigen::Vector2d v(p[0].get<double>(), p[1].get<double>());
+  if (!v.allFinite())
+    throw Error(where + ": not finite");
+  if (v.cwiseAbs().maxCoeff() > 1e7)
+    throw Error(where + ": out of range (|px| > 1e7)");
+  return v;
+}
+
+TargetDetection detection_of(const json &t, const std::string &where) {
+  TargetDetection td;
+  if (!t.is_object())
+    throw Error(where + ": not an object");
+  if (!t.contains("id") || !t["id"].is_number_integer() ||
+      t["id"].get<int64_t>() < 0 || t["id"].get<int64_t>() > 1000000)
+    throw Error(where + ".id: missing or not an integer id");
+  td.id = int(t["id"].get<int64_t>());
+  const json &vp = t.contains("vertices_px") ? t["vertices_px"] : json();
+  if (!vp.is_array() || vp.size() != 8)
+    throw Error(where + ".vertices_px: expected 8 points");
+  for (int i = 0; i < 8; ++i)
+    td.vertices_px[i] =
+        pixel(vp[i], where + ".vertices_px[" + std::to_string(i) + "]");
+  if (t.contains("center_px"))
+    td.center_px = pixel(t["center_px"], where + ".center_px");
+  return td;
+}
+
+} // namespace
+
 void read_detection_lines(const std::string &text, const std::string &source,
                           int view, DetectionSequence &seq) {
+  int n = 0;
   for (const json &j : json_objects(text, source)) {
+    const std::string where = source + ": object " + std::to_string(++n);
+    if (!j.is_object())
+      throw Error(where + ": not an object");
     int v = view;
     if (v < 0) {
-      const std::string name = j.value("view", "");
+      const json name = j.contains("view") ? j["view"] : json();
       if (name != "left" && name != "right")
-        throw Error(source + ": view: expected \"left\" or \"right\"");
+        throw Error(where + ": view: expected \"left\" or \"right\"");
       v = name == "left" ? 0 : 1;
     }
     if (!j.contains("frame") || !j["frame"].is_number_integer())
-      throw Error(source + ": frame: missing or not an integer");
+      throw Error(where + ": frame: missing or not an integer");
+    if (!j.contains("targets") || !j["targets"].is_array())
+      throw Error(where + ": targets: missing or not an array");
     ViewDetections &d = seq[j["frame"].get<int64_t>()][v];
-    for (const json &t : j.at("targets")) {
-      TargetDetection td;
-      td.id = t.at("id").get<int>();
-      const json &vp = t.at("vertices_px");
-      if (!vp.is_array() || vp.size() != 8)
-        throw Error(source + ": vertices_px: expected 8 points");
-      for (int i = 0; i < 8; ++i)
-        td.vertices_px[i] = {vp[i].at(0).get<double>(),
-                             vp[i].at(1).get<double>()};
-      if (t.contains("center_px"))
-        td.center_px = {t["center_px"][0].get<double>(),
-                        t["center_px"][1].get<double>()};
-      d.targets.push_back(td);
-    }
+    int k = 0;
+    for (const json &t : j["targets"])
+      d.targets.push_back(
+          detection_of(t, where + ": targets[" + std::to_string(k++) + "]"));
   }
 }
 

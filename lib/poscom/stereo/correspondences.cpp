@@ -31,6 +31,10 @@ double number(const std::string &s, const std::string &where) {
     throw Error(where + ": '" + s + "' is not a number");
   if (!std::isfinite(v))
     throw Error(where + ": not finite");
+  // Pixels and mm alike: beyond 1e9 the file is corrupt and the DLT's
+  // normal equations would overflow.
+  if (std::abs(v) > 1e9)
+    throw Error(where + ": out of range (|value| > 1e9)");
   return v;
 }
 

@@ -171,8 +171,8 @@ void check_finite(const double *v, int n, const std::string &source,
 
 DltStereoModel::DltStereoModel(DltStereo params, const std::string &source)
     : p_(std::move(params)) {
-  if (p_.image_width <= 0 || p_.image_height <= 0)
-    throw Error(source + ": image_width: image size must be positive");
+  source_ = source;
+  check_image_size_range(p_.image_width, p_.image_height, source);
   check_finite(p_.world_offset_mm.data(), 3, source, "world_offset_mm");
   check_finite(p_.world_scale_mm.data(), 3, source, "world_scale_mm");
   if ((p_.world_scale_mm.array() == 0).any())
@@ -328,7 +328,13 @@ DltStereo parse_thesis_coefficients(const std::string &text,
   if (in >> extra)
     throw Error(source + ": row 14: unexpected data after the 83 numbers");
   DltStereo p;
+  // Casting a double beyond int's range is undefined behaviour: row 0 is
+  // ours (the thesis never reads it), so out-of-range values are refused.
   const auto is_size = [](double v) { return v > 0 && v == std::round(v); };
+  if (M[0][0] > 65536 || M[0][1] > 65536)
+    throw Error(source + ": row 0: image size out of range (1..65536 px)");
+  if (M[0][2] > 2147483647.0)
+    throw Error(source + ": row 0: point count out of range");
   p.image_width = is_size(M[0][0]) ? static_cast<int>(M[0][0]) : width;
   p.image_height = is_size(M[0][1]) ? static_cast<int>(M[0][1]) : height;
   p.points = M[0][2] > 0 ? static_cast<int>(M[0][2]) : 0;

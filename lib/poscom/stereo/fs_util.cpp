@@ -58,6 +58,9 @@ int read_int(const cv::FileStorage &fs, const std::string &key,
   const double v = static_cast<double>(node);
   if (!std::isfinite(v) || v != std::round(v))
     throw Error(source + ": " + key + ": not an integer");
+  // Casting a double beyond int's range is undefined behaviour.
+  if (std::abs(v) > 2147483647.0)
+    throw Error(source + ": " + key + ": out of range");
   return static_cast<int>(v);
 }
 

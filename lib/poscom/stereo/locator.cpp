@@ -9,7 +9,95 @@ namespace poscom {
 
 namespace {
 
-enum class Reject { kNone, kTriangulation, kRms, kReprojection };
+enum class Reject {
+  kNone,
+  kTriangulation,
+  kTriangulationResidual,
+  kRms,
+  kReprojection,
+  kVertexReprojection,
+  kNonFinite
+};
+
+const char *reason_name(Reject r) {
+  switch (r) {
+  case Reject::kTriangulation:
+    return "triangulation";
+  case Reject::kTriangulationResidual:
+    return "triangulation-residual";
+  case Reject::kRms:
+    return "rms";
+  case Reject::kReprojection:
+    return "reprojection";
+  case Reject::kVertexReprojection:
+    return "vertex-reprojection";
+  case Reject::kNonFinite:
+    return "non-finite";
+  case Reject::kNone:
+    break;
+  }
+  return "";
+}
+
+bool finite_detection(const TargetDetection &d) {
+  for (const auto &v : d.vertices_px)
+    if (!v.allFinite())
+      return false;
+  return d.center_px.allFinite();
+}
+
+// Drops detections with a non-finite vertex (counted): NaN slips through
+// every `x > limit` test and would come out as a NaN pose.
+ViewDetections finite_only(const ViewDetections &in, int &dropped) {
+  ViewDetections out = in;
+  out.targets.clear();
+  for (const auto &t : in.targets) {
+    if (finite_detection(t))
+      out.targets.push_back(t);
+    else
+      ++dropped;
+  }
+  return out;
+}
+
+int duplicate_ids(const ViewDetections &v) {
+  int n = 0;
+  for (size_t i = 0; i < v.targets.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (v.targets[j].id == v.targets[i].id) {
+        ++n;
+        break;
+      }
+  return n;
+}
+
+bool finite_pose(const TargetPose &p) {
+  if (!p.T_ref_target.matrix().allFinite() || !std::isfinite(p.angle_deg))
+    return false;
+  for (const auto &v : p.vertices_mm)
+    if (!v.allFinite())
+      return false;
+  return true;
+}
+
+// Largest distance (px) between a vertex of the fitted model and its
+// detection, over both views; +inf when a vertex does not project.
+double worst_vertex_px(const StereoModel &model,
+                       const std::vector<Eigen::Vector3d> &mod,
+                       const std::vector<Eigen::Vector2d> &pl,
+                       const std::vector<Eigen::Vector2d> &pr,
+                       const Eigen::Isometry3d &T) {
+  double worst = 0;
+  for (size_t i = 0; i < mod.size(); ++i)
+    for (int view = 0; view < 2; ++view) {
+      const auto px = model.project(view, T * mod[i]);
+      if (!px)
+        return INFINITY;
+      const double d = (*px - (view ? pr[i] : pl[i])).norm();
+      worst = std::isfinite(d) ? std::max(worst, d) : INFINITY;
+    }
+  return worst;
+}
 
 // Triangulate the 8 vertices of a pair, fit the model, refine the pose.
 Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
@@ -23,8 +111,10 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
     pl.push_back(a.vertices_px[i]);
     pr.push_back(b.vertices_px[pair.right_vertex[i]]);
     const auto t = model.triangulate(pl.back(), pr.back(), opts.triangulation);
-    if (!t)
+    if (!t || !t->point_mm.allFinite())
       return Reject::kTriangulation;
+    if (!(t->reprojection_px <= opts.max_triangulation_px))
+      return Reject::kTriangulationResidual;
     tri.push_back(t->point_mm);
     pose.vertices_mm[i] = t->point_mm;
   }
@@ -44,11 +134,15 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
   pose.T_ref_target = *T;
   pose.rms_mm = std::sqrt(ss / double(mod.size()));
   pose.reprojection_px = *repro;
-  if (pose.rms_mm > opts.max_rms_mm)
+  // Written as !(x <= limit) so that NaN is rejected too.
+  if (!(pose.rms_mm <= opts.max_rms_mm))
     return Reject::kRms;
-  if (pose.reprojection_px > opts.max_reprojection_px)
+  if (!(pose.reprojection_px <= opts.max_reprojection_px))
     return Reject::kReprojection;
-  return Reject::kNone;
+  if (!(worst_vertex_px(model, mod, pl, pr, *T) <=
+        opts.max_vertex_reprojection_px))
+    return Reject::kVertexReprojection;
+  return finite_pose(pose) ? Reject::kNone : Reject::kNonFinite;
 }
 
 // T * Rz(180 deg) with the vertices relabelled to match.
@@ -93,10 +187,40 @@ Locator::Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
     : model_(std::move(model)), catalog_(std::move(catalog)),
       opts_(std::move(opts)) {}
 
-FramePoses Locator::locate(const ViewDetections &left,
-                           const ViewDetections &right,
+static void count_reject(Reject r, LocateStats &st) {
+  switch (r) {
+  case Reject::kTriangulation:
+    ++st.rejected_triangulation;
+    break;
+  case Reject::kTriangulationResidual:
+    ++st.rejected_triangulation_residual;
+    break;
+  case Reject::kRms:
+    ++st.rejected_rms;
+    break;
+  case Reject::kReprojection:
+    ++st.rejected_reprojection;
+    break;
+  case Reject::kVertexReprojection:
+    ++st.rejected_vertex_reprojection;
+    break;
+  case Reject::kNonFinite:
+    ++st.rejected_non_finite;
+    break;
+  case Reject::kNone:
+    break;
+  }
+}
+
+FramePoses Locator::locate(const ViewDetections &left_in,
+                           const ViewDetections &right_in,
                            LocateStats *stats) const {
   LocateStats st;
+  const ViewDetections left =
+      finite_only(left_in, st.rejected_invalid_detection);
+  const ViewDetections right =
+      finite_only(right_in, st.rejected_invalid_detection);
+  st.duplicate_ids = duplicate_ids(left) + duplicate_ids(right);
   const auto pairs = match_stereo(*model_, left, right, opts_.match, &st.match);
   FramePoses poses;
   poses.reference = model_->reference_frame();
@@ -104,28 +228,30 @@ FramePoses Locator::locate(const ViewDetections &left,
     const CatalogEntry *entry = catalog_.find(pair.id);
     if (!entry) {
       ++st.rejected_unknown_id;
+      poses.rejected.push_back({pair.id, "unknown-id"});
       continue;
     }
     TargetPose pose;
-    switch (locate_pair(*model_, opts_, left.targets[pair.left_index],
-                        right.targets[pair.right_index], pair, entry->geometry,
-                        pose)) {
-    case Reject::kTriangulation:
-      ++st.rejected_triangulation;
+    const Reject r = locate_pair(*model_, opts_, left.targets[pair.left_index],
+                                 right.targets[pair.right_index], pair,
+                                 entry->geometry, pose);
+    if (r != Reject::kNone) {
+      count_reject(r, st);
+      poses.rejected.push_back({pair.id, reason_name(r)});
       continue;
-    case Reject::kRms:
-      ++st.rejected_rms;
-      continue;
-    case Reject::kReprojection:
-      ++st.rejected_reprojection;
-      continue;
-    case Reject::kNone:
-      break;
     }
     poses.targets.push_back(pose);
   }
-  st.located = int(poses.targets.size());
   express_in_reference(poses, st);
+  // The change of reference can still produce NaN (a degenerate world fit):
+  // such a pose is never published.
+  for (size_t i = poses.targets.size(); i-- > 0;)
+    if (!finite_pose(poses.targets[i])) {
+      ++st.rejected_non_finite;
+      poses.rejected.push_back({poses.targets[i].id, "non-finite"});
+      poses.targets.erase(poses.targets.begin() + long(i));
+    }
+  st.located = int(poses.targets.size());
   if (stats)
     *stats = st;
   return poses;

@@ -88,6 +88,15 @@ struct LocatorOptions {
   double max_rms_mm = 3.0;
   /// Reject a target whose fitted model reprojects worse than this (px).
   double max_reprojection_px = 3.0;
+  /// Reject a target when any of its 8 vertex pairs triangulates with a
+  /// larger residual than this (RMS over the 4 coordinates, px): one
+  /// vertex off its epipolar line, which the rigid fit could average away.
+  double max_triangulation_px = 2.0;
+  /// Reject a target when any single vertex of the fitted model lands
+  /// farther than this from its detection in either view (px). The RMS
+  /// limits above let one vertex moved ~5 px along its epipolar line
+  /// through with the pose 1.4 mm and 2.7 deg off; the worst vertex does not.
+  double max_vertex_reprojection_px = 2.0;
   /// Frame of the output: "" = automatic ("world" when the world map placed
   /// the rig or the calibration has world_from_left, else the model's
   /// frame), "left-camera", "world", "model" or "target:<id>".
@@ -107,6 +116,17 @@ struct LocateStats {
   int rejected_triangulation = 0;
   int rejected_rms = 0;
   int rejected_reprojection = 0;
+  /// A vertex pair triangulated with a residual above max_triangulation_px.
+  int rejected_triangulation_residual = 0;
+  /// One vertex of the fit reprojected beyond max_vertex_reprojection_px.
+  int rejected_vertex_reprojection = 0;
+  /// Detections dropped before pairing: a non-finite vertex or centre.
+  int rejected_invalid_detection = 0;
+  /// Ids seen more than once in one view (paired by the epipolar
+  /// constraint; informational, not a rejection by itself).
+  int duplicate_ids = 0;
+  /// A located pose that came out non-finite (never published).
+  int rejected_non_finite = 0;
   /// Mapped targets used / dropped as outliers for the rig pose.
   int world_targets_used = 0;
   int world_targets_dropped = 0;

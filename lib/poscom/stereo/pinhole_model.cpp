@@ -4,11 +4,14 @@
 #include "poscom/stereo/fs_util.h"
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 
 namespace poscom {
 
 namespace {
+
+constexpr double kMaxFocalPx = 1e7;
 
 void validate_camera(const PinholeCamera &c, const std::string &source,
                      const std::string &name) {
@@ -18,6 +21,13 @@ void validate_camera(const PinholeCamera &c, const std::string &source,
       c.K(2, 0) != 0 || c.K(2, 1) != 0 || c.K(2, 2) != 1)
     throw Error(source + ": " + name +
                 ": not a camera matrix [fx s cx; 0 fy cy; 0 0 1]");
+  // Beyond this a lens is a telescope: the file is corrupt, and projections
+  // would overflow to inf long before the pose checks could notice.
+  if (c.K(0, 0) > kMaxFocalPx || c.K(1, 1) > kMaxFocalPx ||
+      std::abs(c.K(0, 1)) > kMaxFocalPx || std::abs(c.K(0, 2)) > kMaxFocalPx ||
+      std::abs(c.K(1, 2)) > kMaxFocalPx)
+    throw Error(source + ": " + name +
+                ": focal length or centre out of range (" + "> 1e7 px)");
 }
 
 PinholeCamera read_camera(const cv::FileStorage &fs, int index, int width,
@@ -72,6 +82,9 @@ void image_size(const cv::FileStorage &fs, const std::string &source, int &w,
   if (!detail::has_key(fs, "image_width") &&
       detail::has_key(fs, "image_size")) {
     const auto s = detail::read_values(fs, "image_size", 2, source);
+    for (double v : s) // casting beyond int's range is undefined
+      if (v != std::round(v) || std::abs(v) > 65536)
+        throw Error(source + ": image_size: not an image size in px");
     w = static_cast<int>(s[0]);
     h = static_cast<int>(s[1]);
   } else {
@@ -87,10 +100,10 @@ void image_size(const cv::FileStorage &fs, const std::string &source, int &w,
 PinholeStereoModel::PinholeStereoModel(PinholeStereo params,
                                        const std::string &source)
     : p_(std::move(params)) {
+  source_ = source;
   validate_camera(p_.left, source, "K1");
   validate_camera(p_.right, source, "K2");
-  if (p_.left.width <= 0 || p_.left.height <= 0)
-    throw Error(source + ": image_width: image size must be positive");
+  check_image_size_range(p_.left.width, p_.left.height, source);
   if (p_.left.width != p_.right.width || p_.left.height != p_.right.height)
     throw Error(source + ": image_width: left and right image sizes differ");
   if (!p_.R.allFinite() || !p_.T.allFinite())

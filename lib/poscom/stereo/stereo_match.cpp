@@ -26,7 +26,8 @@ void epipolar_fit(const StereoModel &model, const TargetDetection &a,
     const double d =
         model.epipolar_distance_px(a.vertices_px[i], b.vertices_px[perm[i]]);
     ss += d * d;
-    worst = std::max(worst, d);
+    // std::max drops a NaN second argument: a NaN vertex must fail the test.
+    worst = std::isfinite(d) ? std::max(worst, d) : INFINITY;
   }
   rms = std::sqrt(ss / TargetGeometry::kVertexCount);
 }

@@ -1,4 +1,5 @@
 #include "poscom/stereo/stereo_model.h"
+#include "poscom/core/error.h"
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -7,6 +8,29 @@
 namespace poscom {
 
 StereoModel::~StereoModel() = default;
+
+void check_image_size_range(int width_px, int height_px,
+                            const std::string &source) {
+  constexpr int kMaxSide = 65536;
+  if (width_px <= 0 || height_px <= 0)
+    throw Error(source + ": " +
+                (width_px <= 0 ? "image_width" : "image_height") +
+                ": image size must be positive");
+  if (width_px > kMaxSide || height_px > kMaxSide)
+    throw Error(source + ": " +
+                (width_px > kMaxSide ? "image_width" : "image_height") +
+                ": out of range (1.." + std::to_string(kMaxSide) + " px)");
+}
+
+void StereoModel::check_image_size(int width_px, int height_px,
+                                   const std::string &what) const {
+  if (width_px == image_width() && height_px == image_height())
+    return;
+  throw Error(source_ + ": image_width: calibrated for " +
+              std::to_string(image_width()) + "x" +
+              std::to_string(image_height()) + ", " + what + " is " +
+              std::to_string(width_px) + "x" + std::to_string(height_px));
+}
 
 namespace {
 

@@ -94,7 +94,24 @@ public:
   /// left pixel in the right view; +inf when a pixel cannot be corrected.
   double epipolar_distance_px(const Eigen::Vector2d &px_left,
                               const Eigen::Vector2d &px_right) const;
+
+  /// The calibration is valid only for the image size it was made at: an
+  /// element calls this with the stream size before locating. Throws
+  /// poscom::Error("<calibration source>: image_width: calibrated for WxH,
+  /// <what> is wxh") when they differ.
+  void check_image_size(int width_px, int height_px,
+                        const std::string &what = "image") const;
+  /// The file (or description) the model was loaded from, for messages.
+  const std::string &source() const { return source_; }
+
+protected:
+  std::string source_ = "calibration";
 };
+
+/// Image sizes a calibration may claim: 1..65536 px per side. Throws
+/// poscom::Error("<source>: image_width|image_height: ...") otherwise.
+void check_image_size_range(int width_px, int height_px,
+                            const std::string &source);
 
 /// Load by extension: .yml/.yaml/.json -> cv::FileStorage with `model:
 /// pinhole|dlt` (pinhole keys as cv::stereoCalibrate writes them; a file

@@ -29,6 +29,10 @@ std::vector<double> numbers(const json &j, size_t n, const std::string &where) {
   for (const auto &x : j) {
     if (!x.is_number() || !std::isfinite(x.get<double>()))
       throw Error(where + ": not a finite number");
+    // 1e9 mm = 1000 km: beyond that the file is corrupt, and the rig fit's
+    // squared distances would lose all precision.
+    if (std::abs(x.get<double>()) > 1e9)
+      throw Error(where + ": out of range (|value| > 1e9)");
     v.push_back(x.get<double>());
   }
   return v;
