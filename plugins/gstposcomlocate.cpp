@@ -59,6 +59,7 @@ enum {
   PROP_FRAMES,
   PROP_LOCATED,
   PROP_REJECTED,
+  PROP_UNMATCHED,
   PROP_LAST_RMS_MM,
 };
 
@@ -209,6 +210,9 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
   case PROP_REJECTED:
     g_value_set_uint64(value, self->rejected);
     break;
+  case PROP_UNMATCHED:
+    g_value_set_uint64(value, self->unmatched);
+    break;
   case PROP_LAST_RMS_MM:
     g_value_set_double(value, self->last_rms_mm);
     break;
@@ -225,7 +229,7 @@ static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
     auto loc = build_locator(self);
     GST_OBJECT_LOCK(self);
     self->state->locator = std::move(loc);
-    self->frames = self->located = self->rejected = 0;
+    self->frames = self->located = self->rejected = self->unmatched = 0;
     GST_OBJECT_UNLOCK(self);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
@@ -349,6 +353,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   self->frames++;
   self->located += poses.targets.size();
   self->rejected += rejected;
+  self->unmatched += guint64(stats.match.unmatched_left);
   if (!poses.targets.empty())
     self->last_rms_mm = poses.targets.front().rms_mm;
   GST_OBJECT_UNLOCK(self);
@@ -367,7 +372,7 @@ static void gst_poscom_locate_init(GstPoscomLocate *self) {
   self->max_rms_mm = DEFAULT_MAX_RMS_MM;
   self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
   self->post_messages = DEFAULT_POST_MESSAGES;
-  self->frames = self->located = self->rejected = 0;
+  self->frames = self->located = self->rejected = self->unmatched = 0;
   self->last_rms_mm = 0.0;
   self->state = new GstPoscomLocateState();
   gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), TRUE);
@@ -444,6 +449,12 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_uint64("rejected", "Rejected",
                           "Paired targets rejected (id, triangulation, "
                           "RMS, reprojection)",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_UNMATCHED,
+      g_param_spec_uint64("unmatched", "Unmatched",
+                          "Left-view targets without a partner in the right "
+                          "view (ids or epipolar distance disagree)",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
       oc, PROP_LAST_RMS_MM,

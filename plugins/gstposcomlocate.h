@@ -28,6 +28,7 @@ struct _GstPoscomLocate {
   guint64 frames;
   guint64 located;
   guint64 rejected;
+  guint64 unmatched; /* left-view targets without a right partner */
   gdouble last_rms_mm;
 
   /* C++ state (locator), created in init, deleted in finalize */

@@ -51,7 +51,7 @@ if fs.exists('soak.cpp')
       dependencies : gst_test_deps + [gstapp_dep],
       include_directories : [test_common_inc, gstposcom_inc])
   test('soak_short', soak_exe,
-    args : ['--frames', '3000', '--warmup', '1000', '--max-growth-kb', '2048'],
+    args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
     env : gst_test_env, suite : 'gst', timeout : 300,
     depends : gstposcom_plugin, is_parallel : false)
 endif

@@ -31,7 +31,8 @@ long rss_kb() {
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
-/// The default cell seen by quarter-size cameras (320x256): fast frames.
+/// The default cell seen by half-size cameras (640x512): small enough to be
+/// fast, large enough that the targets are found (at 320x256 none is).
 struct SmallCell {
   Scene scene;
   cv::Mat left, right, blank;
@@ -42,9 +43,9 @@ SmallCell small_cell() {
   SmallCell c;
   c.scene = make_default_cell();
   for (auto &cam : c.scene.cameras) {
-    cam.intrinsics.width /= 4;
-    cam.intrinsics.height /= 4;
-    cam.intrinsics.K.topRows<2>() *= 0.25;
+    cam.intrinsics.width /= 2;
+    cam.intrinsics.height /= 2;
+    cam.intrinsics.K.topRows<2>() *= 0.5;
   }
   c.left = render_view(c.scene, 0).image;
   c.right = render_view(c.scene, 1).image;
@@ -189,7 +190,7 @@ int main(int argc, char **argv) {
   // The rendered cell gives the same poses each frame: located is a
   // multiple of the frames with the cell in view.
   const guint64 seen = guint64(opt.frames - blanks);
-  ok &= u64(loc, "located") % seen == 0;
+  ok &= u64(loc, "located") > 0 && u64(loc, "located") % seen == 0;
   if (end_kb - start_kb > opt.max_growth_kb) {
     printf("soak: RSS grew %ld kB > %ld kB\n", end_kb - start_kb,
            opt.max_growth_kb);
