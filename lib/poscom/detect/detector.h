@@ -59,7 +59,7 @@ struct DetectorOptions {
   /// Each side of a seed must be flat over 3 px around its probe: range
   /// <= max(seed_flat_floor, seed_flat_fraction * side step). Rejects
   /// photo texture; the floor keeps dim, noisy targets (read noise).
-  double seed_flat_fraction = 0.18;
+  double seed_flat_fraction = 0.12;
   double seed_flat_floor = 0.02;
 
   // Fine search.
