@@ -6,6 +6,7 @@
 // The report (RMS and worst residual per camera, outliers, parameter
 // standard deviations, predicted 3D uncertainty) goes to stdout, progress
 // to stderr.
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/dlt_calibration.h"
 #include "poscom/stereo/pinhole_calibration.h"
@@ -46,19 +47,19 @@ int main(int argc, char **argv) {
       if (a == "--model")
         model = next();
       else if (a == "--width")
-        o.image_width = std::stoi(next());
+        o.image_width = parse_int_arg(a, next());
       else if (a == "--height")
-        o.image_height = std::stoi(next());
+        o.image_height = parse_int_arg(a, next());
       else if (a == "--order")
-        o.lens_order = std::stoi(next());
+        o.lens_order = parse_int_arg(a, next());
       else if (a == "--passes")
-        o.staged_passes = std::stoi(next());
+        o.staged_passes = parse_int_arg(a, next());
       else if (a == "--no-refine")
         o.refine = false;
       else if (a == "--plot")
         plot = next();
       else if (a == "--plot-scale")
-        plot_scale = std::stod(next());
+        plot_scale = parse_double_arg(a, next());
       else if (a == "--out")
         out = next();
       else if (a == "-h" || a == "--help") {
@@ -96,6 +97,6 @@ int main(int argc, char **argv) {
   } catch (const std::exception &e) {
     std::fprintf(stderr, "poscom-calibrate: %s\n", e.what());
     usage();
-    return 1;
+    return 2;
   }
 }

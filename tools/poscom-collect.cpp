@@ -5,6 +5,7 @@
 //   poscom-collect --left FILE --right FILE
 //                  --measured FILE [--catalog FILE] [--vertices 4|8]
 //                  [--no-half-turn] [--out FILE.csv]
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/collect.h"
 
@@ -57,7 +58,7 @@ int main(int argc, char **argv) {
       else if (a == "--catalog")
         catalog_path = next();
       else if (a == "--vertices")
-        o.vertices = std::stoi(next());
+        o.vertices = parse_int_arg(a, next());
       else if (a == "--no-half-turn")
         o.resolve_half_turn = false;
       else if (a == "--out")
@@ -99,6 +100,6 @@ int main(int argc, char **argv) {
   } catch (const std::exception &e) {
     std::fprintf(stderr, "poscom-collect: %s\n", e.what());
     usage();
-    return 1;
+    return 2;
   }
 }

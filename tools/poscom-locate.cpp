@@ -5,6 +5,7 @@
 //                 [--frame N] LEFT RIGHT
 // Counted rejection reasons go to stderr.
 #include "poscom/core/catalog.h"
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/core/image_io.h"
 #include "poscom/core/json_lines.h"
@@ -54,9 +55,9 @@ Args parse(int argc, char **argv) {
     else if (s == "--reference")
       a.reference = next();
     else if (s == "--gamma")
-      a.gamma = std::stod(next());
+      a.gamma = parse_double_arg(s, next());
     else if (s == "--frame")
-      a.frame = std::stol(next());
+      a.frame = parse_int_arg(s, next());
     else if (!s.empty() && s[0] == '-')
       throw Error(s + ": unknown option");
     else
@@ -113,6 +114,6 @@ int main(int argc, char **argv) {
   } catch (const std::exception &e) {
     std::fprintf(stderr, "poscom-locate: %s\n", e.what());
     usage();
-    return 1;
+    return 2;
   }
 }

@@ -1,6 +1,7 @@
 // poscom-table51: thesis table 5.1 in simulation (see stereo/table51.h).
 //   poscom-table51 [--thesis-csv FILE] [--projected] [--order N]
 //                  [--poses N] [--seed N] [--calibration-out FILE]
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/dlt_model.h"
 #include "poscom/stereo/table51.h"
@@ -45,9 +46,9 @@ int main(int argc, char **argv) {
       else if (a == "--projected")
         o.render = false;
       else if (a == "--order")
-        o.lens_order = std::stoi(next());
+        o.lens_order = parse_int_arg(a, next());
       else if (a == "--poses")
-        o.calibration_poses = std::stoi(next());
+        o.calibration_poses = parse_int_arg(a, next());
       else if (a == "--seed")
         o.seed = std::stoull(next());
       else if (a == "--calibration-out")
@@ -67,6 +68,6 @@ int main(int argc, char **argv) {
     return 0;
   } catch (const std::exception &e) {
     std::fprintf(stderr, "poscom-table51: %s\n", e.what());
-    return 1;
+    return 2;
   }
 }
