@@ -9,6 +9,7 @@
 #include "poscom/stereo/stereo_model.h"
 
 #include <memory>
+#include <mutex>
 #include <string>
 
 G_BEGIN_DECLS
@@ -30,6 +31,33 @@ std::string locked_string(GstObject *obj, gchar *const *field);
 
 /// Replace a string property under the object lock.
 void set_locked_string(GstObject *obj, gchar **field, const GValue *value);
+
+/// Rebuild the element's engine (detector, locator) after a property change
+/// while running. `slot` is read and written under the object lock; a null
+/// slot means stopped, so nothing is built. A bad value keeps the engine that
+/// works and posts a warning naming `what`.
+template <class Engine, class Build>
+void rebuild_if_running(GstElement *el, std::mutex &rebuild,
+                        std::shared_ptr<const Engine> &slot, Build build,
+                        const char *what) {
+  std::lock_guard<std::mutex> one_at_a_time(rebuild);
+  GST_OBJECT_LOCK(el);
+  const bool running = slot != nullptr;
+  GST_OBJECT_UNLOCK(el);
+  if (!running)
+    return;
+  try {
+    auto fresh = build();
+    GST_OBJECT_LOCK(el);
+    if (slot) // not stopped meanwhile
+      slot = std::move(fresh);
+    GST_OBJECT_UNLOCK(el);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_WARNING(el, RESOURCE, SETTINGS,
+                        ("Kept the previous %s settings", what),
+                        ("%s", e.what()));
+  }
+}
 
 } // namespace poscom::gstelement
 

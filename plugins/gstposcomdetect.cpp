@@ -118,23 +118,9 @@ build_detector(GstPoscomDetect *self) {
 // Rebuild after a property change while running; a bad value keeps the
 // detector that works and warns.
 static void rebuild_if_running(GstPoscomDetect *self) {
-  std::lock_guard<std::mutex> one_at_a_time(self->state->rebuild);
-  GST_OBJECT_LOCK(self);
-  const bool running = self->state->detector != nullptr;
-  GST_OBJECT_UNLOCK(self);
-  if (!running)
-    return;
-  try {
-    auto det = build_detector(self);
-    GST_OBJECT_LOCK(self);
-    if (self->state->detector) // not stopped meanwhile
-      self->state->detector = std::move(det);
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
-                        ("Kept the previous detector settings"),
-                        ("%s", e.what()));
-  }
+  poscom::gstelement::rebuild_if_running(
+      GST_ELEMENT(self), self->state->rebuild, self->state->detector,
+      [self] { return build_detector(self); }, "detector");
 }
 
 static void gst_poscom_detect_set_property(GObject *object, guint prop_id,

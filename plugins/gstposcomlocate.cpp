@@ -116,23 +116,9 @@ build_locator(GstPoscomLocate *self) {
 }
 
 static void rebuild_if_running(GstPoscomLocate *self) {
-  std::lock_guard<std::mutex> one_at_a_time(self->state->rebuild);
-  GST_OBJECT_LOCK(self);
-  const bool running = self->state->locator != nullptr;
-  GST_OBJECT_UNLOCK(self);
-  if (!running)
-    return;
-  try {
-    auto loc = build_locator(self);
-    GST_OBJECT_LOCK(self);
-    if (self->state->locator) // not stopped meanwhile
-      self->state->locator = std::move(loc);
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
-                        ("Kept the previous locator settings"),
-                        ("%s", e.what()));
-  }
+  poscom::gstelement::rebuild_if_running(
+      GST_ELEMENT(self), self->state->rebuild, self->state->locator,
+      [self] { return build_locator(self); }, "locator");
 }
 
 static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
