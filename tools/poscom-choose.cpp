@@ -2,6 +2,7 @@
 // ranges cannot be confused, from measured ratio tables (thesis tables
 // 4.1 / 4.2), and report any set a user proposes.
 #include "poscom/core/catalog.h"
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/train/ratio_table.h"
 #include "poscom/train/target_set_choice.h"
@@ -42,34 +43,11 @@ std::vector<int> parse_ids(const std::string &s) {
   std::vector<int> ids;
   std::stringstream ss(s);
   std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    int v = -1;
-    try {
-      v = std::stoi(item, &used);
-    } catch (const std::exception &) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size())
-      throw Error("--set: \"" + item + "\" is not a target id");
-    ids.push_back(v);
-  }
+  while (std::getline(ss, item, ','))
+    ids.push_back(parse_int_arg("--set", item, 0, 1000000));
   if (ids.empty())
-    throw Error("--set: no ids");
+    throw UsageError("--set: no ids");
   return ids;
-}
-
-double parse_number(const std::string &opt, const std::string &s) {
-  size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception &) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size())
-    throw Error(opt + ": \"" + s + "\" is not a number");
-  return v;
 }
 
 void print_candidates(const std::vector<CandidateStats> &cands, double z) {
@@ -118,47 +96,57 @@ void print_reference(const std::string &path) {
 }
 
 int run(int argc, char **argv) {
-  std::vector<RatioTable> tables;
+  // Options are all checked before any file is read.
+  std::vector<std::pair<std::string, std::string>> table_args; // camera, path
   TargetSetOptions opt;
   std::string set_arg, reference, out, out_set;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw Error(a + ": needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  std::vector<int> set_ids;
+  ArgReader args(argc, argv);
+  while (args.next()) {
+    if (args.is_help()) {
       std::cout << kUsage;
       return 0;
-    } else if (a == "--table") {
-      const std::string v = value();
+    } else if (args.is("--table")) {
+      const std::string v = args.value();
       const auto eq = v.find('=');
-      const std::string cam = eq == std::string::npos
-                                  ? "camera" + std::to_string(tables.size() + 1)
-                                  : v.substr(0, eq);
-      tables.push_back(load_ratio_table(
-          eq == std::string::npos ? v : v.substr(eq + 1), cam));
-    } else if (a == "--confidence") {
-      opt.confidence = parse_number(a, value());
-    } else if (a == "--outlier-sigmas") {
-      opt.outlier_robust_sigmas = parse_number(a, value());
-    } else if (a == "--min-separation") {
-      opt.min_separation_sigmas = parse_number(a, value());
-    } else if (a == "--set") {
-      set_arg = value();
-    } else if (a == "--reference") {
-      reference = value();
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--out-set") {
-      out_set = value();
+      table_args.emplace_back(eq == std::string::npos
+                                  ? "camera" +
+                                        std::to_string(table_args.size() + 1)
+                                  : v.substr(0, eq),
+                              eq == std::string::npos ? v : v.substr(eq + 1));
+    } else if (args.is("--confidence")) {
+      const std::string v = args.value();
+      opt.confidence = parse_double_arg("--confidence", v);
+      if (!(opt.confidence > 0 && opt.confidence < 1))
+        throw UsageError("--confidence: " + v + " is not in (0, 1)");
+    } else if (args.is("--outlier-sigmas")) {
+      opt.outlier_robust_sigmas = args.number();
+      if (!(opt.outlier_robust_sigmas > 0))
+        throw UsageError("--outlier-sigmas: must be > 0");
+    } else if (args.is("--min-separation")) {
+      opt.min_separation_sigmas = args.number();
+      if (opt.min_separation_sigmas < 0)
+        throw UsageError("--min-separation: must be >= 0");
+    } else if (args.is("--set")) {
+      set_arg = args.value();
+      set_ids = parse_ids(set_arg);
+    } else if (args.is("--reference")) {
+      reference = args.value();
+    } else if (args.is("--out")) {
+      out = args.value();
+    } else if (args.is("--out-set")) {
+      out_set = args.value();
     } else {
-      throw Error(a + ": unknown option (see --help)");
+      args.unknown();
     }
   }
-  if (tables.empty())
-    throw Error("no --table given (see --help)");
+  if (table_args.empty())
+    throw UsageError("no --table given (see --help)");
+  if (!out_set.empty() && set_arg.empty())
+    throw UsageError("--out-set: needs --set");
+  std::vector<RatioTable> tables;
+  for (const auto &[camera, path] : table_args)
+    tables.push_back(load_ratio_table(path, camera));
   TargetSetStats st;
   const auto cands = candidate_statistics(tables, opt, &st);
   std::printf("%d candidates, %d readings from %zu tables, %d outliers; "
@@ -169,29 +157,18 @@ int run(int argc, char **argv) {
   const SetReport chosen = choose_target_set(cands, opt);
   print_set("chosen set", chosen);
   if (!set_arg.empty())
-    print_set("proposed set", evaluate_target_set(cands, parse_ids(set_arg)));
+    print_set("proposed set", evaluate_target_set(cands, set_ids));
   if (!reference.empty())
     print_reference(reference);
   if (!out.empty())
     save_catalog(catalog_for_set(cands, chosen.ids), out);
-  if (!out_set.empty()) {
-    if (set_arg.empty())
-      throw Error("--out-set: needs --set");
-    save_catalog(catalog_for_set(cands, parse_ids(set_arg)), out_set);
-  }
+  if (!out_set.empty())
+    save_catalog(catalog_for_set(cands, set_ids), out_set);
   return 0;
 }
 
 } // namespace
 
 int main(int argc, char **argv) {
-  try {
-    return run(argc, argv);
-  } catch (const Error &e) {
-    std::fprintf(stderr, "poscom-choose: %s\n", e.what());
-    return 1;
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "poscom-choose: unexpected error: %s\n", e.what());
-    return 2;
-  }
+  return run_tool("poscom-choose", [&] { return run(argc, argv); });
 }

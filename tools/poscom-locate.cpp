@@ -1,7 +1,7 @@
 // poscom-locate: one stereo pair of images -> one pose JSON line (DESIGN.md
 // "JSON lines / Poses").
 //   poscom-locate --calibration FILE [--catalog FILE] [--world-map FILE]
-//                 [--reference left-camera|world|target:ID] [--gamma G]
+//                 [--reference left-camera|world|model|target:ID] [--gamma G]
 //                 [--frame N] LEFT RIGHT
 // Counted rejection reasons go to stderr.
 #include "poscom/core/catalog.h"
@@ -23,56 +23,64 @@ using namespace poscom;
 
 namespace {
 
-void usage() {
-  std::fprintf(stderr,
-               "usage: poscom-locate --calibration FILE [--catalog FILE] "
-               "[--world-map FILE] [--reference left-camera|world|target:ID] "
-               "[--gamma G] [--frame N] LEFT RIGHT\n");
-}
+const char *kUsage =
+    "usage: poscom-locate --calibration FILE [--catalog FILE] "
+    "[--world-map FILE] [--reference left-camera|world|model|target:ID] "
+    "[--gamma G] [--frame N] LEFT RIGHT\n";
 
 struct Args {
   std::string calibration, catalog, world_map, reference;
   double gamma = 1.0;
   long frame = 0;
+  bool help = false;
   std::vector<std::string> images;
 };
 
 Args parse(int argc, char **argv) {
   Args a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string s = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw Error(s + ": missing value");
-      return argv[++i];
-    };
-    if (s == "--calibration")
-      a.calibration = next();
-    else if (s == "--catalog")
-      a.catalog = next();
-    else if (s == "--world-map")
-      a.world_map = next();
-    else if (s == "--reference")
-      a.reference = next();
-    else if (s == "--gamma")
-      a.gamma = parse_double_arg(s, next());
-    else if (s == "--frame")
-      a.frame = parse_int_arg(s, next());
-    else if (!s.empty() && s[0] == '-')
-      throw Error(s + ": unknown option");
-    else
-      a.images.push_back(s);
+  ArgReader args(argc, argv);
+  while (args.next()) {
+    if (args.is_help()) {
+      a.help = true;
+      return a;
+    } else if (args.is("--calibration")) {
+      a.calibration = args.value();
+    } else if (args.is("--catalog")) {
+      a.catalog = args.value();
+    } else if (args.is("--world-map")) {
+      a.world_map = args.value();
+    } else if (args.is("--reference")) {
+      a.reference = args.value();
+      const std::string &r = a.reference;
+      if (r.rfind("target:", 0) == 0)
+        parse_int_arg("--reference", r.substr(7), 0, 1000000);
+      else if (r != "left-camera" && r != "world" && r != "model")
+        throw UsageError("--reference: '" + r +
+                         "' is not left-camera, world, model or target:ID");
+    } else if (args.is("--gamma")) {
+      a.gamma = args.number();
+      if (!(a.gamma > 0))
+        throw UsageError("--gamma: must be > 0");
+    } else if (args.is("--frame")) {
+      a.frame = args.integer(0);
+    } else if (args.is_option()) {
+      args.unknown();
+    } else {
+      a.images.push_back(args.arg());
+    }
   }
   if (a.calibration.empty() || a.images.size() != 2)
-    throw Error("need --calibration FILE and two images LEFT RIGHT");
+    throw UsageError("need --calibration FILE and two images LEFT RIGHT");
   return a;
 }
 
-} // namespace
-
-int main(int argc, char **argv) {
-  try {
+int run(int argc, char **argv) {
+  {
     const Args a = parse(argc, argv);
+    if (a.help) {
+      std::fputs(kUsage, stderr);
+      return 0;
+    }
     const auto model = load_stereo_calibration(a.calibration);
     const Catalog catalog =
         a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
@@ -111,9 +119,12 @@ int main(int argc, char **argv) {
                  st.reference_problem.empty() ? "" : "; ",
                  st.reference_problem.c_str());
     return 0;
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "poscom-locate: %s\n", e.what());
-    usage();
-    return 2;
   }
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  return run_tool(
+      "poscom-locate", [&] { return run(argc, argv); }, kUsage);
 }

@@ -1,5 +1,6 @@
 // poscom-render: render the default synthetic cell as a stereo sequence with
 // ground truth (truth.json) and the rig's true calibration (calib.yml).
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/render/scene.h"
 
@@ -52,39 +53,37 @@ struct Options {
   int clutter = 0, bit_depth = 8, width = 1280, height = 1024;
 };
 
+// Exit 2: the command line; exit 1: a file (poscom/core/cli_args.h).
+[[noreturn]] void usage_fail(const std::string &msg) {
+  throw poscom::UsageError(msg);
+}
 [[noreturn]] void fail(const std::string &msg) { throw poscom::Error(msg); }
 
-double to_double(const std::string &opt, const std::string &v) {
-  char *end = nullptr;
-  const double d = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end || !std::isfinite(d))
-    fail(opt + ": '" + v + "' is not a number");
-  return d;
-}
-
+// Wider than parse_int_arg: seeds go up to 2^62.
 long long to_int(const std::string &opt, const std::string &v, long long lo,
                  long long hi) {
   char *end = nullptr;
   const long long i = std::strtoll(v.c_str(), &end, 10);
   if (v.empty() || *end || i < lo || i > hi)
-    fail(opt + ": '" + v + "' must be an integer in [" + std::to_string(lo) +
-         ", " + std::to_string(hi) + "]");
+    usage_fail(opt + ": '" + v + "' must be an integer in [" +
+               std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return i;
 }
 
 void parse_size(const std::string &v, Options &o) {
   const size_t x = v.find('x');
   if (x == std::string::npos)
-    fail("--size: '" + v + "' must be WxH, e.g. 1280x1024");
+    usage_fail("--size: '" + v + "' must be WxH, e.g. 1280x1024");
   o.width = int(to_int("--size", v.substr(0, x), 16, 16384));
   o.height = int(to_int("--size", v.substr(x + 1), 16, 16384));
 }
 
 void parse_gradient(const std::string &v, Options &o) {
   const size_t c = v.find(',');
-  o.gradient_x = to_double("--gradient", v.substr(0, c));
-  o.gradient_y =
-      c == std::string::npos ? 0 : to_double("--gradient", v.substr(c + 1));
+  o.gradient_x = poscom::parse_double_arg("--gradient", v.substr(0, c));
+  o.gradient_y = c == std::string::npos
+                     ? 0
+                     : poscom::parse_double_arg("--gradient", v.substr(c + 1));
 }
 
 /// Returns false when --help was asked for.
@@ -94,9 +93,9 @@ bool parse(int argc, char **argv, Options &o) {
     if (a == "--help" || a == "-h")
       return false;
     if (a.rfind("--", 0) != 0)
-      fail("unexpected argument '" + a + "' (see --help)");
+      usage_fail("unexpected argument '" + a + "' (see --help)");
     if (i + 1 >= argc)
-      fail(a + ": missing value (see --help)");
+      usage_fail(a + ": missing value (see --help)");
     const std::string v = argv[++i];
     if (a == "--out")
       o.out = v;
@@ -105,17 +104,17 @@ bool parse(int argc, char **argv, Options &o) {
     else if (a == "--seed")
       o.seed = to_int(a, v, 0, (1LL << 62));
     else if (a == "--noise")
-      o.noise = to_double(a, v);
+      o.noise = poscom::parse_double_arg(a, v);
     else if (a == "--shot")
-      o.shot = to_double(a, v);
+      o.shot = poscom::parse_double_arg(a, v);
     else if (a == "--blur")
-      o.blur = to_double(a, v);
+      o.blur = poscom::parse_double_arg(a, v);
     else if (a == "--gamma")
-      o.gamma = to_double(a, v);
+      o.gamma = poscom::parse_double_arg(a, v);
     else if (a == "--black")
-      o.black = to_double(a, v);
+      o.black = poscom::parse_double_arg(a, v);
     else if (a == "--gain")
-      o.gain = to_double(a, v);
+      o.gain = poscom::parse_double_arg(a, v);
     else if (a == "--gradient")
       parse_gradient(v, o);
     else if (a == "--background")
@@ -127,10 +126,10 @@ bool parse(int argc, char **argv, Options &o) {
     else if (a == "--size")
       parse_size(v, o);
     else
-      fail("unknown option '" + a + "' (see --help)");
+      usage_fail("unknown option '" + a + "' (see --help)");
   }
   if (o.bit_depth != 8 && o.bit_depth != 16)
-    fail("--bit-depth: must be 8 or 16");
+    usage_fail("--bit-depth: must be 8 or 16");
   return true;
 }
 
@@ -217,7 +216,7 @@ void run(const Options &o) {
 } // namespace
 
 int main(int argc, char **argv) {
-  try {
+  return poscom::run_tool("poscom-render", [&] {
     Options o;
     if (!parse(argc, argv, o)) {
       std::cout << kUsage;
@@ -225,8 +224,5 @@ int main(int argc, char **argv) {
     }
     run(o);
     return 0;
-  } catch (const std::exception &e) {
-    std::cerr << "poscom-render: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }

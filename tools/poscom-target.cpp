@@ -1,6 +1,7 @@
 // poscom-target: printable targets (SVG, PDF, PNG) at true size for one
 // catalog entry or a whole catalog, laid out on A4 / Letter sheets.
 #include "poscom/core/catalog.h"
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/train/print_layout.h"
 #include "poscom/train/print_pdf.h"
@@ -37,19 +38,6 @@ const char *kUsage =
 Print at 100 % (no "fit to page"); check the scale bar with a ruler.
 )";
 
-double parse_number(const std::string &opt, const std::string &s) {
-  size_t used = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception &) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size())
-    throw Error(opt + ": \"" + s + "\" is not a number");
-  return v;
-}
-
 std::vector<CatalogEntry> select_entries(const Catalog &catalog,
                                          std::optional<int> id,
                                          std::optional<double> ratio,
@@ -84,47 +72,52 @@ int run(int argc, char **argv) {
   std::vector<double> steps;
   PrintOptions po;
   RasterOptions ro;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw Error(a + ": needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
+  ArgReader args(argc, argv);
+  while (args.next()) {
+    if (args.is_help()) {
       std::cout << kUsage;
       return 0;
-    } else if (a == "--catalog") {
-      catalog_path = value();
-    } else if (a == "--id") {
-      id = static_cast<int>(parse_number(a, value()));
-    } else if (a == "--ratio") {
-      ratio = parse_number(a, value());
-    } else if (a == "--sheet") {
-      po.sheet = parse_sheet_size(value());
-    } else if (a == "--response") {
-      response_path = value();
-    } else if (a == "--margin") {
-      margin = parse_number(a, value());
-    } else if (a == "--svg") {
-      svg = value();
-    } else if (a == "--pdf") {
-      pdf = value();
-    } else if (a == "--png") {
-      png = value();
-    } else if (a == "--gray-steps") {
-      std::stringstream ss(value());
-      std::string item;
-      while (std::getline(ss, item, ','))
-        steps.push_back(parse_number(a, item));
-    } else if (a == "--dpi") {
-      ro.dpi = parse_number(a, value());
+    } else if (args.is("--catalog")) {
+      catalog_path = args.value();
+    } else if (args.is("--id")) {
+      id = args.integer(0, 1000000);
+    } else if (args.is("--ratio")) {
+      ratio = args.number();
+      if (!(*ratio > 0 && *ratio < 1))
+        throw UsageError("--ratio: must be in (0, 1)");
+    } else if (args.is("--sheet")) {
+      const std::string v = args.value();
+      try {
+        po.sheet = parse_sheet_size(v);
+      } catch (const Error &e) { // the library's message names --sheet
+        throw UsageError(e.what());
+      }
+    } else if (args.is("--response")) {
+      response_path = args.value();
+    } else if (args.is("--margin")) {
+      margin = args.number();
+      if (*margin < 0)
+        throw UsageError("--margin: must be >= 0");
+    } else if (args.is("--svg")) {
+      svg = args.value();
+    } else if (args.is("--pdf")) {
+      pdf = args.value();
+    } else if (args.is("--png")) {
+      png = args.value();
+    } else if (args.is("--gray-steps")) {
+      steps = args.numbers();
+    } else if (args.is("--dpi")) {
+      ro.dpi = args.number();
+      if (!(ro.dpi > 0))
+        throw UsageError("--dpi: must be > 0");
     } else {
-      throw Error(a + ": unknown option (see --help)");
+      args.unknown();
     }
   }
   if (svg.empty() && pdf.empty() && png.empty())
-    throw Error("no output: give --svg, --pdf or --png (see --help)");
+    throw UsageError("no output: give --svg, --pdf or --png (see --help)");
+  if (ratio && !id)
+    throw UsageError("--ratio: needs --id for the new target");
   const Catalog catalog = catalog_path.empty() ? Catalog::thesis_default()
                                                : load_catalog(catalog_path);
   const PrinterResponse response = response_path.empty()
@@ -159,13 +152,5 @@ int run(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
-  try {
-    return run(argc, argv);
-  } catch (const Error &e) {
-    std::fprintf(stderr, "poscom-target: %s\n", e.what());
-    return 1;
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "poscom-target: unexpected error: %s\n", e.what());
-    return 2;
-  }
+  return run_tool("poscom-target", [&] { return run(argc, argv); });
 }

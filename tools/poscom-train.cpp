@@ -1,6 +1,7 @@
 // poscom-train: target brightness calibration from images (thesis 4.2,
 // appendix A). Options apply to the images that follow them.
 #include "poscom/core/catalog.h"
+#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/core/image_io.h"
 #include "poscom/detect/detector.h"
@@ -43,34 +44,6 @@ Outputs:
   --markdown FILE      appendix A blocks + table 4.3 summary in Markdown
   --expect FILE        catalog the targets were printed for: gamma check
 )";
-
-std::vector<double> parse_list(const std::string &opt, const std::string &s) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception &) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size())
-      throw Error(opt + ": \"" + item + "\" is not a number");
-    v.push_back(x);
-  }
-  return v;
-}
-
-std::vector<double> parse_fixed(const std::string &opt, const std::string &s,
-                                size_t n) {
-  const auto v = parse_list(opt, s);
-  if (v.size() != n)
-    throw Error(opt + ": expected " + std::to_string(n) +
-                " comma-separated numbers");
-  return v;
-}
 
 enum class Locate { kDetector, kSeed, kRect };
 
@@ -168,63 +141,80 @@ void write_text(const std::string &path, const std::string &text) {
     throw Error(path + ": cannot write");
 }
 
-int run(int argc, char **argv) {
-  State st;
-  std::vector<TargetMeasurement> measurements;
+struct Outputs {
   std::string out, csv, md;
   std::optional<Catalog> expect;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc)
-        throw Error(a + ": needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--camera") {
-      st.camera = value();
-    } else if (a == "--condition") {
-      st.condition = value();
-    } else if (a == "--id") {
-      st.id = static_cast<int>(parse_fixed(a, value(), 1)[0]);
-    } else if (a == "--label-with") {
-      st.label_with = load_catalog(value());
-    } else if (a == "--seed") {
-      const auto v = parse_fixed(a, value(), 2);
+};
+
+// One walk over the arguments. With `dry` it only checks the options (so a
+// usage error is reported before any file is read) and returns the number
+// of images, or -1 for --help; otherwise it loads the catalogs and measures
+// the images in argument order.
+int walk(int argc, char **argv, bool dry,
+         std::vector<TargetMeasurement> &measurements, Outputs &o) {
+  State st;
+  int images = 0;
+  ArgReader args(argc, argv);
+  auto rect = [&] {
+    const auto v = args.numbers(4);
+    if (v[2] < 1 || v[3] < 1)
+      throw UsageError(args.arg() + ": width and height must be >= 1");
+    return cv::Rect(int(v[0]), int(v[1]), int(v[2]), int(v[3]));
+  };
+  while (args.next()) {
+    if (args.is_help()) {
+      return -1;
+    } else if (args.is("--camera")) {
+      st.camera = args.value();
+    } else if (args.is("--condition")) {
+      st.condition = args.value();
+    } else if (args.is("--id")) {
+      st.id = args.integer(0, 1000000);
+    } else if (args.is("--label-with")) {
+      const std::string path = args.value();
+      if (!dry)
+        st.label_with = load_catalog(path);
+    } else if (args.is("--seed")) {
+      const auto v = args.numbers(2);
       st.locate = Locate::kSeed, st.seed = {v[0], v[1]};
-    } else if (a == "--rect") {
-      const auto v = parse_fixed(a, value(), 4);
+    } else if (args.is("--rect")) {
+      st.rect = rect();
       st.locate = Locate::kRect;
-      st.rect = cv::Rect(int(v[0]), int(v[1]), int(v[2]), int(v[3]));
-    } else if (a == "--auto") {
+    } else if (args.is("--auto")) {
       st.locate = Locate::kDetector;
-    } else if (a == "--gamma") {
-      st.response.gamma = parse_fixed(a, value(), 1)[0];
-    } else if (a == "--black") {
-      st.response.black_level_dn = parse_fixed(a, value(), 1)[0];
-    } else if (a == "--white") {
-      st.response.white_level_dn = parse_fixed(a, value(), 1)[0];
-    } else if (a == "--steps-rect") {
-      const auto v = parse_fixed(a, value(), 4);
-      st.steps_rect = cv::Rect(int(v[0]), int(v[1]), int(v[2]), int(v[3]));
-    } else if (a == "--steps-grays") {
-      st.steps_grays = parse_list(a, value());
-    } else if (a == "--probes") {
-      st.probe.probes_per_region =
-          static_cast<int>(parse_fixed(a, value(), 1)[0]);
-    } else if (a == "--out") {
-      out = value();
-    } else if (a == "--csv") {
-      csv = value();
-    } else if (a == "--markdown") {
-      md = value();
-    } else if (a == "--expect") {
-      expect = load_catalog(value());
-    } else if (!a.empty() && a[0] == '-') {
-      throw Error(a + ": unknown option (see --help)");
+    } else if (args.is("--gamma")) {
+      st.response.gamma = args.number();
+      if (!(st.response.gamma > 0))
+        throw UsageError("--gamma: must be > 0");
+    } else if (args.is("--black")) {
+      st.response.black_level_dn = args.number();
+    } else if (args.is("--white")) {
+      st.response.white_level_dn = args.number();
+    } else if (args.is("--steps-rect")) {
+      st.steps_rect = rect();
+    } else if (args.is("--steps-grays")) {
+      st.steps_grays = args.numbers();
+    } else if (args.is("--probes")) {
+      st.probe.probes_per_region = args.integer(1, 100000);
+    } else if (args.is("--out")) {
+      o.out = args.value();
+    } else if (args.is("--csv")) {
+      o.csv = args.value();
+    } else if (args.is("--markdown")) {
+      o.md = args.value();
+    } else if (args.is("--expect")) {
+      const std::string path = args.value();
+      if (!dry)
+        o.expect = load_catalog(path);
+    } else if (args.is_option()) {
+      args.unknown();
+    } else if (dry) {
+      if (st.steps_rect)
+        st.steps_rect.reset(); // this image is the chart
+      else
+        ++images;
     } else {
+      const std::string &a = args.arg();
       const cv::Mat img = load_gray_image(a);
       if (st.steps_rect) {
         fit_steps(img, a, st);
@@ -242,6 +232,22 @@ int run(int argc, char **argv) {
       }
     }
   }
+  return images;
+}
+
+int run(int argc, char **argv) {
+  std::vector<TargetMeasurement> measurements;
+  Outputs o;
+  const int images = walk(argc, argv, true, measurements, o);
+  if (images < 0) {
+    std::cout << kUsage;
+    return 0;
+  }
+  if (images == 0)
+    throw UsageError("no images to measure (see --help)");
+  walk(argc, argv, false, measurements, o);
+  const std::string &out = o.out, &csv = o.csv, &md = o.md;
+  const std::optional<Catalog> &expect = o.expect;
   if (measurements.empty())
     throw Error("no images measured (see --help)");
   const TrainingOptions topt;
@@ -269,13 +275,5 @@ int run(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
-  try {
-    return run(argc, argv);
-  } catch (const Error &e) {
-    std::fprintf(stderr, "poscom-train: %s\n", e.what());
-    return 1;
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "poscom-train: unexpected error: %s\n", e.what());
-    return 2;
-  }
+  return run_tool("poscom-train", [&] { return run(argc, argv); });
 }

@@ -1,6 +1,9 @@
 // Every non-detector tool on a missing file, an unreadable file (a folder, a
-// file of garbage) and a bad option: one clear message naming the problem,
-// exit code 2, no crash (no signal, no uncaught exception).
+// file of garbage) and a bad option: one clear message naming the problem
+// on the first line of stderr, no crash (no signal, no uncaught exception),
+// and the tools' exit code (poscom/core/cli_args.h): 1 for a file that cannot
+// be used, 2 for a usage error. Options are checked before any file is read,
+// so a bad option next to a bad file gives 2 and names the option.
 #include "test_env.h"
 
 #include <gtest/gtest.h>
@@ -39,14 +42,14 @@ ToolRun run_tool(const std::string &tool, const std::string &args) {
   return r;
 }
 
+constexpr int kFile = 1, kUsage = 2;
+
 struct Case {
   const char *tool;
   const char *args;
   /// Text the first line of stderr must contain.
   const char *expect;
-  /// poscom-train/-target/-choose exit 1 on a bad file (tests/train
-  /// asserts 1); everything else exits 2.
-  int code = 2;
+  int code;
 };
 
 class ToolErrors : public ::testing::TestWithParam<Case> {
@@ -65,7 +68,7 @@ protected:
   }
 };
 
-TEST_P(ToolErrors, ExitTwoWithOneClearMessage) {
+TEST_P(ToolErrors, ExitCodeAndOneClearMessage) {
   const Case c = GetParam();
   const ToolRun r = run_tool(c.tool, c.args);
   SCOPED_TRACE(std::string(c.tool) + " " + c.args + "\nstderr:\n" + r.err);
@@ -80,99 +83,121 @@ TEST_P(ToolErrors, ExitTwoWithOneClearMessage) {
 const Case kCases[] = {
     // poscom-calibrate
     {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml "
+     "--model dlt --width 768 --height 494 --out o.yml missing.csv",
+     "missing.csv", kFile},
+    {"poscom-calibrate",
+     "--model dlt --width 768 --height 494 --out o.yml folder.csv",
+     "folder.csv", kFile},
+    {"poscom-calibrate",
+     "--model dlt --width 768 --height 494 --out o.yml garbage.csv",
+     "garbage.csv", kFile},
+    {"poscom-calibrate", "--bogus", "--bogus", kUsage},
+    {"poscom-calibrate",
+     "--model affine --width 768 --height 494 --out o.yml garbage.csv",
+     "affine", kUsage},
+    {"poscom-calibrate",
+     "--model dlt --width -5 --height 494 --out o.yml garbage.csv", "--width",
+     kUsage},
+    {"poscom-calibrate",
+     "--width 768 --height 494 --order 9 --out o.yml "
      "missing.csv",
-     "missing.csv"},
-    {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml "
-     "folder.csv",
-     "folder.csv"},
-    {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml "
-     "garbage.csv",
-     "garbage.csv"},
-    {"poscom-calibrate", "--bogus", "--bogus"},
+     "--order", kUsage},
+    {"poscom-calibrate", "--width 768 --height 494 missing.csv", "--out",
+     kUsage},
     // poscom-locate
-    {"poscom-locate", "--calibration missing.yml a.png b.png", "missing.yml"},
-    {"poscom-locate", "--calibration folder.yml a.png b.png", "folder.yml"},
-    {"poscom-locate", "--calibration garbage.yml a.png b.png", "garbage.yml"},
-    {"poscom-locate", "--calibration garbage.txt a.png b.png", "garbage.txt"},
-    {"poscom-locate", "--calibration garbage.json a.png b.png", "garbage.json"},
-    {"poscom-locate", "--bogus", "--bogus"},
+    {"poscom-locate", "--calibration missing.yml a.png b.png", "missing.yml",
+     kFile},
+    {"poscom-locate", "--calibration folder.yml a.png b.png", "folder.yml",
+     kFile},
+    {"poscom-locate", "--calibration garbage.yml a.png b.png", "garbage.yml",
+     kFile},
+    {"poscom-locate", "--calibration garbage.txt a.png b.png", "garbage.txt",
+     kFile},
+    {"poscom-locate", "--calibration garbage.json a.png b.png", "garbage.json",
+     kFile},
+    {"poscom-locate", "--bogus", "--bogus", kUsage},
     {"poscom-locate", "--calibration missing.yml --gamma abc a.png b.png",
-     "gamma"},
+     "--gamma", kUsage},
+    {"poscom-locate", "--calibration missing.yml --reference left a.png b.png",
+     "--reference", kUsage},
+    {"poscom-locate", "--calibration missing.yml a.png", "two images", kUsage},
     // poscom-collect
     {"poscom-collect", "--detections missing.jsonl --measured m.json",
-     "missing.jsonl"},
+     "missing.jsonl", kFile},
     {"poscom-collect", "--detections garbage.jsonl --measured garbage.json",
-     "garbage"},
-    {"poscom-collect", "--bogus", "--bogus"},
-    // poscom-table51
-    {"poscom-table51", "--thesis-csv missing.csv", "missing.csv"},
-    {"poscom-table51", "--thesis-csv folder.csv", "folder.csv"},
-    {"poscom-table51", "--thesis-csv garbage.csv", "garbage.csv"},
-    {"poscom-table51", "--poses abc", "poses"},
-    {"poscom-target", "--catalog missing.json --svg o.svg", "missing.json", 1},
-    {"poscom-target", "--catalog folder.json --svg o.svg", "folder.json", 1},
-    {"poscom-target", "--catalog garbage.json --svg o.svg", "garbage.json", 1},
-    {"poscom-target", "--response garbage.csv --svg o.svg", "garbage.csv", 1},
-    {"poscom-train", "--id 4 missing.png --out o.json", "missing.png", 1},
-    {"poscom-train", "--id 4 folder.png --out o.json", "folder.png", 1},
-    {"poscom-train", "--id 4 garbage.png --out o.json", "garbage.png", 1},
-    {"poscom-choose", "--table missing.csv", "missing.csv", 1},
-    {"poscom-choose", "--table folder.csv", "folder.csv", 1},
-    {"poscom-choose", "--table garbage.csv", "garbage.csv", 1},
-    {"poscom-render", "--out out --background missing.png", "missing.png"},
-    {"poscom-render", "--out out --background folder.png", "folder.png"},
-    {"poscom-render", "--out out --background garbage.png", "garbage.png"},
-    {"poscom-render", "--out out --size 0x0", "size"},
-    {"poscom-render", "--out out --frames abc", "frames"},
-    {"poscom-render", "--bogus", "--bogus"},
-};
-
-// Known misses (found by this test, not yet fixed; see the report): wrong
-// exit code, or a message that does not name the bad option first. They run
-// and print what they give, then skip, so the suite stays green.
-const Case kOpen[] = {
-    {"poscom-calibrate",
-     "--model affine --width 768 --height 494 --out o.yml "
-     "garbage.csv",
-     "affine"},
-    {"poscom-calibrate",
-     "--model dlt --width -5 --height 494 --out o.yml "
-     "garbage.csv",
-     "width"},
+     "garbage", kFile},
     {"poscom-collect", "--detections folder.json --measured garbage.json",
-     "folder.json"},
-    {"poscom-collect", "--vertices 5 --detections a --measured b", "vertices"},
-    {"poscom-table51", "--order 4", "order"},
-    {"poscom-table51", "--bogus", "--bogus"},
+     "folder.json", kFile},
+    {"poscom-collect", "--bogus", "--bogus", kUsage},
+    {"poscom-collect", "--vertices 5 --detections a --measured b", "--vertices",
+     kUsage},
+    {"poscom-collect", "--detections missing.jsonl --measured", "--measured",
+     kUsage},
+    // poscom-table51
+    {"poscom-table51", "--thesis-csv missing.csv", "missing.csv", kFile},
+    {"poscom-table51", "--thesis-csv folder.csv", "folder.csv", kFile},
+    {"poscom-table51", "--thesis-csv garbage.csv", "garbage.csv", kFile},
+    {"poscom-table51", "--poses abc", "--poses", kUsage},
+    {"poscom-table51", "--order 4", "--order", kUsage},
+    {"poscom-table51", "--thesis-csv missing.csv --order 4", "--order", kUsage},
+    {"poscom-table51", "--seed x", "--seed", kUsage},
+    {"poscom-table51", "--bogus", "--bogus", kUsage},
     // poscom-target
-    {"poscom-target", "--sheet a9 --svg o.svg", "a9"},
-    {"poscom-target", "--bogus", "--bogus"},
+    {"poscom-target", "--catalog missing.json --svg o.svg", "missing.json",
+     kFile},
+    {"poscom-target", "--catalog folder.json --svg o.svg", "folder.json",
+     kFile},
+    {"poscom-target", "--catalog garbage.json --svg o.svg", "garbage.json",
+     kFile},
+    {"poscom-target", "--response garbage.csv --svg o.svg", "garbage.csv",
+     kFile},
+    {"poscom-target", "--sheet a9 --svg o.svg", "a9", kUsage},
+    {"poscom-target", "--catalog missing.json --dpi 0 --svg o.svg", "--dpi",
+     kUsage},
+    {"poscom-target", "--catalog missing.json", "no output", kUsage},
+    {"poscom-target", "--bogus", "--bogus", kUsage},
     // poscom-train
+    {"poscom-train", "--id 4 missing.png --out o.json", "missing.png", kFile},
+    {"poscom-train", "--id 4 folder.png --out o.json", "folder.png", kFile},
+    {"poscom-train", "--id 4 garbage.png --out o.json", "garbage.png", kFile},
     {"poscom-train", "--label-with missing.json x.png --out o.json",
-     "missing.json"},
-    {"poscom-train", "--bogus", "--bogus"},
+     "missing.json", kFile},
+    {"poscom-train", "--id 4 missing.png --rect 1,2,3 --out o.json", "--rect",
+     kUsage},
+    {"poscom-train", "--label-with missing.json x.png --probes 0", "--probes",
+     kUsage},
+    {"poscom-train", "--id 4 --out o.json", "no images", kUsage},
+    {"poscom-train", "--bogus", "--bogus", kUsage},
     // poscom-choose
-    {"poscom-choose", "--table garbage.csv --confidence 2", "confidence"},
-    {"poscom-choose", "--bogus", "--bogus"},
+    {"poscom-choose", "--table missing.csv", "missing.csv", kFile},
+    {"poscom-choose", "--table folder.csv", "folder.csv", kFile},
+    {"poscom-choose", "--table garbage.csv", "garbage.csv", kFile},
+    {"poscom-choose", "--table garbage.csv --confidence 2", "--confidence",
+     kUsage},
+    {"poscom-choose", "--table missing.csv --set 1,x", "--set", kUsage},
+    {"poscom-choose", "--table", "--table", kUsage},
+    {"poscom-choose", "--bogus", "--bogus", kUsage},
     // poscom-render
+    {"poscom-render", "--out out --background missing.png", "missing.png",
+     kFile},
+    {"poscom-render", "--out out --background folder.png", "folder.png", kFile},
+    {"poscom-render", "--out out --background garbage.png", "garbage.png",
+     kFile},
+    {"poscom-render", "--out out --size 0x0", "size", kUsage},
+    {"poscom-render", "--out out --frames abc", "frames", kUsage},
+    {"poscom-render", "--bogus", "--bogus", kUsage},
 };
 
 INSTANTIATE_TEST_SUITE_P(Tools, ToolErrors, ::testing::ValuesIn(kCases));
 
-class ToolErrorsOpen : public ToolErrors {};
-TEST_P(ToolErrorsOpen, KnownMiss) {
-  const Case c = GetParam();
-  const ToolRun r = run_tool(c.tool, c.args);
-  std::printf("%s %s -> exit %d: %s", c.tool, c.args, r.status,
-              r.err.substr(0, r.err.find('\n') + 1).c_str());
-  if (r.status == 0) // poscom-table51 --order 4 does (reported)
-    std::printf("  ^ exits 0 on a bad input\n");
-  GTEST_SKIP() << "known miss: want exit " << c.code << " and '" << c.expect
-               << "' first";
+// The orders poscom-table51 accepts are the ones its --help states.
+TEST_F(ToolErrors, Table51HelpStatesTheOrders) {
+  const ToolRun r = run_tool("poscom-table51", "--help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.err.find("--order 3|5"), std::string::npos) << r.err;
+  EXPECT_EQ(
+      run_tool("poscom-table51", "--order 5 --thesis-csv missing.csv").status,
+      kFile);
 }
-INSTANTIATE_TEST_SUITE_P(Tools, ToolErrorsOpen, ::testing::ValuesIn(kOpen));
 
 } // namespace

@@ -135,15 +135,16 @@ TEST(Tool, WritesFramesTruthAndCalibration) {
   fs::remove_all(dir);
 }
 
-TEST(Tool, BadOptionsExitWithCode2) {
+TEST(Tool, BadOptionsExit2BadFilesExit1) {
   ASSERT_TRUE(fs::exists(tool())) << tool() << " not built";
   EXPECT_EQ(run("--frames zero"), 2);
   EXPECT_EQ(run("--bit-depth 12"), 2);
   EXPECT_EQ(run("--size 640"), 2);
   EXPECT_EQ(run("--no-such-option 1"), 2);
-  EXPECT_EQ(run("--out /proc/poscom-cannot-write"), 2);
-  EXPECT_EQ(run("--background /nonexistent.png"), 2);
   EXPECT_EQ(run("--help"), 0);
+  // A file or folder that cannot be used is exit 1 (tools' rule).
+  EXPECT_EQ(run("--out /proc/poscom-cannot-write"), 1);
+  EXPECT_EQ(run("--background /nonexistent.png"), 1);
 }
 
 } // namespace

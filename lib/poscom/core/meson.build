@@ -1,5 +1,6 @@
 poscom_core_sources = files(
   'catalog.cpp',
+  'cli_args.cpp',
   'image_io.cpp',
   'json_lines.cpp',
   'pinhole.cpp',
