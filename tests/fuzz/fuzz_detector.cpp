@@ -1,17 +1,27 @@
 // libFuzzer target: the detector on arbitrary images. Bytes 0-3 give width,
 // height, depth and a gamma choice; the rest are pixels (repeated to fill).
+// Images are up to 160x120; POSCOM_FUZZ_MAX_SIDE=N caps both sides at N
+// (the long runs use 64, so that 10^6 inputs take an hour, not a day).
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/detector.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <opencv2/core.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   if (size < 5)
     return 0;
-  const int width = 1 + data[0] % 160, height = 1 + data[1] % 120;
+  static const int cap = [] {
+    const char *v = std::getenv("POSCOM_FUZZ_MAX_SIDE");
+    const int n = v ? std::atoi(v) : 0;
+    return n > 0 ? n : 1 << 20;
+  }();
+  const int width = 1 + data[0] % std::min(160, cap);
+  const int height = 1 + data[1] % std::min(120, cap);
   const bool sixteen = data[2] & 1;
   poscom::DetectorOptions opts;
   if (data[3] & 1)

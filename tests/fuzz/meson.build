@@ -6,6 +6,7 @@ fuzz_targets = {
   'fuzz_world_map' : [poscom_stereo_dep],
   'fuzz_correspondences' : [poscom_stereo_dep],
   'fuzz_calibration' : [poscom_stereo_dep],
+  'fuzz_detection_lines' : [poscom_stereo_dep],
   'fuzz_detector' : [poscom_detect_dep],
 }
 foreach name, deps : fuzz_targets
@@ -15,11 +16,16 @@ foreach name, deps : fuzz_targets
       link_args : ['-fsanitize=fuzzer'])
     # A short, seeded run per target; new inputs go to the build dir, the
     # corpus in the repo is only read. Long runs: tests/fuzz/run-long.sh.
+    # libFuzzer exits 77 on a crash by default, which meson counts as a
+    # skip: -error_exitcode makes it a failure. Reproducers land in
+    # <name>-artifacts/ of the build dir.
     work = meson.current_build_dir() / name + '-corpus'
-    run_command('mkdir', '-p', work, check : true)
+    artifacts = meson.current_build_dir() / name + '-artifacts'
+    run_command('mkdir', '-p', work, artifacts, check : true)
     test(name + '-run', exe,
       args : ['-seed=1', '-runs=' + get_option('fuzz_runs').to_string(),
-              '-max_len=20000', '-timeout=10', work, corpus],
+              '-max_len=20000', '-timeout=10', '-error_exitcode=1',
+              '-artifact_prefix=' + artifacts + '/', work, corpus],
       env : test_env, suite : 'fuzz', timeout : 900)
   else
     exe = executable(name, [name + '.cpp', 'replay_main.cpp'], dependencies : deps)

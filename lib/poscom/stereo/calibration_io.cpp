@@ -44,6 +44,11 @@ std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   } catch (const cv::Exception &e) {
     throw Error(path + ": not a readable OpenCV FileStorage file (" +
                 std::string(e.err) + ")");
+  } catch (const std::exception &e) {
+    // OpenCV 4.6's YAML parser also lets std::length_error out of some
+    // malformed files (found by fuzz_calibration).
+    throw Error(path + ": not a readable OpenCV FileStorage file (" +
+                std::string(e.what()) + ")");
   }
   if (!fs.isOpened())
     throw Error(path + ": not a readable OpenCV FileStorage file");

@@ -4,6 +4,7 @@
 #include "poscom/stereo/dlt_calibration.h"
 
 #include <cmath>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -13,11 +14,40 @@ using nlohmann::json;
 
 namespace {
 
+// A finite number (JSON allows 1e999, which parses to inf).
+double number(const json &j, const std::string &where) {
+  if (!j.is_number())
+    throw Error(where + ": expected a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v))
+    throw Error(where + ": not finite");
+  return v;
+}
+
 Eigen::Vector3d vec3(const json &j, const std::string &where) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() ||
-      !j[1].is_number() || !j[2].is_number())
+  if (!j.is_array() || j.size() != 3)
     throw Error(where + ": expected [x, y, z]");
-  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+  return {number(j[0], where), number(j[1], where), number(j[2], where)};
+}
+
+// A frame number: an integer that fits int64 (a larger unsigned one would
+// wrap to a negative frame).
+int64_t frame_of(const json &j, const std::string &where) {
+  if (!j.is_object() || !j.contains("frame") ||
+      !j["frame"].is_number_integer() ||
+      (j["frame"].is_number_unsigned() &&
+       j["frame"].get<uint64_t>() > uint64_t(INT64_MAX)))
+    throw Error(where + ": frame: missing or not an integer");
+  return j["frame"].get<int64_t>();
+}
+
+// A target id in 0..1000000, as the catalog allows.
+int id_of(const json &t, const std::string &where) {
+  if (!t.is_object() || !t.contains("id") || !t["id"].is_number_integer() ||
+      (t["id"].is_number_unsigned() && t["id"].get<uint64_t>() > 1000000) ||
+      t["id"].get<int64_t>() < 0 || t["id"].get<int64_t>() > 1000000)
+    throw Error(where + ".id: missing or not an integer id");
+  return int(t["id"].get<int64_t>());
 }
 
 std::vector<json> json_objects(const std::string &text,
@@ -61,9 +91,12 @@ Eigen::Isometry3d pose_of(const json &t, const std::string &where) {
     const json &m = t["T_world_target"];
     if (!m.is_array() || m.size() != 4)
       throw Error(where + ".T_world_target: expected 4x4");
-    for (int r = 0; r < 3; ++r)
+    for (int r = 0; r < 3; ++r) {
+      if (!m[r].is_array() || m[r].size() != 4)
+        throw Error(where + ".T_world_target: expected 4x4");
       for (int c = 0; c < 4; ++c)
-        T.matrix()(r, c) = m.at(r).at(c).get<double>();
+        T.matrix()(r, c) = number(m[r][c], where + ".T_world_target");
+    }
     return T;
   }
   if (!t.contains("position_mm") || !t.contains("rotation") ||
@@ -72,7 +105,7 @@ Eigen::Isometry3d pose_of(const json &t, const std::string &where) {
                         "position_mm + rotation");
   T.translation() = vec3(t["position_mm"], where + ".position_mm");
   for (int i = 0; i < 9; ++i)
-    T.linear()(i / 3, i % 3) = t["rotation"][i].get<double>();
+    T.linear()(i / 3, i % 3) = number(t["rotation"][i], where + ".rotation");
   return T;
 }
 
@@ -81,12 +114,13 @@ MeasuredSequence measured_json(const std::string &text,
                                const Catalog &catalog) {
   MeasuredSequence out;
   for (const json &f : json_objects(text, source)) {
-    if (!f.contains("frame") || !f["frame"].is_number_integer() ||
-        !f.contains("targets") || !f["targets"].is_array())
-      throw Error(source + ": frame object without frame or targets");
-    const int64_t frame = f["frame"].get<int64_t>();
+    const int64_t frame = frame_of(f, source);
+    if (!f.contains("targets") || !f["targets"].is_array())
+      throw Error(source + ": frame " + std::to_string(frame) +
+                  ": targets: missing or not an array");
     for (const json &t : f["targets"]) {
-      const int id = t.at("id").get<int>();
+      const int id =
+          id_of(t, source + ": frame " + std::to_string(frame) + ": target");
       const std::string where = source + ": frame " + std::to_string(frame) +
                                 ": id " + std::to_string(id);
       auto &v = out[frame][id];
@@ -131,9 +165,14 @@ MeasuredSequence measured_csv(const std::string &text,
     double v[6];
     if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &v[0], &v[1],
                     &v[2], &v[3], &v[4], &v[5]) != 6 ||
-        !std::isfinite(v[3] + v[4] + v[5]) || v[2] < 0 || v[2] > 7)
+        !std::isfinite(v[3] + v[4] + v[5]) || !(v[2] >= 0 && v[2] <= 7) ||
+        // frame and id as integers; out of range they cannot be cast
+        !(std::abs(v[0]) < 9e18) || v[0] != std::floor(v[0]) ||
+        !(v[1] >= 0 && v[1] <= 1000000) || v[1] != std::floor(v[1]) ||
+        v[2] != std::floor(v[2]))
       throw Error(source + ": line " + std::to_string(n) +
-                  ": expected frame,id,vertex (0..7),x,y,z numbers");
+                  ": expected frame,id (0..1000000),vertex (0..7) integers "
+                  "and x,y,z numbers");
     out[int64_t(v[0])][int(v[1])][int(v[2])] =
         Eigen::Vector3d(v[3], v[4], v[5]);
   }
@@ -161,10 +200,7 @@ TargetDetection detection_of(const json &t, const std::string &where) {
   TargetDetection td;
   if (!t.is_object())
     throw Error(where + ": not an object");
-  if (!t.contains("id") || !t["id"].is_number_integer() ||
-      t["id"].get<int64_t>() < 0 || t["id"].get<int64_t>() > 1000000)
-    throw Error(where + ".id: missing or not an integer id");
-  td.id = int(t["id"].get<int64_t>());
+  td.id = id_of(t, where);
   const json &vp = t.contains("vertices_px") ? t["vertices_px"] : json();
   if (!vp.is_array() || vp.size() != 8)
     throw Error(where + ".vertices_px: expected 8 points");
@@ -192,11 +228,10 @@ void read_detection_lines(const std::string &text, const std::string &source,
         throw Error(where + ": view: expected \"left\" or \"right\"");
       v = name == "left" ? 0 : 1;
     }
-    if (!j.contains("frame") || !j["frame"].is_number_integer())
-      throw Error(where + ": frame: missing or not an integer");
+    const int64_t frame = frame_of(j, where);
     if (!j.contains("targets") || !j["targets"].is_array())
       throw Error(where + ": targets: missing or not an array");
-    ViewDetections &d = seq[j["frame"].get<int64_t>()][v];
+    ViewDetections &d = seq[frame][v];
     int k = 0;
     for (const json &t : j["targets"])
       d.targets.push_back(

@@ -2,13 +2,46 @@
 
 #include "poscom/core/error.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 
 namespace poscom::detail {
 
 bool has_key(const cv::FileStorage &fs, const std::string &key) {
   return !fs[key].empty() && !fs[key].isNone();
 }
+
+namespace {
+
+// An !!opencv-matrix whose rows x cols disagree with its data: OpenCV
+// allocates rows x cols before reading the data, so a 100-byte file saying
+// "cols: 2147483647" asks for 16 GB (found by fuzz_calibration). Refused
+// here, before OpenCV sees it.
+void check_matrix_header(const cv::FileNode &node, const std::string &key,
+                         const std::string &source) {
+  if (!node.isMap())
+    return; // not a matrix: OpenCV's own error follows
+  const cv::FileNode rows = node["rows"], cols = node["cols"], dt = node["dt"],
+                     data = node["data"];
+  if (!rows.isInt() || !cols.isInt() || !dt.isString() || !data.isSeq())
+    throw Error(source + ": " + key +
+                ": not a numeric matrix (needs rows, cols, dt, data)");
+  const std::string type = static_cast<std::string>(dt);
+  const long long channels =
+      std::isdigit(static_cast<unsigned char>(type.empty() ? 'x' : type[0]))
+          ? std::atoll(type.c_str())
+          : 1;
+  const long long r = static_cast<int>(rows), c = static_cast<int>(cols);
+  // In double: r * c * channels can overflow 64-bit integers.
+  if (r < 0 || c < 0 || channels < 1 || channels > 4 ||
+      double(r) * double(c) * double(channels) != double(data.size()))
+    throw Error(source + ": " + key + ": rows x cols (" + std::to_string(r) +
+                " x " + std::to_string(c) + ") does not match its " +
+                std::to_string(data.size()) + " values");
+}
+
+} // namespace
 
 cv::Mat read_mat(const cv::FileStorage &fs, const std::string &key,
                  const std::string &source) {
@@ -24,6 +57,7 @@ cv::Mat read_mat(const cv::FileStorage &fs, const std::string &key,
     } else if (node.isReal() || node.isInt()) {
       m = cv::Mat(1, 1, CV_64F, cv::Scalar(static_cast<double>(node)));
     } else {
+      check_matrix_header(node, key, source);
       node >> m;
     }
   } catch (const cv::Exception &) {
