@@ -1,4 +1,4 @@
-// poscom-bench [--frames N] [--photo-dir DIR]
+// poscom-bench [--frames N] [--photo-dir DIR] [--only-ours]
 // Renders 1280x1024 GRAY8 frames with seven targets on real photographs,
 // times the detector single-threaded (median and p99 ms per frame, time per
 // stage) and, where available, AprilTag (tag36h11) and OpenCV aruco
@@ -64,6 +64,7 @@ cv::Mat marker_texture(const cv::Mat &marker, const TargetGeometry &g,
   return tex;
 }
 
+// photo_dir empty: the renderer's plain background (the cell of the demo).
 Scene bench_scene(int frame, const std::string &photo_dir,
                   const std::vector<cv::Mat> *markers) {
   Scene s;
@@ -89,8 +90,9 @@ Scene bench_scene(int frame, const std::string &photo_dir,
     }
     s.targets.push_back(t);
   }
-  s.conditions.background_image =
-      photo_dir + "/" + kBackgrounds[frame % std::size(kBackgrounds)];
+  if (!photo_dir.empty())
+    s.conditions.background_image =
+        photo_dir + "/" + kBackgrounds[frame % std::size(kBackgrounds)];
   s.conditions.blur_sigma_px = 0.7;
   s.conditions.read_noise_dn = 2.0;
   s.conditions.seed = 50 + frame;
@@ -130,6 +132,33 @@ void print(const char *name, const Timing &t, const Timing *ours) {
   printf("\n");
 }
 
+// Times our detector on `frames` and prints the median and the stages.
+Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
+                 const char *label) {
+  DetectorStats sum{};
+  int calls = 0;
+  const Timing t = time_frames(frames, [&](const cv::Mat &img) {
+    DetectorStats st;
+    const int k = static_cast<int>(det.detect(img, &st).targets.size());
+    sum.coarse_ms += st.coarse_ms;
+    sum.fine_ms += st.fine_ms;
+    sum.graph_ms += st.graph_ms;
+    sum.verify_ms += st.verify_ms;
+    sum.seeds += st.seeds;
+    sum.segments += st.segments;
+    sum.hypotheses += st.hypotheses;
+    ++calls;
+    return k;
+  });
+  print(label, t, nullptr);
+  printf("  per stage (mean ms): coarse %.3f  fine %.3f  graph %.3f  "
+         "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f\n",
+         sum.coarse_ms / calls, sum.fine_ms / calls, sum.graph_ms / calls,
+         sum.verify_ms / calls, double(sum.seeds) / calls,
+         double(sum.segments) / calls, double(sum.hypotheses) / calls);
+  return t;
+}
+
 std::vector<cv::Mat> marker_images(int dict_id) {
   const auto dict = cv::aruco::getPredefinedDictionary(dict_id);
   std::vector<cv::Mat> out;
@@ -148,46 +177,36 @@ std::vector<cv::Mat> marker_images(int dict_id) {
 int main(int argc, char **argv) {
   int n = 60;
   std::string photo_dir = "/usr/share/doc/opencv-doc/examples/data";
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool only_ours = false;
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--only-ours") {
+      only_ours = true;
+      continue;
+    }
+    if (i + 1 >= argc)
+      break;
     if (a == "--frames")
       n = std::max(2, std::atoi(argv[i + 1]));
     else if (a == "--photo-dir")
       photo_dir = argv[i + 1];
+    ++i;
   }
   cv::setNumThreads(0);
   try {
-    std::vector<cv::Mat> ours, tags;
+    std::vector<cv::Mat> ours, tags, plain;
     const auto markers = marker_images(cv::aruco::DICT_APRILTAG_36h11);
     for (int f = 0; f < n; ++f) {
       ours.push_back(render_view(bench_scene(f, photo_dir, nullptr), 0).image);
       tags.push_back(render_view(bench_scene(f, photo_dir, &markers), 0).image);
+      plain.push_back(render_view(bench_scene(f, "", nullptr), 0).image);
     }
     const Detector det(Catalog::thesis_default());
-    DetectorStats sum{};
-    int calls = 0;
-    const Timing t_ours = time_frames(ours, [&](const cv::Mat &img) {
-      DetectorStats st;
-      const int k = static_cast<int>(det.detect(img, &st).targets.size());
-      sum.coarse_ms += st.coarse_ms;
-      sum.fine_ms += st.fine_ms;
-      sum.graph_ms += st.graph_ms;
-      sum.verify_ms += st.verify_ms;
-      sum.seeds += st.seeds;
-      sum.segments += st.segments;
-      sum.hypotheses += st.hypotheses;
-      ++calls;
-      return k;
-    });
-    printf("%d frames 1280x1024 GRAY8, seven targets on photographs, "
-           "single thread\n",
-           n);
-    print("poscom detector", t_ours, nullptr);
-    printf("  per stage (mean ms): coarse %.3f  fine %.3f  graph %.3f  "
-           "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f\n",
-           sum.coarse_ms / calls, sum.fine_ms / calls, sum.graph_ms / calls,
-           sum.verify_ms / calls, double(sum.seeds) / calls,
-           double(sum.segments) / calls, double(sum.hypotheses) / calls);
+    printf("%d frames 1280x1024 GRAY8, seven targets, single thread\n", n);
+    const Timing t_ours = time_ours(det, ours, "poscom on photographs");
+    time_ours(det, plain, "poscom on plain background");
+    if (only_ours)
+      return 0;
     const auto dict =
         cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
     const auto params = cv::aruco::DetectorParameters::create();

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 namespace poscom {
 namespace {
@@ -13,37 +15,60 @@ struct ScanLimits {
 };
 
 // Range of v over [i, i + 2]: a side that is a card face is flat there.
-float side_range(const std::vector<float> &v, int i) {
+float side_range(const float *v, int i) {
   const auto [lo, hi] = std::minmax({v[i], v[i + 1], v[i + 2]});
   return hi - lo;
 }
 
-// One scan line: v holds its linear values, grad the central differences.
-void scan_line(const std::vector<float> &v, std::vector<float> &grad,
+// First pass over a scan line, branch-free so that it vectorises: flags the
+// positions whose gradient, side contrast and side ratio could be a
+// target's. On a plain or noisy background the ratio test alone rejects
+// almost every pixel, so the gradient-maximum and flatness tests of the
+// second pass run on a few positions only.
+void flag_candidates(const float *v, int n, const ScanLimits &lim, float *grad,
+                     uint8_t *cand) {
+  for (int i = 1; i + 1 < n; ++i)
+    grad[i] = std::abs(v[i + 1] - v[i - 1]);
+  grad[0] = grad[n - 1] = 0;
+  const int p = lim.probe;
+  for (int i = p + 1; i + p + 1 < n; ++i) {
+    const float s1 = 0.5f * (v[i - p] + v[i - p - 1]);
+    const float s2 = 0.5f * (v[i + p] + v[i + p + 1]);
+    const float dark = std::min(s1, s2), bright = std::max(s1, s2);
+    cand[i] = (grad[i] >= lim.min_gradient) &
+              (bright - dark >= lim.min_contrast) & (bright < lim.saturation) &
+              (dark >= lim.ratio_lo * bright) & (dark <= lim.ratio_hi * bright);
+  }
+}
+
+// One scan line of n linear values; grad and cand are scratch of size n.
+void scan_line(const float *v, int n, float *grad, uint8_t *cand,
                const ScanLimits &lim, int axis, int b,
                std::vector<EdgeSeed> &seeds) {
-  const int n = static_cast<int>(v.size());
-  for (int i = 1; i + 1 < n; ++i)
-    grad[i] = v[i + 1] - v[i - 1];
-  const int lo = lim.probe + 1, hi = n - lim.probe - 2;
-  for (int i = std::max(lo, lim.half_window); i <= hi; ++i) {
-    const float g = std::abs(grad[i]);
-    if (g < lim.min_gradient)
-      continue;
+  if (n < 2 * lim.probe + 4)
+    return;
+  flag_candidates(v, n, lim, grad, cand);
+  const int lo = std::max(lim.probe + 1, lim.half_window);
+  const int hi = n - lim.probe - 2;
+  for (int i = lo; i <= hi; ++i) {
+    if (!cand[i]) {
+      // Candidates are rare: skip eight flags at a time.
+      uint64_t word;
+      while (i + 8 <= hi && (std::memcpy(&word, cand + i, 8), word == 0))
+        i += 8;
+      if (!cand[i])
+        continue;
+    }
+    const float g = grad[i];
     bool is_max = true;
     for (int j = i - lim.half_window; j <= i + lim.half_window && is_max; ++j)
       if (j != i && j > 0 && j + 1 < n)
-        is_max = j < i ? std::abs(grad[j]) < g : std::abs(grad[j]) <= g;
+        is_max = j < i ? grad[j] < g : grad[j] <= g;
     if (!is_max)
       continue;
     const float s1 = 0.5f * (v[i - lim.probe] + v[i - lim.probe - 1]);
     const float s2 = 0.5f * (v[i + lim.probe] + v[i + lim.probe + 1]);
     const float dark = std::min(s1, s2), bright = std::max(s1, s2);
-    if (bright - dark < lim.min_contrast || bright >= lim.saturation)
-      continue;
-    const float ratio = dark / bright;
-    if (ratio < lim.ratio_lo || ratio > lim.ratio_hi)
-      continue;
     // Photo texture has gradient maxima everywhere; a target edge has flat
     // card faces on both sides. Cheap, and it removes most seeds on photos.
     const float flat =
@@ -55,9 +80,61 @@ void scan_line(const std::vector<float> &v, std::vector<float> &grad,
     s.x = axis == 0 ? i : b;
     s.y = axis == 0 ? b : i;
     s.scan_axis = axis;
-    s.ratio = ratio;
+    s.ratio = dark / bright;
     seeds.push_back(s);
     i += lim.half_window; // the next maximum is at least a window away
+  }
+}
+
+// Linear values of scan row y (x = 0 .. width-1).
+template <typename T>
+void load_row(const LinearImage &img, int y, std::vector<float> &v) {
+  const T *row = reinterpret_cast<const T *>(img.data + size_t(y) * img.step);
+  for (int x = 0; x < img.width; ++x)
+    v[x] = img.lut[row[x]];
+}
+
+// Linear values of the scan columns x0, x0 + k, ... (ncols of them) as
+// contiguous lines (cols[j * stride + y]), gathered row by row: walking a
+// column down the frame touches a new cache line per pixel. The stride is
+// padded off a multiple of 4 kB so the lines do not alias in the L1 cache.
+template <typename T>
+void load_columns(const LinearImage &img, int x0, int k, int ncols,
+                  size_t stride, float *cols) {
+  for (int y = 0; y < img.height; ++y) {
+    const T *row = reinterpret_cast<const T *>(img.data + size_t(y) * img.step);
+    float *dst = cols + y;
+    for (int j = 0, x = x0; j < ncols; ++j, x += k)
+      dst[size_t(j) * stride] = img.lut[row[x]];
+  }
+}
+
+// Columns are gathered this many at a time: the block stays in L2 and no
+// frame-sized scratch is allocated per frame (page faults cost more than
+// the scan on a virtual machine).
+constexpr int kColumnBlock = 16;
+
+template <typename T>
+void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
+              std::vector<EdgeSeed> &seeds, DetectorStats &stats) {
+  const int n = std::max(img.width, img.height);
+  std::vector<float> v(img.width), grad(n);
+  std::vector<uint8_t> cand(n);
+  for (int y = k / 2; y < img.height; y += k) {
+    load_row<T>(img, y, v);
+    scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y, seeds);
+    ++stats.scan_lines;
+  }
+  const size_t stride = size_t(img.height) + 16;
+  std::vector<float> cols(kColumnBlock * stride);
+  for (int x0 = k / 2; x0 < img.width; x0 += kColumnBlock * k) {
+    const int ncols = std::min(kColumnBlock, (img.width - x0 + k - 1) / k);
+    load_columns<T>(img, x0, k, ncols, stride, cols.data());
+    for (int j = 0; j < ncols; ++j) {
+      scan_line(cols.data() + j * stride, img.height, grad.data(), cand.data(),
+                lim, 1, x0 + j * k, seeds);
+      ++stats.scan_lines;
+    }
   }
 }
 
@@ -79,23 +156,10 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
   lim.probe = std::max(2, o.probe_offset_px);
   const int k = std::max(1, o.scan_spacing_px);
   std::vector<EdgeSeed> seeds;
-  std::vector<float> v, grad;
-  for (int axis = 0; axis < 2; ++axis) {
-    const int n = img.size_a(axis);
-    v.assign(n, 0.f);
-    grad.assign(n, 0.f);
-    for (int b = k / 2; b < img.size_b(axis); b += k) {
-      if (axis == 0) {
-        for (int a = 0; a < n; ++a)
-          v[a] = img.at(a, b);
-      } else {
-        for (int a = 0; a < n; ++a)
-          v[a] = img.at(b, a);
-      }
-      scan_line(v, grad, lim, axis, b, seeds);
-      ++stats.scan_lines;
-    }
-  }
+  if (img.is16)
+    scan_all<uint16_t>(img, lim, k, seeds, stats);
+  else
+    scan_all<uint8_t>(img, lim, k, seeds, stats);
   stats.seeds += static_cast<int>(seeds.size());
   return seeds;
 }

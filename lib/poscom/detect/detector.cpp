@@ -142,15 +142,20 @@ std::vector<EdgeSegment> fine_search_all(const LinearImage &img,
       ++st.seeds_already_traced;
       continue;
     }
-    auto seg = trace_edge(img, s, o, mask);
+    const size_t before = segs.size();
+    trace_edge(img, s, o, mask, segs);
     // The segment's ratio is sharp (median of its points): drop edges no
     // catalog target can have before the target graph sees them.
-    if (seg && (seg->ratio < ratio_lo - 0.04 || seg->ratio > ratio_hi + 0.04))
-      seg.reset();
-    if (seg) {
-      st.edge_points += static_cast<int>(seg->points.size());
-      segs.push_back(std::move(*seg));
-    }
+    size_t keep = before;
+    for (size_t i = before; i < segs.size(); ++i)
+      if (segs[i].ratio >= ratio_lo - 0.04 &&
+          segs[i].ratio <= ratio_hi + 0.04) {
+        st.edge_points += static_cast<int>(segs[i].points.size());
+        if (keep != i)
+          segs[keep] = std::move(segs[i]);
+        ++keep;
+      }
+    segs.resize(keep);
   }
   st.segments = static_cast<int>(segs.size());
   return segs;

@@ -1,8 +1,8 @@
 #include "poscom/detect/fine_search.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <deque>
 
 namespace poscom {
 namespace {
@@ -24,23 +24,24 @@ double edge_position(const Profile &p, float left, float right) {
 bool measure(const LinearImage &img, int axis, double a_pred, int b,
              double slope, const DetectorOptions &o, Profile &p) {
   p.b = b;
-  p.c = static_cast<int>(std::lround(a_pred));
+  p.c = static_cast<int>(std::floor(a_pred + 0.5)); // not lround: a libm call
   p.half = static_cast<int>(
       std::ceil(o.edge_halfwidth_px * std::sqrt(1 + slope * slope)));
   const int reach = p.half + 2;
   if (b < 0 || b >= img.size_b(axis) || p.c - reach < 0 ||
       p.c + reach >= img.size_a(axis))
     return false;
-  p.left = 0.5f * (img.at_ab(axis, p.c - reach, b) +
-                   img.at_ab(axis, p.c - reach + 1, b));
-  p.right = 0.5f * (img.at_ab(axis, p.c + reach, b) +
-                    img.at_ab(axis, p.c + reach - 1, b));
+  const uchar *centre = img.ptr_ab(axis, p.c, b);
+  const std::ptrdiff_t d = img.step_a(axis);
+  auto value = [&](int k) { return img.at_ptr(centre + k * d); };
+  p.left = 0.5f * (value(-reach) + value(-reach + 1));
+  p.right = 0.5f * (value(reach) + value(reach - 1));
   if (std::abs(p.right - p.left) < o.min_contrast ||
       std::max(p.left, p.right) >= o.saturation_level)
     return false;
   p.sum = 0;
   for (int k = -p.half; k <= p.half; ++k)
-    p.sum += img.at_ab(axis, p.c + k, b);
+    p.sum += value(k);
   p.a = edge_position(p, p.left, p.right);
   return std::abs(p.a - p.c) <= p.half;
 }
@@ -54,7 +55,11 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
   const bool rising = seed.right > seed.left;
   double a_last = seed.a;
   int b_last = seed.b, misses = 0;
-  std::deque<std::pair<int, double>> recent{{seed.b, seed.a}};
+  // The last kRecent accepted (b, a) positions, as a ring.
+  constexpr int kRecent = 12;
+  std::array<std::pair<int, double>, kRecent> recent;
+  int n_recent = 1, head = 0; // head: index of the oldest entry
+  recent[0] = {seed.b, seed.a};
   // Running side levels: a profile whose levels jump (a corner, another
   // edge in the window) ends the walk instead of bending the line.
   float ml = seed.left, mr = seed.right;
@@ -80,29 +85,37 @@ void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
     mr += 0.25f * (p.right - mr);
     a_last = p.a;
     b_last = b;
-    recent.emplace_back(b, p.a);
-    if (recent.size() > 12)
-      recent.pop_front();
-    if (recent.size() >= 4) // slope from the recent chord: follows the edge
-      slope = (recent.back().second - recent.front().second) /
-              (recent.back().first - recent.front().first);
+    if (n_recent < kRecent) {
+      recent[n_recent++] = {b, p.a};
+    } else {
+      recent[head] = {b, p.a};
+      head = (head + 1) % kRecent;
+    }
+    const auto &oldest = recent[head];
+    const auto &newest = recent[(head + n_recent - 1) % kRecent];
+    if (n_recent >= 4) // slope from the recent chord: follows the edge
+      slope = (newest.second - oldest.second) / (newest.first - oldest.first);
     if (std::abs(slope) > 1.2) // the edge turned past 45 deg: other axis
       break;
   }
 }
 
-// Median of a sliding window kept sorted (windows are ~41 values).
-class SlidingMedian {
-public:
-  void insert(float x) {
-    v_.insert(std::upper_bound(v_.begin(), v_.end(), x), x);
-  }
-  void erase(float x) { v_.erase(std::lower_bound(v_.begin(), v_.end(), x)); }
-  float median() const { return v_[v_.size() / 2]; }
+// Median of the left (or right) levels of profiles [lo, hi].
+float window_median(const std::vector<Profile> &prof, int lo, int hi,
+                    bool right, std::vector<float> &scratch) {
+  scratch.clear();
+  for (int j = lo; j <= hi; ++j)
+    scratch.push_back(right ? prof[j].right : prof[j].left);
+  const auto mid = scratch.begin() + scratch.size() / 2;
+  std::nth_element(scratch.begin(), mid, scratch.end());
+  return *mid;
+}
 
-private:
-  std::vector<float> v_;
-};
+// Spacing of the profiles at which the window medians are taken; levels in
+// between are interpolated. Levels vary over tens of profiles (lighting,
+// shadow boundaries are handled by the median), so this loses nothing and
+// costs an eighth of a median per point.
+constexpr int kLevelKnotSpacing = 8;
 
 // Side levels averaged over neighbouring profiles (they vary slowly along an
 // edge), then the sub-pixel position from the smoothed levels: less noise.
@@ -111,23 +124,25 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
   const int n = static_cast<int>(prof.size()), m = o.level_smoothing_points;
   seg.points.reserve(n);
   // Median, not mean: profiles near a corner or a shadow boundary see
-  // other levels and must not leak into their neighbours. Sliding sorted
-  // windows: one insert and one erase per point instead of a selection.
-  SlidingMedian ls, rs;
-  for (int j = 0; j <= std::min(n - 1, m); ++j) {
-    ls.insert(prof[j].left);
-    rs.insert(prof[j].right);
+  // other levels and must not leak into their neighbours.
+  std::vector<int> knots;
+  for (int i = 0; i < n - 1; i += kLevelKnotSpacing)
+    knots.push_back(i);
+  knots.push_back(n - 1);
+  std::vector<float> kl(knots.size()), kr(knots.size()), scratch;
+  for (size_t k = 0; k < knots.size(); ++k) {
+    const int lo = std::max(0, knots[k] - m),
+              hi = std::min(n - 1, knots[k] + m);
+    kl[k] = window_median(prof, lo, hi, false, scratch);
+    kr[k] = window_median(prof, lo, hi, true, scratch);
   }
   for (int i = 0; i < n; ++i) {
-    if (i - m - 1 >= 0) {
-      ls.erase(prof[i - m - 1].left);
-      rs.erase(prof[i - m - 1].right);
-    }
-    if (i > 0 && i + m < n) {
-      ls.insert(prof[i + m].left);
-      rs.insert(prof[i + m].right);
-    }
-    const float l = ls.median(), r = rs.median();
+    const size_t k = std::min(knots.size() - 1, size_t(i / kLevelKnotSpacing));
+    const size_t k1 = std::min(knots.size() - 1, k + 1);
+    const float w =
+        k1 == k ? 0.f : float(i - knots[k]) / float(knots[k1] - knots[k]);
+    const float l = kl[k] + w * (kl[k1] - kl[k]);
+    const float r = kr[k] + w * (kr[k1] - kr[k]);
     const double a = edge_position(prof[i], l, r);
     EdgePoint e;
     e.px = axis == 0 ? Eigen::Vector2d(a, prof[i].b)
@@ -148,46 +163,112 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
   seg.rising = n > 0 && prof[0].right > prof[0].left;
 }
 
+// Straightness test of a traced chain: 1.5 px covers noise and blur at
+// corners of the gap; 1 % of the chord covers lens curvature of long
+// edges when no intrinsics are given.
+constexpr double kStraightTolerancePx = 1.5;
+constexpr double kStraightRelative = 0.01;
+constexpr int kCornerSkipPoints = 2;
+
+void split_runs(const std::vector<Eigen::Vector2d> &pts, int first, int last,
+                double tol, double rel, int skip,
+                std::vector<std::pair<int, int>> &runs) {
+  const Eigen::Vector2d a = pts[first], d = pts[last] - a;
+  const double len = d.norm();
+  int worst = -1;
+  double worst_dist = 0;
+  if (len > 0)
+    for (int i = first + 1; i < last; ++i) {
+      const Eigen::Vector2d q = pts[i] - a;
+      const double dist = std::abs(d.x() * q.y() - d.y() * q.x()) / len;
+      if (dist > worst_dist) {
+        worst_dist = dist;
+        worst = i;
+      }
+    }
+  if (worst < 0 || worst_dist <= tol + rel * len) {
+    runs.emplace_back(first, last);
+    return;
+  }
+  if (worst - skip - 1 > first)
+    split_runs(pts, first, worst - skip - 1, tol, rel, skip, runs);
+  if (worst + skip + 1 < last)
+    split_runs(pts, worst + skip + 1, last, tol, rel, skip, runs);
+}
+
 } // namespace
 
-std::optional<EdgeSegment> trace_edge(const LinearImage &img,
-                                      const EdgeSeed &seed,
-                                      const DetectorOptions &o,
-                                      TraceMask &mask) {
+std::vector<std::pair<int, int>>
+straight_runs(const std::vector<Eigen::Vector2d> &pts, double tolerance_px,
+              double relative, int corner_skip) {
+  std::vector<std::pair<int, int>> runs;
+  if (pts.size() >= 2)
+    split_runs(pts, 0, static_cast<int>(pts.size()) - 1, tolerance_px, relative,
+               corner_skip, runs);
+  return runs;
+}
+
+int trace_edge(const LinearImage &img, const EdgeSeed &seed,
+               const DetectorOptions &o, TraceMask &mask,
+               std::vector<EdgeSegment> &out) {
   const int x = seed.x, y = seed.y;
   if (!img.inside(x, y, 1))
-    return std::nullopt;
+    return 0;
   auto v = [&](int dx, int dy) { return img.at(x + dx, y + dy); };
   const double gx = (v(1, -1) + 2 * v(1, 0) + v(1, 1)) -
                     (v(-1, -1) + 2 * v(-1, 0) + v(-1, 1));
   const double gy = (v(-1, 1) + 2 * v(0, 1) + v(1, 1)) -
                     (v(-1, -1) + 2 * v(0, -1) + v(1, -1));
   if (gx == 0 && gy == 0)
-    return std::nullopt;
+    return 0;
   const int axis = std::abs(gx) >= std::abs(gy) ? 0 : 1;
   const double ga = axis == 0 ? gx : gy, gb = axis == 0 ? gy : gx;
   const double slope = -gb / ga; // da/db along the edge
   Profile p0;
   const int a0 = axis == 0 ? x : y, b0 = axis == 0 ? y : x;
   if (!measure(img, axis, a0, b0, slope, o, p0))
-    return std::nullopt;
+    return 0;
   const float ref = ratio_of(p0.left, p0.right);
-  std::vector<Profile> back, fwd;
+  // Reused between traces (most fail after a few steps on photographs, and
+  // the allocations cost more than the steps). thread_local: detect() is
+  // const and may run on several threads.
+  thread_local std::vector<Profile> back, fwd, prof;
+  back.clear();
+  fwd.clear();
   walk(img, axis, p0, slope, -1, ref, o, back);
   walk(img, axis, p0, slope, +1, ref, o, fwd);
-  std::vector<Profile> prof(back.rbegin(), back.rend());
+  prof.assign(back.rbegin(), back.rend());
   prof.push_back(p0);
   prof.insert(prof.end(), fwd.begin(), fwd.end());
   if (static_cast<int>(prof.size()) < o.min_segment_points)
-    return std::nullopt;
-  EdgeSegment seg;
-  seg.axis = axis;
-  build_segment_points(prof, axis, o, seg);
-  for (const EdgePoint &e : seg.points)
+    return 0;
+  EdgeSegment whole;
+  whole.axis = axis;
+  build_segment_points(prof, axis, o, whole);
+  for (const EdgePoint &e : whole.points)
     mask.mark(static_cast<int>(e.px.x()), static_cast<int>(e.px.y()));
-  if (!finish_segment(o, seg))
-    return std::nullopt;
-  return seg;
+  // Under strong tilt a stripe corner turns by 30-40 deg only, and the walk
+  // follows it onto the short side; one line through both bends the
+  // stripe. Split the chain where it is not straight.
+  std::vector<Eigen::Vector2d> fit_pts;
+  fit_pts.reserve(whole.points.size());
+  for (const EdgePoint &e : whole.points)
+    fit_pts.push_back(e.fit);
+  int added = 0;
+  for (const auto &[first, last] :
+       straight_runs(fit_pts, kStraightTolerancePx, kStraightRelative,
+                     kCornerSkipPoints)) {
+    EdgeSegment seg;
+    seg.axis = axis;
+    seg.rising = whole.rising;
+    seg.points.assign(whole.points.begin() + first,
+                      whole.points.begin() + last + 1);
+    if (finish_segment(o, seg)) {
+      out.push_back(std::move(seg));
+      ++added;
+    }
+  }
+  return added;
 }
 
 } // namespace poscom

@@ -75,11 +75,21 @@ private:
 /// false when too few points are consistent.
 bool finish_segment(const DetectorOptions &options, EdgeSegment &seg);
 
-/// Trace the edge through `seed`; nullopt if it is too short or not a
-/// clean step. Marks the traced pixels in `mask`.
-std::optional<EdgeSegment> trace_edge(const LinearImage &img,
-                                      const EdgeSeed &seed,
-                                      const DetectorOptions &options,
-                                      TraceMask &mask);
+/// Trace the edge through `seed` and append its straight pieces to `out`
+/// (none if it is too short or not a clean step; more than one where the
+/// trace went round a corner). Marks the traced pixels in `mask`. Returns
+/// the number of segments appended.
+int trace_edge(const LinearImage &img, const EdgeSeed &seed,
+               const DetectorOptions &options, TraceMask &mask,
+               std::vector<EdgeSegment> &out);
+
+/// Index ranges [first, last] of the straight runs of a chain of points
+/// (Douglas-Peucker): a run is split where a point lies farther from the
+/// chord than tolerance_px + relative * chord length. The corner point and
+/// `corner_skip` neighbours each side are left out (the blur of the other
+/// edge reaches them).
+std::vector<std::pair<int, int>>
+straight_runs(const std::vector<Eigen::Vector2d> &pts, double tolerance_px,
+              double relative, int corner_skip);
 
 } // namespace poscom

@@ -33,15 +33,24 @@ fit_homography(const std::vector<Eigen::Vector2d> &model,
   if (n < 4 || image.size() != n)
     return std::nullopt;
   const Eigen::Matrix3d Tm = normaliser(model), Ti = normaliser(image);
-  Eigen::MatrixXd A(2 * n, 9);
+  // Normal equations of the DLT: the smallest eigenvector of A^T A (9x9,
+  // fixed size) instead of an SVD of the 2n x 9 A. Normalised coordinates
+  // keep A^T A well conditioned; this is called for every hypothesis.
+  Eigen::Matrix<double, 9, 9> M = Eigen::Matrix<double, 9, 9>::Zero();
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d m = Tm * model[i].homogeneous();
     const Eigen::Vector3d q = Ti * image[i].homogeneous();
-    A.row(2 * i) << 0, 0, 0, -m.transpose(), q.y() * m.transpose();
-    A.row(2 * i + 1) << m.transpose(), 0, 0, 0, -q.x() * m.transpose();
+    Eigen::Matrix<double, 9, 1> r1, r2;
+    r1 << 0, 0, 0, -m, q.y() * m;
+    r2 << m, 0, 0, 0, -q.x() * m;
+    M.selfadjointView<Eigen::Lower>().rankUpdate(r1);
+    M.selfadjointView<Eigen::Lower>().rankUpdate(r2);
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullV);
-  const Eigen::VectorXd h = svd.matrixV().col(8);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(
+      M.selfadjointView<Eigen::Lower>());
+  if (es.info() != Eigen::Success)
+    return std::nullopt;
+  const Eigen::Matrix<double, 9, 1> h = es.eigenvectors().col(0);
   Eigen::Matrix3d Hn;
   Hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
   Eigen::Matrix3d H = Ti.inverse() * Hn * Tm;

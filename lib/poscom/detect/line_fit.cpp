@@ -1,6 +1,6 @@
 #include "poscom/detect/line_fit.h"
 
-#include <Eigen/Eigenvalues>
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
@@ -25,14 +25,19 @@ std::optional<Line2> fit_masked(const std::vector<Eigen::Vector2d> &pts,
       const Eigen::Vector2d d = pts[i] - mean;
       C += d * d.transpose();
     }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(C);
-  if (es.eigenvalues()(1) <= 0)
+  // Closed-form eigen decomposition of the 2x2 scatter: the major axis is
+  // the line direction, the minor eigenvalue the squared residual sum.
+  const double a = C(0, 0), b = C(0, 1), c = C(1, 1);
+  const double half_diff = 0.5 * (a - c), root = std::hypot(half_diff, b);
+  const double major = 0.5 * (a + c) + root, minor = 0.5 * (a + c) - root;
+  if (!(major > 0))
     return std::nullopt;
+  const double theta = 0.5 * std::atan2(2 * b, a - c);
   Line2 l;
   l.point = mean;
-  l.dir = es.eigenvectors().col(1).normalized();
+  l.dir = Eigen::Vector2d(std::cos(theta), std::sin(theta));
   l.normal = Eigen::Vector2d(-l.dir.y(), l.dir.x());
-  l.rms_px = std::sqrt(std::max(0.0, es.eigenvalues()(0)) / n);
+  l.rms_px = std::sqrt(std::max(0.0, minor) / n);
   l.inliers = n;
   return l;
 }

@@ -47,6 +47,18 @@ struct LinearImage {
     return axis == 0 ? at(a, b) : at(b, a);
   }
   int size_a(int axis) const { return axis == 0 ? width : height; }
+  /// Address of pixel (a, b) and the byte step to (a + 1, b): profiles
+  /// along either axis read through one pointer walk.
+  const uchar *ptr_ab(int axis, int a, int b) const {
+    const int x = axis == 0 ? a : b, y = axis == 0 ? b : a;
+    return data + static_cast<size_t>(y) * step + (is16 ? 2 * x : x);
+  }
+  std::ptrdiff_t step_a(int axis) const {
+    return axis == 0 ? (is16 ? 2 : 1) : static_cast<std::ptrdiff_t>(step);
+  }
+  float at_ptr(const uchar *p) const {
+    return is16 ? lut[*reinterpret_cast<const uint16_t *>(p)] : lut[*p];
+  }
   int size_b(int axis) const { return axis == 0 ? height : width; }
 };
 

@@ -10,6 +10,10 @@ namespace poscom {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// How far apart (px) two sides of one stripe may be: kReachPerLength times
+// the longer side plus kReachSlackPx.
+constexpr double kReachPerLength = 6.0;
+constexpr double kReachSlackPx = 15.0;
 
 struct SegmentPair {
   int a = 0, b = 0;
@@ -28,8 +32,11 @@ bool is_stripe_pair(const EdgeSegment &a, const EdgeSegment &b,
   if (da > -o.min_stripe_width_px || db > -o.min_stripe_width_px)
     return false;
   // Under tilt a stripe is a parallelogram: opposite sides need not
-  // overlap, but they are not far apart compared with their lengths.
-  const double reach = 4 * std::max(a.length(), b.length()) + 10;
+  // overlap, but they are not far apart compared with their lengths. The
+  // short sides of a stripe (L = 2 w) tilted by 60 deg are a quarter of its
+  // length apart, and traced a few pixels short of the corners.
+  const double reach =
+      kReachPerLength * std::max(a.length(), b.length()) + kReachSlackPx;
   if (-da > reach)
     return false;
   const double shift =
@@ -176,7 +183,8 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   for (size_t oi = 0; oi < order.size(); ++oi) {
     const EdgeSegment &a = segs[order[oi]];
     const Eigen::Vector2d &ca = centre[order[oi]];
-    const double reach = std::min(o.max_stripe_span_px, 4 * a.length() + 10);
+    const double reach = std::min(o.max_stripe_span_px,
+                                  kReachPerLength * a.length() + kReachSlackPx);
     for (size_t oj = oi + 1; oj < order.size(); ++oj) {
       const EdgeSegment &b = segs[order[oj]];
       const Eigen::Vector2d &cb = centre[order[oj]];
@@ -186,8 +194,8 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
       if (a.line.normal.dot(b.line.normal) > -cos_parallel ||
           std::abs(a.ratio - b.ratio) > o.trace_ratio_tolerance)
         continue;
-      if ((cb - ca).squaredNorm() >
-          (reach + 4 * b.length()) * (reach + 4 * b.length()))
+      const double reach_ab = reach + kReachPerLength * b.length();
+      if ((cb - ca).squaredNorm() > reach_ab * reach_ab)
         continue;
       if (is_stripe_pair(a, b, o, cos_parallel))
         pairs.push_back(

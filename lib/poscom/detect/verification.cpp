@@ -114,11 +114,13 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
     const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
     out.min_coverage = std::min(out.min_coverage, coverage);
     // Short lines of small targets have few usable points; 4 still fix a
-    // line when the coverage is there.
-    if (coverage < o.min_edge_coverage || s.pts.size() < 4)
+    // line when the coverage is there (3 for a short line, whose two parts
+    // span the whole target: under strong tilt one part may be untraced).
+    const size_t min_points = ml.parts == 2 ? 3 : 4;
+    if (coverage < o.min_edge_coverage || s.pts.size() < min_points)
       return false;
     const auto line = fit_line_robust(s.pts);
-    if (!line || line->inliers < 4)
+    if (!line || line->inliers < static_cast<int>(min_points))
       return false;
     out.lines[l] = *line;
     out.points += line->inliers;
