@@ -120,5 +120,29 @@ TEST(CameraResponse, RoiWithStrideIsNotCopied) {
   EXPECT_EQ(correct_ids(Detector(Catalog::thesis_default()), wrapped), 7);
 }
 
+// Blinds, grilles, printed patterns: every edge is a plausible stripe side.
+// The work bounds end the frame (the result is empty, not wrong) instead of
+// the 29 s one such 640x480 frame took without them.
+TEST(BadInput, StripeTextureIsBoundedByTheWorkLimits) {
+  for (const cv::Size size : {cv::Size(640, 480), cv::Size(1280, 1024)}) {
+    cv::Mat m(size, CV_8UC1);
+    for (int y = 0; y < m.rows; ++y)
+      for (int x = 0; x < m.cols; ++x)
+        m.at<uchar>(y, x) = ((x / 6 + y / 40) % 2) ? 230 : 20;
+    const Detector det(Catalog::thesis_default());
+    DetectorStats st;
+    const ViewDetections d = det.detect(m, &st);
+    printf("stripe texture %dx%d: %zu targets, %.1f ms, %d segments, %d "
+           "stripes, %d hypotheses, graph truncated %d, hypotheses "
+           "truncated %d\n",
+           size.width, size.height, d.targets.size(), st.total_ms, st.segments,
+           st.stripe_candidates, st.hypotheses, st.graph_truncated,
+           st.hypotheses_truncated);
+    EXPECT_TRUE(d.targets.empty());
+    EXPECT_TRUE(st.graph_truncated);
+    EXPECT_LE(st.hypotheses, det.options().max_hypotheses);
+  }
+}
+
 } // namespace
 } // namespace poscom

@@ -60,6 +60,10 @@ void check_options(const DetectorOptions &o) {
     fail("min_contrast", "must be > 0");
   if (o.min_segment_points < 3)
     fail("min_segment_points", "must be >= 3");
+  if (o.max_graph_tests < 1)
+    fail("max_graph_tests", "must be >= 1");
+  if (o.max_hypotheses < 1)
+    fail("max_hypotheses", "must be >= 1");
   if (o.camera && (o.camera->K(0, 0) <= 0 || o.camera->K(1, 1) <= 0))
     fail("camera.K", "focal lengths must be > 0");
 }
@@ -196,12 +200,13 @@ ViewDetections Detector::detect(const cv::Mat &image,
                                     catalog_.ratio_ceiling(), st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
-  const auto stripes = find_stripe_candidates(segs, o);
+  const auto stripes = find_stripe_candidates(segs, o, &st.graph_truncated);
   st.stripe_candidates = static_cast<int>(stripes.size());
   st.graph_ms = ms_since(t);
   t = Clock::now();
   std::vector<Accepted> accepted;
-  for (int i = 0; i < static_cast<int>(stripes.size()); ++i) {
+  for (int i = 0;
+       i < static_cast<int>(stripes.size()) && !st.hypotheses_truncated; ++i) {
     const Eigen::Vector2d c =
         0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
                 stripes[i].corners[2] + stripes[i].corners[3]);
@@ -215,6 +220,10 @@ ViewDetections Detector::detect(const cv::Mat &image,
     const TargetGeometry &g = geometry_for(catalog_, stripes[i].ratio);
     std::optional<Accepted> best;
     for (const auto &h : stripe_hypotheses(stripes[i], i, g)) {
+      if (st.hypotheses >= o.max_hypotheses) {
+        st.hypotheses_truncated = true;
+        break;
+      }
       ++st.hypotheses;
       if (!quick_photometric_check(h, g, img, o)) {
         ++st.quick_rejected;

@@ -104,6 +104,15 @@ struct DetectorOptions {
   double max_stripe_span_px = 160.0;
   /// Smallest accepted stripe width in the image (px).
   double min_stripe_width_px = 8.0;
+
+  // Work bounds: a frame full of stripe-like texture (blinds, a grille, a
+  // printed pattern) makes thousands of plausible stripe sides; without a
+  // bound one 640x480 frame took 29 s. Real photographs need at most
+  // ~0.6 M graph tests and ~3300 hypotheses (91 opencv-doc images).
+  /// Side pairs (and, separately, pairs of pairs) examined per frame.
+  long max_graph_tests = 2000000;
+  /// Target hypotheses verified per frame.
+  int max_hypotheses = 10000;
 };
 
 /// Why a hypothesis was not reported.
@@ -131,6 +140,10 @@ struct DetectorStats {
   int hypotheses = 0;
   /// Hypotheses dropped by the cheap photometric test before the refit.
   int quick_rejected = 0;
+  /// A work bound was reached (max_graph_tests, max_hypotheses): the
+  /// frame's result may be incomplete, never wrong.
+  bool graph_truncated = false;
+  bool hypotheses_truncated = false;
   std::array<int, kDetectorRejectionCount> rejections{};
   int targets = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;

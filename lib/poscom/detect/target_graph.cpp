@@ -164,7 +164,17 @@ unique_quads(const std::vector<StripeCandidate> &all) {
 
 std::vector<StripeCandidate>
 find_stripe_candidates(const std::vector<EdgeSegment> &segs,
-                       const DetectorOptions &o) {
+                       const DetectorOptions &o, bool *truncated) {
+  long budget = o.max_graph_tests;
+  if (truncated)
+    *truncated = false;
+  auto spend = [&] {
+    if (--budget >= 0)
+      return true;
+    if (truncated)
+      *truncated = true;
+    return false;
+  };
   const double cos_parallel = std::cos(o.max_parallel_deg * kPi / 180);
   // Stripe sides meet at >= ~30 deg even at 60 deg tilt.
   const double cos_crossing = std::cos(30.0 * kPi / 180);
@@ -180,12 +190,12 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   std::sort(order.begin(), order.end(),
             [&](int x, int y) { return centre[x].x() < centre[y].x(); });
   std::vector<SegmentPair> pairs;
-  for (size_t oi = 0; oi < order.size(); ++oi) {
+  for (size_t oi = 0; oi < order.size() && budget >= 0; ++oi) {
     const EdgeSegment &a = segs[order[oi]];
     const Eigen::Vector2d &ca = centre[order[oi]];
     const double reach = std::min(o.max_stripe_span_px,
                                   kReachPerLength * a.length() + kReachSlackPx);
-    for (size_t oj = oi + 1; oj < order.size(); ++oj) {
+    for (size_t oj = oi + 1; oj < order.size() && spend(); ++oj) {
       const EdgeSegment &b = segs[order[oj]];
       const Eigen::Vector2d &cb = centre[order[oj]];
       if (cb.x() - ca.x() > o.max_stripe_span_px)
@@ -209,7 +219,8 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
     return pair_x(x) < pair_x(y);
   });
   std::vector<StripeCandidate> out;
-  for (size_t p = 0; p < pairs.size(); ++p) {
+  budget = o.max_graph_tests; // the same again for the pairs of pairs
+  for (size_t p = 0; p < pairs.size() && budget >= 0; ++p) {
     const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
     const Eigen::Vector2d cp = 0.5 * (centre[pairs[p].a] + centre[pairs[p].b]);
     // The short sides' centres lie within half a stripe length of the
@@ -219,7 +230,7 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
         std::min(o.max_stripe_span_px,
                  (centre[pairs[p].a] - centre[pairs[p].b]).norm() +
                      segs[pairs[p].a].length() + segs[pairs[p].b].length());
-    for (size_t q = p + 1; q < pairs.size(); ++q) {
+    for (size_t q = p + 1; q < pairs.size() && spend(); ++q) {
       const SegmentPair &P = pairs[p], &Q = pairs[q];
       if (pair_x(Q) - cp.x() > span)
         break;

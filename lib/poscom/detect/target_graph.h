@@ -26,9 +26,15 @@ struct StripeCandidate {
 
 /// Stripe candidates, strongest (most edge points) first, near-duplicates
 /// (same corners within 2 px) merged.
+/// Stripe candidates from the traced segments. At most
+/// options.max_graph_tests side pairs and pairs of pairs are examined (a
+/// frame full of stripe-like texture would otherwise cost seconds); when
+/// the budget runs out the candidates found so far are returned and
+/// `*truncated` is set.
 std::vector<StripeCandidate>
 find_stripe_candidates(const std::vector<EdgeSegment> &segments,
-                       const DetectorOptions &options);
+                       const DetectorOptions &options,
+                       bool *truncated = nullptr);
 
 /// A guess of where the whole target is: model (mm) -> fit pixels.
 struct TargetHypothesis {

@@ -35,8 +35,8 @@ struct Support {
 // Edge points of all segments near one model part A->B with normal n.
 void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
                  const Eigen::Vector2d &n, float ratio, double tol,
-                 const std::vector<EdgeSegment> &segs, const DetectorOptions &o,
-                 Support &s) {
+                 const std::vector<const EdgeSegment *> &segs,
+                 const DetectorOptions &o, Support &s) {
   const double len = (B - A).norm();
   const Eigen::Vector2d u = (B - A) / len;
   const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
@@ -44,7 +44,8 @@ void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
   s.usable_px += std::max(
       1.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
                                    std::min(std::abs(u.x()), std::abs(u.y()))));
-  for (const EdgeSegment &seg : segs) {
+  for (const EdgeSegment *segp : segs) {
+    const EdgeSegment &seg = *segp;
     if (seg.line.normal.dot(n) < cos_par ||
         std::abs(seg.ratio - ratio) > o.trace_ratio_tolerance)
       continue;
@@ -95,7 +96,7 @@ struct LineFits {
 };
 
 bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
-                 double tol, const std::vector<EdgeSegment> &segs,
+                 double tol, const std::vector<const EdgeSegment *> &segs,
                  const DetectorOptions &o, LineFits &out) {
   const auto v = g.vertices_2d_mm();
   out = LineFits{};
@@ -219,6 +220,37 @@ bool stripes_well_formed(const std::array<Eigen::Vector2d, 8> &v,
   return true;
 }
 
+// Segments whose extent overlaps the hypothesis's predicted outline grown
+// by its own size (the refit moves vertices by a few pixels only): the
+// line gathering then scans these instead of every segment of the frame,
+// which on busy frames made verification cost O(hypotheses x segments).
+std::vector<const EdgeSegment *>
+nearby_segments(const Eigen::Matrix3d &H, const TargetGeometry &g,
+                const std::vector<EdgeSegment> &segs) {
+  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const auto &v : g.vertices_2d_mm()) {
+    const Eigen::Vector2d p = apply_homography(H, v);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  std::vector<const EdgeSegment *> out;
+  if (!lo.allFinite() || !hi.allFinite())
+    return out;
+  const double grow = 10 + 0.5 * (hi - lo).maxCoeff();
+  lo.array() -= grow;
+  hi.array() += grow;
+  for (const EdgeSegment &s : segs) {
+    const Eigen::Vector2d e0 = s.line.point + s.t_min * s.line.dir,
+                          e1 = s.line.point + s.t_max * s.line.dir;
+    if (std::max(e0.x(), e1.x()) >= lo.x() &&
+        std::min(e0.x(), e1.x()) <= hi.x() &&
+        std::max(e0.y(), e1.y()) >= lo.y() &&
+        std::min(e0.y(), e1.y()) <= hi.y())
+      out.push_back(&s);
+  }
+  return out;
+}
+
 } // namespace
 
 bool quick_photometric_check(const TargetHypothesis &hyp,
@@ -250,12 +282,13 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   Eigen::Matrix3d H = hyp.H;
   VerifiedTarget t;
   LineFits fits;
+  const auto near = nearby_segments(H, g, segs);
   // Pass 1 gathers loosely around the prediction from one stripe, later
   // passes tightly around the refitted target.
   for (double tol :
        {std::max(3.0, 4 * o.support_distance_px),
         std::max(1.5, 2 * o.support_distance_px), o.support_distance_px}) {
-    if (!refit_lines(H, g, hyp.ratio, tol, segs, o, fits)) {
+    if (!refit_lines(H, g, hyp.ratio, tol, near, o, fits)) {
       why = DetectorRejection::kMissingEdge;
       return std::nullopt;
     }
