@@ -23,11 +23,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const int width = 1 + data[0] % std::min(160, cap);
   const int height = 1 + data[1] % std::min(120, cap);
   const bool sixteen = data[2] & 1;
-  poscom::DetectorOptions opts;
-  if (data[3] & 1)
+  // Built once: a Detector makes its linearisation table (65536 entries
+  // for 16-bit) when constructed, which would cost more than the detection.
+  static const poscom::Detector linear(poscom::Catalog::thesis_default());
+  static const poscom::Detector gamma = [] {
+    poscom::DetectorOptions opts;
     opts.response.gamma = 0.45;
-  static const poscom::Detector detector8(poscom::Catalog::thesis_default());
-  const poscom::Detector detector(poscom::Catalog::thesis_default(), opts);
+    return poscom::Detector(poscom::Catalog::thesis_default(), opts);
+  }();
+  const poscom::Detector &detector = (data[3] & 1) ? gamma : linear;
   cv::Mat img(height, width, sixteen ? CV_16UC1 : CV_8UC1);
   const uint8_t *px = data + 4;
   const size_t n = size - 4, bytes = img.total() * img.elemSize();
@@ -39,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       for (const auto &v : t.vertices_px)
         if (!v.allFinite())
           __builtin_trap(); // a reported vertex must be a number
-    detector8.detect(img);
+    if (&detector != &linear)
+      linear.detect(img);
   } catch (const poscom::Error &) {
   }
   return 0;

@@ -39,6 +39,10 @@ for t in $TARGETS; do
     summary+=("$t: not built"); status=1; continue
   fi
   corpus="$out/$t-corpus"; crashes="$out/crashes-$t"
+  # Reproducers of an earlier run are kept aside, so the count is this run's.
+  if [ -d "$crashes" ] && [ -n "$(ls -A "$crashes")" ]; then
+    mkdir -p "$crashes.old" && mv "$crashes"/* "$crashes.old"/
+  fi
   mkdir -p "$corpus" "$crashes"
   log="$out/$t.log"
   echo "== $t: $RUNS inputs (log $log)"
@@ -48,8 +52,8 @@ for t in $TARGETS; do
     -artifact_prefix="$crashes/" "$corpus" "$seeds" >"$log" 2>&1
   rc=$?
   secs=$(( $(date +%s) - start ))
-  inputs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$')
-  eps=$(grep -o 'stat::average_exec_per_sec: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*$')
+  inputs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$')
+  eps=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | tail -1 | grep -o '[0-9]*$')
   n_crash=$(find "$crashes" -type f | wc -l)
   n_corpus=$(find "$corpus" -type f | wc -l)
   line="$t: ${inputs:-?} inputs, $n_crash crashes, ${eps:-?} exec/s, corpus $n_corpus files, ${secs} s, exit $rc"

@@ -36,8 +36,33 @@ std::string read_text(const std::string &path) {
   return s.str();
 }
 
+std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
+                                              const std::string &path);
+
+// OpenCV 4.6's YAML parser never returns on some files with text after a
+// document marker ("--- h: 1" or "---h: 1", then a line "K1:--"; found by
+// fuzz_calibration). OpenCV writes "---" alone on its line: refuse anything
+// but a comment after "---" / "..." before OpenCV sees the file.
+void check_yaml_markers(const std::string &text, const std::string &path) {
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.rfind("---", 0) != 0 && line.rfind("...", 0) != 0)
+      continue;
+    const auto rest = line.find_first_not_of(" \t\r", 3);
+    if (rest != std::string::npos && line[rest] != '#')
+      throw Error(path + ": line " + std::to_string(n) + ": '" +
+                  line.substr(0, 3) +
+                  "' (YAML document marker) must stand alone on its line");
+  }
+}
+
 std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
-  read_text(path); // a clear error for a missing file before OpenCV's
+  // read_text: a clear error for a missing file before OpenCV's.
+  const std::string text = read_text(path);
+  const std::string ext = extension(path);
+  if (ext == "yml" || ext == "yaml")
+    check_yaml_markers(text, path);
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::READ);
@@ -52,6 +77,21 @@ std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   }
   if (!fs.isOpened())
     throw Error(path + ": not a readable OpenCV FileStorage file");
+  try {
+    // fs[key] asserts on a file whose top level is not a map of fields,
+    // e.g. a bare scalar (found by fuzz_calibration).
+    if (!fs.root().isMap())
+      throw Error(path + ": not a calibration: the top level is not a map "
+                         "of fields");
+    return read_model(fs, path);
+  } catch (const cv::Exception &e) { // any other OpenCV read assertion
+    throw Error(path + ": not a readable calibration (" + std::string(e.err) +
+                ")");
+  }
+}
+
+std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
+                                              const std::string &path) {
   std::string model;
   if (detail::has_key(fs, "model")) {
     if (!fs["model"].isString())
