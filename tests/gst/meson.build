@@ -14,6 +14,22 @@ gst_test_env.set('GST_PLUGIN_PATH_1_0',
   meson.project_build_root() / 'plugins' + ':' + gst_system_plugins)
 gst_test_env.set('GST_REGISTRY_1_0',
   meson.project_build_root() / 'tests' / 'registry-gst.bin')
+foreach k, v : sanitizer_env
+  gst_test_env.set(k, v)
+endforeach
+if sanitize.contains('address')
+  # Our plugin is instrumented; GStreamer's programs are not. The test
+  # programs scan the registry in-process (gst-plugin-scanner could not load
+  # the plugin), and gst-launch-1.0 runs through a wrapper that preloads the
+  # ASan runtime (tests/sanitizer/gst-launch-1.0).
+  asan_runtime = run_command(cxx.cmd_array() + ['-print-file-name=libclang_rt.asan-x86_64.so'],
+                             check : true).stdout().strip()
+  gst_test_env.set('GST_REGISTRY_FORK', 'no')
+  gst_test_env.set('POSCOM_ASAN_RUNTIME', asan_runtime)
+  # GLib's slice allocator hides GstBuffer structs from ASan: use malloc.
+  gst_test_env.set('G_SLICE', 'always-malloc')
+  gst_test_env.prepend('PATH', meson.project_source_root() / 'tests' / 'sanitizer')
+endif
 
 gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
                  poscom_dep, gtest_dep, json_dep]
