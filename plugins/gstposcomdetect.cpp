@@ -272,6 +272,8 @@ static void attach_roi_metas(GstBuffer *buf,
     auto *roi = gst_buffer_add_video_region_of_interest_meta(
         buf, "poscom-target", bx, by, guint(std::ceil(x1 + 0.5)) - bx,
         guint(std::ceil(y1 + 0.5)) - by);
+    if (!roi) // a buffer someone else holds a reference to takes no meta
+      return;
     roi->id = gint(k);
     gst_video_region_of_interest_meta_add_param(
         roi, gst_poscom_target_to_structure(&t));

@@ -16,7 +16,33 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define POSCOM_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POSCOM_TEST_ASAN 1
+#endif
+#endif
+
 namespace poscom::test {
+
+/// Resident memory tells nothing about leaks under AddressSanitizer: its
+/// allocator keeps freed blocks in quarantine (256 MB) and never returns
+/// them. There LeakSanitizer (at exit) and live_buffers() check for leaks
+/// and the RSS limits are printed, not enforced; the release build
+/// enforces them.
+#ifdef POSCOM_TEST_ASAN
+constexpr bool kRssMeansLeak = false;
+#else
+constexpr bool kRssMeansLeak = true;
+#endif
+
+/// Asks for GStreamer's leaks tracer, restricted to GstBuffer, so that
+/// live_buffers() can count them. Call before gst_setup(); a GST_TRACERS
+/// already set is left as it is.
+inline void request_buffer_tracer() {
+  g_setenv("GST_TRACERS", "leaks(GstBuffer)", FALSE);
+}
 
 inline void gst_setup() {
   static const bool once = [] {
@@ -100,6 +126,45 @@ inline GstPoscomTarget synthetic_target(int id, int k) {
   t.center_px[1] = 50.0 * k + 17.75;
   t.score = 0.9;
   return t;
+}
+
+/// GstBuffers alive now, as the leaks tracer counts them (every buffer of
+/// every pipeline and pool of the process); -1 when the tracer is not on.
+/// Call it only while no buffer flows: the tracer lists live objects
+/// without a reference of its own and hands over "ownership" (GStreamer
+/// 1.22 get-live-objects), so each is reffed here before the list is
+/// freed, and a buffer freed meanwhile by another thread would be reffed
+/// after its end.
+inline long live_buffers() {
+  long n = -1;
+  GList *tracers = gst_tracing_get_active_tracers();
+  for (GList *l = tracers; l; l = l->next) {
+    if (strcmp(G_OBJECT_TYPE_NAME(l->data), "GstLeaksTracer") != 0)
+      continue;
+    GstStructure *info = nullptr;
+    g_signal_emit_by_name(l->data, "get-live-objects", &info);
+    if (!info)
+      continue;
+    const GValue *list = gst_structure_get_value(info, "live-objects-list");
+    n = 0;
+    for (guint i = 0; list && i < gst_value_list_get_size(list); ++i) {
+      const GstStructure *o =
+          gst_value_get_structure(gst_value_list_get_value(list, i));
+      const GValue *obj = gst_structure_get_value(o, "object");
+      if (!obj)
+        continue;
+      // Give back the reference the list is about to drop.
+      if (G_VALUE_HOLDS_OBJECT(obj))
+        g_object_ref(g_value_get_object(obj));
+      else if (G_VALUE_HOLDS_BOXED(obj) && g_value_get_boxed(obj))
+        gst_mini_object_ref(GST_MINI_OBJECT_CAST(g_value_get_boxed(obj)));
+      if (G_VALUE_TYPE(obj) == GST_TYPE_BUFFER)
+        ++n;
+    }
+    gst_structure_free(info);
+  }
+  g_list_free_full(tracers, gst_object_unref);
+  return n;
 }
 
 /// First error message on the bus, or "".

@@ -1,8 +1,10 @@
 // Soak: N stereo frames (default 100000) of a small rendered cell through
 // appsrc x2 -> poscomdetect x2 -> poscomstereo -> poscomlocate ->
-// poscomjson -> fakesink. Prints resident memory after warm-up and at the
-// end, and every element counter; exits 1 when RSS grew by more than
-// --max-growth-kb or a counter is not what the input implies.
+// poscomjson -> fakesink. Prints resident memory and live GstBuffers (the
+// leaks tracer's count) after warm-up and at the end, and every element
+// counter; exits 1 when RSS grew by more than --max-growth-kb, buffers are
+// still alive once the pipeline is torn down, or a counter is not what the
+// input implies.
 //   soak [--frames N] [--warmup N] [--max-growth-kb K]
 #include "gst_fixture.h"
 
@@ -113,6 +115,7 @@ SoakOptions parse(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
+  request_buffer_tracer();
   gst_setup();
   const SoakOptions opt = parse(argc, argv);
   const SmallCell cell = small_cell();
@@ -169,6 +172,11 @@ int main(int argc, char **argv) {
   }
   if (m)
     gst_message_unref(m);
+  // Counted only while no buffer flows: the leaks tracer's listing refs
+  // every live buffer, which races with streaming threads (in 1.22 a
+  // buffer being freed meanwhile is reffed back to life, and other
+  // elements see buffers they hold turn non-writable).
+  const long eos_buffers = live_buffers();
   const long end_kb = rss_kb();
   const double s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
@@ -192,13 +200,23 @@ int main(int argc, char **argv) {
   const guint64 seen = guint64(opt.frames - blanks);
   ok &= u64(loc, "located") > 0 && u64(loc, "located") % seen == 0;
   if (end_kb - start_kb > opt.max_growth_kb) {
-    printf("soak: RSS grew %ld kB > %ld kB\n", end_kb - start_kb,
-           opt.max_growth_kb);
-    ok = false;
+    printf("soak: RSS grew %ld kB > %ld kB%s\n", end_kb - start_kb,
+           opt.max_growth_kb,
+           kRssMeansLeak ? "" : " (ASan build: not a leak measure, ignored)");
+    ok = ok && !kRssMeansLeak;
   }
   gst_object_unref(bus);
   gst_element_set_state(p, GST_STATE_NULL);
   gst_object_unref(p);
+  // Every buffer pushed was consumed: none may outlive the pipeline.
+  const long end_buffers = live_buffers();
+  printf("live GstBuffers: %ld at EOS, %ld after teardown (of %ld pushed)\n",
+         eos_buffers, end_buffers, 2 * opt.frames);
+  if (end_buffers != 0) {
+    printf("soak: %s\n",
+           end_buffers < 0 ? "leaks tracer not active" : "GstBuffers leaked");
+    ok = false;
+  }
   printf("soak: %s\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }

@@ -2,12 +2,15 @@
 // buffers flow (each frame sees one whole configuration), 1000 state cycles
 // without memory growth, odd frames through poscomdetect (bounded results,
 // worst time printed), corrupted detection metas that must not give a wrong
-// pose (and the reason is counted), bad files naming file, field, problem.
+// pose (and the reason is counted), bad files naming file, field, problem
+// (poscomlocate also with the thesis coefficient file), detections of
+// another image size than the calibration's.
 #include "gst_fixture.h"
 
 #include "gst/poscom/poscom-bridge.h"
 #include "poscom/core/catalog.h"
 #include "poscom/detect/detector.h"
+#include "poscom/stereo/dlt_model.h"
 #include "poscom/stereo/locator.h"
 
 #include <atomic>
@@ -17,6 +20,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <unistd.h>
 
@@ -24,8 +28,21 @@ using namespace poscom::test;
 
 namespace {
 
+// Before any test calls gst_init: live_buffers() needs the leaks tracer.
+[[maybe_unused]] const bool kBufferTracer = (request_buffer_tracer(), true);
+
+// A hang guard, not a time limit under test. Instrumented code runs about
+// 10x slower (the stripe-texture frame of the odd frames: 19 s in release,
+// 212 s under ASan + UBSan), so sanitizer builds get the same factor as
+// .ci/run's --timeout-multiplier.
+#ifdef POSCOM_TEST_ASAN
+constexpr unsigned kHangFactor = 3;
+#else
+constexpr unsigned kHangFactor = 1;
+#endif
+
 struct Watchdog {
-  explicit Watchdog(unsigned seconds) { alarm(seconds); }
+  explicit Watchdog(unsigned seconds) { alarm(seconds * kHangFactor); }
   ~Watchdog() { alarm(0); }
 };
 
@@ -254,6 +271,9 @@ TEST(Hardening, ThousandStateCyclesWithoutGrowth) {
   Watchdog dog(600);
   gst_setup();
   const std::string calib = default_calibration();
+  // Buffers other tests of this program still hold (their harnesses).
+  const long baseline_buffers = live_buffers();
+  ASSERT_GE(baseline_buffers, 0) << "leaks tracer not active";
   const std::string desc =
       "videotestsrc num-buffers=2 pattern=black ! "
       "video/x-raw,format=GRAY8,width=64,height=48,framerate=30/1 ! "
@@ -276,6 +296,7 @@ TEST(Hardening, ThousandStateCyclesWithoutGrowth) {
   for (int i = 0; i < 50; ++i) // warm-up: pools, caches, registry
     cycle();
   const long start_kb = rss_kb();
+  const long start_buffers = live_buffers();
   const int cycles = 1000;
   for (int i = 0; i < cycles; ++i) {
     cycle();
@@ -283,15 +304,26 @@ TEST(Hardening, ThousandStateCyclesWithoutGrowth) {
       return;
   }
   const long end_kb = rss_kb();
+  const long end_buffers = live_buffers();
   GstBus *bus = gst_element_get_bus(p);
   EXPECT_EQ(bus_error(bus), "");
   gst_object_unref(bus);
   gst_object_unref(p);
-  printf("%d NULL->PLAYING->NULL cycles: RSS %ld kB -> %ld kB (%+ld kB)\n",
-         cycles, start_kb, end_kb, end_kb - start_kb);
+  const long freed_buffers = live_buffers();
+  printf("%d NULL->PLAYING->NULL cycles: RSS %ld kB -> %ld kB (%+ld kB); "
+         "live GstBuffers %ld before, %ld -> %ld, %ld once the pipeline is "
+         "freed\n",
+         cycles, start_kb, end_kb, end_kb - start_kb, baseline_buffers,
+         start_buffers, end_buffers, freed_buffers);
+  // In NULL no pool holds a buffer: any alive beyond the baseline leaked.
+  EXPECT_EQ(start_buffers, baseline_buffers);
+  EXPECT_EQ(end_buffers, baseline_buffers);
+  EXPECT_EQ(freed_buffers, baseline_buffers);
   // A leak of one 64x48 frame per cycle would be 3 MB; of one detector or
   // locator far more.
-  EXPECT_LT(end_kb - start_kb, 1024);
+  if (kRssMeansLeak) {
+    EXPECT_LT(end_kb - start_kb, 1024);
+  }
 }
 
 // ---------------------------------------------------------------------------
@@ -632,4 +664,169 @@ TEST(Hardening, BadFilesNameFileFieldAndProblem) {
                          " world-map=" + map);
   printf("poscomlocate truncated map: %s\n", e3.c_str());
   EXPECT_NE(e3.find(map), std::string::npos) << e3;
+}
+
+// ---------------------------------------------------------------------------
+// poscomlocate with a thesis coefficient file (appendix C layout)
+
+namespace {
+
+// The default rig as a thesis coefficient file: each camera's projection as
+// DLT parameters on normalised coordinates, lens terms zero.
+std::string thesis_file_of_default_rig() {
+  const auto rig = poscom::load_stereo_calibration(default_calibration());
+  poscom::DltStereo d;
+  d.image_width = rig->image_width();
+  d.image_height = rig->image_height();
+  d.world_offset_mm = {0, 0, 1000};
+  d.world_scale_mm = {500, 500, 500};
+  for (int v = 0; v < 2; ++v) {
+    poscom::DltCamera &c = d.cam[v];
+    c.pixel_offset_px = {0.5 * d.image_width, 0.5 * d.image_height};
+    c.pixel_scale_px = c.pixel_offset_px;
+    c.a = poscom::dlt_parameters(c.pixel_denormalisation().inverse() *
+                                 rig->projection_matrix(v) *
+                                 d.world_normalisation().inverse());
+  }
+  return poscom::thesis_coefficients_text(d);
+}
+
+// NULL -> READY -> PAUSED of a lone poscomlocate with this calibration:
+// "" when it succeeds, else the error message posted on the bus (none
+// posted is an error too).
+std::string locate_start_error(const std::string &calibration) {
+  gst_setup();
+  GstElement *e = gst_element_factory_make("poscomlocate", nullptr);
+  g_object_set(e, "calibration", calibration.c_str(), nullptr);
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  std::string err;
+  if (gst_element_set_state(e, GST_STATE_PAUSED) == GST_STATE_CHANGE_FAILURE) {
+    err = bus_error(bus);
+    if (err.empty())
+      err = "state change failed without an error message";
+  }
+  gst_element_set_state(e, GST_STATE_NULL);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(e);
+  return err;
+}
+
+// Text with row `row` (0-based line) replaced.
+std::string with_row(const std::string &text, int row, const std::string &to) {
+  std::istringstream in(text);
+  std::string line, out;
+  for (int i = 0; std::getline(in, line); ++i)
+    out += (i == row ? to : line) + "\n";
+  return out;
+}
+
+} // namespace
+
+TEST(Hardening, BadThesisCoefficientFileFailsLocateStart) {
+  Watchdog dog(120);
+  const std::string dir = temp_dir("harden-thesis");
+  const std::string good = thesis_file_of_default_rig();
+  const std::string good_path = dir + "/cmmcoefs.txt";
+  std::ofstream(good_path) << good;
+  // The good file starts, and the element's poses are the library's with
+  // the same file (not the truth: the rig has lens distortion, which this
+  // file's lens terms, all zero, do not model).
+  ASSERT_EQ(locate_start_error(good_path), "");
+  {
+    gst_setup();
+    GstElement *e = gst_element_factory_make("poscomlocate", nullptr);
+    g_object_set(e, "calibration", good_path.c_str(), "reference",
+                 "left-camera", nullptr);
+    GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+    const auto &img = default_pair().left.image;
+    gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
+    ASSERT_EQ(gst_harness_push(
+                  h, stereo_buffer(detections().left, detections().right, 0)),
+              GST_FLOW_OK);
+    GstBuffer *out = gst_harness_pull(h);
+    auto *m = gst_buffer_get_poscom_pose_meta(out);
+    ASSERT_NE(m, nullptr);
+    poscom::LocatorOptions lo;
+    lo.reference = "left-camera";
+    const poscom::Locator loc(poscom::load_stereo_calibration(good_path),
+                              poscom::Catalog::thesis_default(), lo);
+    const poscom::FramePoses lib =
+        loc.locate(detections().left, detections().right);
+    ASSERT_GE(lib.targets.size(), 1u);
+    ASSERT_EQ(m->n_poses, lib.targets.size());
+    for (guint k = 0; k < m->n_poses; ++k) {
+      EXPECT_EQ(m->poses[k].id, lib.targets[k].id);
+      for (int i = 0; i < 3; ++i)
+        EXPECT_EQ(m->poses[k].position_mm[i], lib.targets[k].position_mm()(i));
+    }
+    printf("thesis coefficient file: %u poses, as the library\n", m->n_poses);
+    gst_buffer_unref(out);
+    gst_harness_teardown(h);
+    gst_object_unref(e);
+  }
+  std::string zeros;
+  for (int i = 0; i < 11; ++i)
+    zeros += i ? " 0" : "0";
+  struct Case {
+    const char *name;
+    std::string text, problem;
+  };
+  const std::vector<Case> cases = {
+      {"truncated.txt", good.substr(0, good.size() / 2), "file ends"},
+      {"empty.txt", "", "row 0"},
+      {"nan.txt", with_row(good, 1, "nan" + zeros.substr(1)),
+       "row 1: 'nan' is not a finite number"},
+      {"inf.txt", with_row(good, 6, "1e999" + zeros.substr(1)),
+       "row 6: '1e999' is not a finite number"},
+      {"singular.txt", with_row(good, 1, zeros), "degenerate"},
+      {"zero_scale.txt", with_row(good, 4, "247 0"), "zero scale"},
+      {"extra.txt", good + "1 2 3\n", "unexpected data"},
+      {"huge_size.txt", with_row(good, 0, "1e12 1024 0 0 0 3"),
+       "image size out of range"},
+  };
+  for (const Case &c : cases) {
+    const std::string path = dir + "/" + c.name;
+    std::ofstream(path) << c.text;
+    const std::string err = locate_start_error(path);
+    printf("poscomlocate %s: %s\n", c.name, err.c_str());
+    EXPECT_NE(err.find(path), std::string::npos) << c.name << ": " << err;
+    EXPECT_NE(err.find(c.problem), std::string::npos) << c.name << ": " << err;
+  }
+}
+
+// Detections of 640x512 views against the 1280x1024 calibration: no pose,
+// the reason counted in the meta and in "rejected".
+TEST(Hardening, LocateImageSizeMismatchGivesNoPose) {
+  Watchdog dog(60);
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e);
+  auto l = poscom::gstbridge::to_c_targets(detections().left);
+  auto r = poscom::gstbridge::to_c_targets(detections().right);
+  ASSERT_FALSE(l.empty());
+  GstBuffer *buf = buffer_from_mat(default_pair().left.image, 0);
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, 640, 512, guint(l.size()),
+                             l.data()};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, 640, 512, guint(r.size()),
+                             r.data()};
+  gst_buffer_add_poscom_stereo_meta(buf, 0, &lv, &rv, 0, 0, 0, nullptr, 0,
+                                    FALSE);
+  ASSERT_EQ(gst_harness_push(h, buf), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->n_poses, 0u);
+  guint mismatch = 0;
+  for (guint k = 0; k < m->n_reasons; ++k)
+    if (strcmp(m->reasons[k].reason, "image-size-mismatch") == 0)
+      mismatch += m->reasons[k].count;
+  EXPECT_EQ(mismatch, 1u);
+  guint64 rejected = 0, located = 0;
+  g_object_get(e, "rejected", &rejected, "located", &located, nullptr);
+  EXPECT_EQ(rejected, 1u);
+  EXPECT_EQ(located, 0u);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
 }
