@@ -31,9 +31,8 @@ namespace {
 // Before any test calls gst_init: live_buffers() needs the leaks tracer.
 [[maybe_unused]] const bool kBufferTracer = (request_buffer_tracer(), true);
 
-// A hang guard, not a time limit under test. Instrumented code runs about
-// 10x slower (the stripe-texture frame of the odd frames: 19 s in release,
-// 212 s under ASan + UBSan), so sanitizer builds get the same factor as
+// A hang guard, not a time limit under test. Instrumented code runs
+// several times slower, so sanitizer builds get the same factor as
 // .ci/run's --timeout-multiplier.
 #ifdef POSCOM_TEST_ASAN
 constexpr unsigned kHangFactor = 3;
