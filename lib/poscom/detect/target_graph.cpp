@@ -131,15 +131,23 @@ bool same_quad(const StripeCandidate &x, const StripeCandidate &y) {
 // them up in an 8 px grid of centres instead of comparing all pairs.
 std::vector<StripeCandidate>
 unique_quads(const std::vector<StripeCandidate> &all) {
-  std::unordered_map<long long, std::vector<int>> grid;
-  auto cell = [](const StripeCandidate &c) {
+  std::unordered_map<unsigned long long, std::vector<int>> grid;
+  // Clamped before the cast: corners far outside the image (nearly
+  // parallel sides) must not overflow the conversion.
+  auto to_cell = [](double v) {
+    if (!std::isfinite(v))
+      return 0LL;
+    return static_cast<long long>(std::floor(std::clamp(v / 8, -1e9, 1e9)));
+  };
+  auto cell = [&](const StripeCandidate &c) {
     const Eigen::Vector2d m =
         0.25 * (c.corners[0] + c.corners[1] + c.corners[2] + c.corners[3]);
-    return std::make_pair(static_cast<long long>(std::floor(m.x() / 8)),
-                          static_cast<long long>(std::floor(m.y() / 8)));
+    return std::make_pair(to_cell(m.x()), to_cell(m.y()));
   };
+  // Unsigned: a left shift of a negative cell index is undefined (UBSan).
   auto key = [](long long x, long long y) {
-    return (x << 32) ^ (y & 0xffffffff);
+    return (static_cast<unsigned long long>(x) << 32) ^
+           (static_cast<unsigned long long>(y) & 0xffffffffULL);
   };
   std::vector<StripeCandidate> unique;
   for (const auto &c : all) {
