@@ -39,21 +39,40 @@ std::string read_text(const std::string &path) {
 std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
                                               const std::string &path);
 
-// OpenCV 4.6's YAML parser never returns on some files with text after a
-// document marker ("--- h: 1" or "---h: 1", then a line "K1:--"; found by
-// fuzz_calibration). OpenCV writes "---" alone on its line: refuse anything
-// but a comment after "---" / "..." before OpenCV sees the file.
+// OpenCV 4.6's YAML parser never returns on some malformed files (found by
+// fuzz_calibration): a first field that is indented (" s: 2", or after
+// the marker as in "--- h: 1"), then a less indented line with "--"
+// ("K1:--", "M--"). OpenCV writes "%YAML:1.0", then "---" alone on its
+// line, then the fields from column 1: a file that differs in these ways
+// is refused before OpenCV sees it.
 void check_yaml_markers(const std::string &text, const std::string &path) {
   std::istringstream in(text);
   std::string line;
+  int text_before = 0; // first line of text before the first marker
+  bool seen_marker = false, seen_field = false;
   for (int n = 1; std::getline(in, line); ++n) {
-    if (line.rfind("---", 0) != 0 && line.rfind("...", 0) != 0)
+    const auto first = line.find_first_not_of(" \t\r");
+    const bool marker = line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0;
+    if (!marker) {
+      const bool field = first != std::string::npos && line[first] != '#' &&
+                         line[first] != '%';
+      if (field && !seen_field && first != 0)
+        throw Error(path + ": line " + std::to_string(n) +
+                    ": the first field must start at the line start");
+      seen_field = seen_field || field;
+      if (!seen_marker && field && text_before == 0)
+        text_before = n;
       continue;
+    }
     const auto rest = line.find_first_not_of(" \t\r", 3);
     if (rest != std::string::npos && line[rest] != '#')
       throw Error(path + ": line " + std::to_string(n) + ": '" +
                   line.substr(0, 3) +
                   "' (YAML document marker) must stand alone on its line");
+    if (!seen_marker && text_before != 0)
+      throw Error(path + ": line " + std::to_string(text_before) +
+                  ": text before the '---' document marker");
+    seen_marker = true;
   }
 }
 
