@@ -79,6 +79,12 @@ void check_yaml_markers(const std::string &text, const std::string &path) {
 std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   // read_text: a clear error for a missing file before OpenCV's.
   const std::string text = read_text(path);
+  // OpenCV parses up to a NUL byte in places and past it in others (one more
+  // parser hang found by fuzz_calibration); a text format has none.
+  const auto nul = text.find('\0');
+  if (nul != std::string::npos)
+    throw Error(path + ": not a text file (NUL byte at offset " +
+                std::to_string(nul) + ")");
   const std::string ext = extension(path);
   if (ext == "yml" || ext == "yaml")
     check_yaml_markers(text, path);
