@@ -43,9 +43,6 @@ struct LinearImage {
   }
   // Axis-generic access: axis 0 walks a row (a = x, b = y), axis 1 a column
   // (a = y, b = x). The fine search is written once for both.
-  float at_ab(int axis, int a, int b) const {
-    return axis == 0 ? at(a, b) : at(b, a);
-  }
   int size_a(int axis) const { return axis == 0 ? width : height; }
   /// Address of pixel (a, b) and the byte step to (a + 1, b): profiles
   /// along either axis read through one pointer walk.
