@@ -22,10 +22,13 @@ foreach name, deps : fuzz_targets
     work = meson.current_build_dir() / name + '-corpus'
     artifacts = meson.current_build_dir() / name + '-artifacts'
     run_command('mkdir', '-p', work, artifacts, check : true)
+    # The detector's coverage map is large: libFuzzer's entropic schedule
+    # spent 62 % of its run updating feature frequencies (see run-long.sh).
+    extra = name == 'fuzz_detector' ? ['-entropic=0'] : []
     test(name + '-run', exe,
       args : ['-seed=1', '-runs=' + get_option('fuzz_runs').to_string(),
               '-max_len=20000', '-timeout=10', '-error_exitcode=1',
-              '-artifact_prefix=' + artifacts + '/', work, corpus],
+              '-artifact_prefix=' + artifacts + '/'] + extra + [work, corpus],
       env : test_env, suite : 'fuzz', timeout : 900)
   else
     exe = executable(name, [name + '.cpp', 'replay_main.cpp'], dependencies : deps)

@@ -22,6 +22,16 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 # The detector target takes width and height from its first bytes: here at
 # most 64x64 (POSCOM_FUZZ_MAX_SIDE), and its inputs at most one such image.
+# The detector target's coverage map is large (~28000 features): with
+# libFuzzer's entropic schedule, updating the feature frequencies took 62 %
+# of the run (perf) and held it at 120-200 inputs/s; without it, ~750/s.
+extra_flags() {
+  case "$1" in
+    fuzz_detector) echo -entropic=0 ;;
+    *) echo ;;
+  esac
+}
+
 max_len() {
   case "$1" in
     fuzz_detector) echo 4100 ;; # 4 header bytes + 64x64 pixels
@@ -47,7 +57,7 @@ for t in $TARGETS; do
   log="$out/$t.log"
   echo "== $t: $RUNS inputs (log $log)"
   start=$(date +%s)
-  POSCOM_FUZZ_MAX_SIDE=${POSCOM_FUZZ_MAX_SIDE:-64} nice -n "$NICE" "$exe" -runs="$RUNS" -max_len="$(max_len "$t")" \
+  POSCOM_FUZZ_MAX_SIDE=${POSCOM_FUZZ_MAX_SIDE:-64} nice -n "$NICE" "$exe" -runs="$RUNS" -max_len="$(max_len "$t")" $(extra_flags "$t") \
     -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -error_exitcode=1 \
     -artifact_prefix="$crashes/" "$corpus" "$seeds" >"$log" 2>&1
   rc=$?
