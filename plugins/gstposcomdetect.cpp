@@ -55,6 +55,7 @@ enum {
   PROP_FRAMES,
   PROP_TARGETS,
   PROP_REJECTIONS,
+  PROP_TRUNCATED_FRAMES,
   PROP_LAST_DETECT_MS,
 };
 
@@ -209,6 +210,9 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
   case PROP_REJECTIONS:
     g_value_set_uint64(value, self->rejections);
     break;
+  case PROP_TRUNCATED_FRAMES:
+    g_value_set_uint64(value, self->truncated_frames);
+    break;
   case PROP_LAST_DETECT_MS:
     g_value_set_double(value, self->last_detect_ms);
     break;
@@ -227,6 +231,7 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
     GST_OBJECT_LOCK(self);
     self->state->detector = std::move(det);
     self->frames = self->targets = self->rejections = 0;
+    self->truncated_frames = 0;
     GST_OBJECT_UNLOCK(self);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
@@ -315,19 +320,31 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   attach_roi_metas(buf, targets);
   const int rejected =
       std::accumulate(stats.rejections.begin(), stats.rejections.end(), 0);
+  const bool truncated = stats.graph_truncated || stats.hypotheses_truncated;
   GST_LOG_OBJECT(self,
                  "frame %" G_GUINT64_FORMAT ": %zu targets, %d rejected, "
-                 "%.2f ms",
-                 frame_no, targets.size(), rejected, stats.total_ms);
+                 "%.2f ms%s",
+                 frame_no, targets.size(), rejected, stats.total_ms,
+                 truncated ? ", truncated" : "");
+  if (truncated)
+    GST_DEBUG_OBJECT(self,
+                     "frame %" G_GUINT64_FORMAT
+                     " hit a work bound (%s%s%s): its result may be incomplete",
+                     frame_no, stats.graph_truncated ? "max graph tests" : "",
+                     stats.graph_truncated && stats.hypotheses_truncated ? ", "
+                                                                         : "",
+                     stats.hypotheses_truncated ? "max hypotheses" : "");
   GST_OBJECT_LOCK(self);
   self->frames++;
   self->targets += targets.size();
   self->rejections += guint64(rejected);
+  self->truncated_frames += truncated;
   self->last_detect_ms = stats.total_ms;
   GST_OBJECT_UNLOCK(self);
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
-    gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), nullptr);
+    gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",
+                      G_TYPE_BOOLEAN, gboolean(truncated), nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
@@ -369,6 +386,7 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->min_gradient = DEFAULT_MIN_GRADIENT;
   self->post_messages = DEFAULT_POST_MESSAGES;
   self->frames = self->targets = self->rejections = 0;
+  self->truncated_frames = 0;
   self->last_detect_ms = 0.0;
   self->state = new GstPoscomDetectState();
   gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), TRUE);
@@ -439,7 +457,7 @@ static void install_properties(GObjectClass *oc) {
       oc, PROP_POST_MESSAGES,
       g_param_spec_boolean("post-messages", "Post messages",
                            "Post a poscom-detections element "
-                           "message per frame",
+                           "message per frame (with pts and truncated)",
                            DEFAULT_POST_MESSAGES, rw));
   g_object_class_install_property(oc, PROP_FRAMES,
                                   g_param_spec_uint64("frames", "Frames",
@@ -454,6 +472,13 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_uint64("rejections", "Rejections",
                           "Target hypotheses rejected over all "
                           "frames",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_TRUNCATED_FRAMES,
+      g_param_spec_uint64("truncated-frames", "Truncated frames",
+                          "Frames whose detection hit a work bound (max graph "
+                          "tests or hypotheses); their results may be "
+                          "incomplete, never wrong",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
       oc, PROP_LAST_DETECT_MS,

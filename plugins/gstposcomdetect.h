@@ -30,6 +30,7 @@ struct _GstPoscomDetect {
   guint64 frames;
   guint64 targets;
   guint64 rejections;
+  guint64 truncated_frames;
   gdouble last_detect_ms;
 
   /* C++ state (detector), created in init, deleted in finalize */

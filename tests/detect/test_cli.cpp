@@ -1,5 +1,6 @@
-// tools/poscom-detect: one contract JSON line per image, errors to stderr
-// with exit code 2.
+// tools/poscom-detect: one contract JSON line per image, errors to stderr;
+// exit code 1 for an image or catalog that cannot be used, 2 for a bad
+// option (poscom/core/cli_args.h).
 #include "detect_scenes.h"
 #include "test_env.h"
 
@@ -74,22 +75,67 @@ TEST(Cli, JsonLinePerImage) {
   EXPECT_EQ(docs[1]["targets"].size(), 0u);
 }
 
-TEST(Cli, ErrorsGoToStderrWithCode2) {
+// A file that cannot be used: exit 1, a message naming it; the other images
+// are still processed.
+TEST(Cli, UnreadableFilesGiveCode1) {
   ASSERT_TRUE(have_build_dir()) << "run through meson test";
   CliRun r = run("/nonexistent/nothing.png");
-  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/nothing.png: cannot open image file"),
             std::string::npos)
       << r.err;
   EXPECT_TRUE(r.out.empty());
-  r = run("--gamma abc x.png");
+  const std::string garbage = build_dir() + "/tests/detect/cli_garbage.png";
+  { std::ofstream(garbage) << "not an image"; }
+  const std::string empty = build_dir() + "/tests/detect/cli_empty.png";
+  ASSERT_TRUE(cv::imwrite(empty, cv::Mat(64, 64, CV_8UC1, cv::Scalar(40))));
+  r = run(garbage + " /nonexistent/nothing.png " + empty);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(garbage + ": not a readable image"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/nothing.png"), std::string::npos) << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  std::vector<nlohmann::json> docs;
+  while (std::getline(lines, line))
+    docs.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(docs.size(), 1u) << r.out;
+  EXPECT_EQ(docs[0]["frame"], 2);
+  r = run("--catalog /nonexistent/cat.json " + empty);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/cat.json: cannot open catalog file"),
+            std::string::npos)
+      << r.err;
+}
+
+// A bad option or value: exit 2, a message naming the option, checked
+// before any file is read (so also next to a missing image).
+TEST(Cli, BadOptionsGiveCode2) {
+  ASSERT_TRUE(have_build_dir()) << "run through meson test";
+  CliRun r = run("--gamma abc x.png");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("--gamma: not a number"), std::string::npos) << r.err;
-  r = run("--catalog /nonexistent/cat.json x.png");
+  EXPECT_NE(r.err.find("--gamma: 'abc' is not a number"), std::string::npos)
+      << r.err;
+  r = run("--frobnicate /nonexistent/nothing.png");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("cannot open catalog file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--frobnicate: unknown option"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("nothing.png"), std::string::npos) << r.err;
+  r = run("/nonexistent/nothing.png --white");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--white: needs a value"), std::string::npos) << r.err;
+  r = run("--gamma 0 /nonexistent/nothing.png");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("response.gamma"), std::string::npos) << r.err;
+  r = run("--black 100 --white 50 --catalog /nonexistent/cat.json x.png");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("white_level_dn"), std::string::npos) << r.err;
   r = run("");
   EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("usage:"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  r = run("--help");
+  EXPECT_EQ(r.code, 0);
 }
 
 } // namespace

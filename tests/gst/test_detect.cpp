@@ -242,6 +242,80 @@ TEST(Detect, MessagesAndStatistics) {
   gst_object_unref(e);
 }
 
+namespace {
+
+// Blinds or a grille: every edge a plausible stripe side
+// (tests/detect/test_bad_input.cpp), so the detector stops at its work
+// bounds.
+cv::Mat stripe_texture(int w, int h) {
+  cv::Mat m(h, w, CV_8UC1);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      m.at<uchar>(y, x) = ((x / 6 + y / 40) % 2) ? 230 : 20;
+  return m;
+}
+
+} // namespace
+
+// truncated-frames counts the frames that hit a work bound, the posted
+// message flags them, and READY->PAUSED resets the counter.
+TEST(Detect, TruncatedFramesCounted) {
+  gst_setup();
+  GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  g_object_set(e, "post-messages", TRUE, nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_harness_set_src_caps_str(h, gray_caps(width(), height()).c_str());
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  auto truncated_frames = [e] {
+    guint64 n = G_MAXUINT64;
+    g_object_get(e, "truncated-frames", &n, nullptr);
+    return n;
+  };
+  auto message_truncated = [bus] {
+    GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT);
+    EXPECT_NE(msg, nullptr);
+    gboolean t = -1;
+    if (msg) {
+      EXPECT_TRUE(gst_structure_get_boolean(gst_message_get_structure(msg),
+                                            "truncated", &t));
+      gst_message_unref(msg);
+    }
+    return t;
+  };
+  EXPECT_EQ(truncated_frames(), 0u);
+  GstBuffer *out = nullptr;
+  GstPoscomDetectionMeta *m = push_pull(h, &out); // the rendered cell
+  ASSERT_NE(m, nullptr);
+  EXPECT_GT(m->detections.n_targets, 0u);
+  gst_buffer_unref(out);
+  EXPECT_EQ(truncated_frames(), 0u);
+  EXPECT_EQ(message_truncated(), FALSE);
+  ASSERT_EQ(gst_harness_push(
+                h, buffer_from_mat(stripe_texture(width(), height()), 1)),
+            GST_FLOW_OK);
+  out = gst_harness_pull(h);
+  ASSERT_NE(out, nullptr);
+  gst_buffer_unref(out);
+  EXPECT_EQ(truncated_frames(), 1u);
+  EXPECT_EQ(message_truncated(), TRUE);
+  m = push_pull(h, &out); // a normal frame again: counted, not truncated
+  ASSERT_NE(m, nullptr);
+  gst_buffer_unref(out);
+  EXPECT_EQ(truncated_frames(), 1u);
+  EXPECT_EQ(message_truncated(), FALSE);
+  guint64 frames = 0;
+  g_object_get(e, "frames", &frames, nullptr);
+  EXPECT_EQ(frames, 3u);
+  gst_element_set_state(e, GST_STATE_READY);
+  gst_element_set_state(e, GST_STATE_PAUSED);
+  EXPECT_EQ(truncated_frames(), 0u);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
 // A catalog set while playing applies from the next frame on.
 TEST(Detect, CatalogChangeWhilePlaying) {
   const std::string dir = temp_dir("detect-catalog");
