@@ -7,7 +7,10 @@
 #include "poscom/core/catalog.h"
 #include "poscom/detect/detector.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <vector>
 
 using namespace poscom::test;
 
@@ -74,28 +77,54 @@ double pairs_per_second(int n_pairs, const char *mode) {
   return double(pairs) / dt;
 }
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Median single-frame time of the detector on the left view.
 double detector_ms() {
   const poscom::Detector det(poscom::Catalog::thesis_default());
   const cv::Mat &img = default_pair().left.image;
   det.detect(img); // warm caches
-  const int n = 20;
-  const auto t0 = Clock::now();
-  for (int i = 0; i < n; ++i)
+  std::vector<double> ms;
+  for (int i = 0; i < 50; ++i) {
+    const auto t0 = Clock::now();
     det.detect(img);
-  return 1000.0 * seconds_since(t0) / n;
+    ms.push_back(1000.0 * seconds_since(t0));
+  }
+  return median(ms);
 }
 
 } // namespace
 
-int main() {
+// bench_pipeline [PAIRS [RUNS]]: each mode RUNS times (interleaved, so load
+// changes hit both alike), PAIRS pairs per run; prints every run and the
+// median. The machine is shared: quote the median.
+int main(int argc, char **argv) {
   gst_setup();
+  const int n = argc > 1 ? std::max(10, std::atoi(argv[1])) : 400;
+  const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   const double ms = detector_ms();
-  const int n = 200;
-  const double left = pairs_per_second(n, "left");
-  const double sbs = pairs_per_second(n, "side-by-side");
-  std::printf("detector single frame (1280x1024, default cell): %.2f ms\n", ms);
-  std::printf("chain, mode=left:         %.1f pairs/s (%d pairs)\n", left, n);
-  std::printf("chain, mode=side-by-side: %.1f pairs/s (%d pairs)\n", sbs, n);
-  std::printf("target >= 300 pairs/s: %s\n", left >= 300 ? "met" : "MISSED");
+  std::vector<double> left, sbs;
+  for (int r = 0; r < runs; ++r) {
+    left.push_back(pairs_per_second(n, "left"));
+    sbs.push_back(pairs_per_second(n, "side-by-side"));
+  }
+  auto show = [](const char *name, const std::vector<double> &v) {
+    std::printf("chain, mode=%-13s median %.1f pairs/s  (runs:", name,
+                median(v));
+    for (double x : v)
+      std::printf(" %.0f", x);
+    std::printf(")\n");
+  };
+  std::printf("detector single frame (1280x1024, default cell): median "
+              "%.2f ms\n",
+              ms);
+  std::printf("%d pairs per run, %d runs per mode\n", n, runs);
+  show("left", left);
+  show("side-by-side", sbs);
+  std::printf("target >= 300 pairs/s (mode=left, median): %s\n",
+              median(left) >= 300 ? "met" : "MISSED");
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "poscom/detect/coarse_search.h"
 
+#include "poscom/detect/simd.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -24,7 +26,9 @@ float side_range(const float *v, int i) {
 // positions whose gradient, side contrast and side ratio could be a
 // target's. On a plain or noisy background the ratio test alone rejects
 // almost every pixel, so the gradient-maximum and flatness tests of the
-// second pass run on a few positions only.
+// second pass run on a few positions only. Built for AVX2 as well (chosen at
+// load time): the same flags, twice as many per instruction.
+POSCOM_SIMD_CLONES
 void flag_candidates(const float *v, int n, const ScanLimits &lim, float *grad,
                      uint8_t *cand) {
   for (int i = 1; i + 1 < n; ++i)

@@ -1,5 +1,7 @@
 #include "poscom/detect/fine_search.h"
 
+#include "poscom/detect/order_statistic.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -106,9 +108,8 @@ float window_median(const std::vector<Profile> &prof, int lo, int hi,
   scratch.clear();
   for (int j = lo; j <= hi; ++j)
     scratch.push_back(right ? prof[j].right : prof[j].left);
-  const auto mid = scratch.begin() + scratch.size() / 2;
-  std::nth_element(scratch.begin(), mid, scratch.end());
-  return *mid;
+  const int n = static_cast<int>(scratch.size());
+  return kth_smallest(scratch.data(), n, n / 2);
 }
 
 // Spacing of the profiles at which the window medians are taken; levels in
@@ -305,9 +306,8 @@ bool finish_segment(const DetectorOptions &o, EdgeSegment &seg) {
     seg.t_min = std::min(seg.t_min, t);
     seg.t_max = std::max(seg.t_max, t);
   }
-  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2,
-                   ratios.end());
-  seg.ratio = ratios[ratios.size() / 2];
+  const int n_ratios = static_cast<int>(ratios.size());
+  seg.ratio = kth_smallest(ratios.data(), n_ratios, n_ratios / 2);
   return true;
 }
 

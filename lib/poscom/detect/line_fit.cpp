@@ -1,5 +1,7 @@
 #include "poscom/detect/line_fit.h"
 
+#include "poscom/detect/order_statistic.h"
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -54,13 +56,15 @@ std::optional<Line2> fit_line_robust(const std::vector<Eigen::Vector2d> &pts,
   std::vector<char> mask(pts.size(), 1);
   std::optional<Line2> line = fit_masked(pts, mask);
   std::vector<double> res(pts.size());
+  std::vector<float> scratch;
   for (int it = 0; line && it < o.iterations; ++it) {
     for (size_t i = 0; i < pts.size(); ++i)
       res[i] = std::abs(line->distance(pts[i]));
-    std::vector<double> sorted = res;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2,
-                     sorted.end());
-    const double sigma = 1.4826 * sorted[sorted.size() / 2];
+    // The median in float: it only sets the outlier limit, and the float
+    // selection is several times faster (order_statistic.h).
+    scratch.assign(res.begin(), res.end());
+    const int n = static_cast<int>(scratch.size());
+    const double sigma = 1.4826 * kth_smallest(scratch.data(), n, n / 2);
     const double limit = std::max(o.k_sigma * sigma, o.floor_px);
     bool changed = false;
     for (size_t i = 0; i < pts.size(); ++i) {

@@ -7,6 +7,7 @@ poscom_detect_sources = files(
   'homography.cpp',
   'identification.cpp',
   'line_fit.cpp',
+  'order_statistic.cpp',
   'target_graph.cpp',
   'verification.cpp',
 )

@@ -1,0 +1,11 @@
+// Portable builds target baseline x86-64 (SSE2). A few hot loops also get
+// an AVX2 clone, picked at load time by the CPU (GCC/clang target_clones).
+// The clones give the same IEEE results: no FMA contraction. Not under the
+// sanitizers, whose run-time starts after the ifunc resolvers.
+#pragma once
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
+#define POSCOM_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define POSCOM_SIMD_CLONES
+#endif
