@@ -272,6 +272,28 @@ int trace_edge(const LinearImage &img, const EdgeSeed &seed,
   return added;
 }
 
+bool measure_edge_point(const LinearImage &img, int axis, double a_pred, int b,
+                        double slope, const DetectorOptions &o, EdgePoint &e,
+                        bool &rising) {
+  Profile p;
+  if (!measure(img, axis, a_pred, b, slope, o, p))
+    return false;
+  e.px = axis == 0 ? Eigen::Vector2d(p.a, b) : Eigen::Vector2d(b, p.a);
+  e.fit = e.px;
+  if (o.camera) {
+    const auto xn = o.camera->pixel_to_normalized(e.px);
+    if (!xn)
+      return false;
+    e.fit = o.camera->normalized_to_ideal_pixel(*xn);
+  }
+  e.dark = std::min(p.left, p.right);
+  e.bright = std::max(p.left, p.right);
+  e.ratio = ratio_of(p.left, p.right);
+  e.window_half_px = static_cast<float>(p.half + 2);
+  rising = p.right > p.left;
+  return true;
+}
+
 } // namespace poscom
 
 namespace poscom {

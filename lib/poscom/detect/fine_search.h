@@ -92,4 +92,14 @@ std::vector<std::pair<int, int>>
 straight_runs(const std::vector<Eigen::Vector2d> &pts, double tolerance_px,
               double relative, int corner_skip);
 
+/// One edge point on the profile across an edge at scan position b (axis
+/// 0: along row y = b; axis 1: along column x = b), for an edge of slope
+/// da/db expected near a_pred: the fine search's measurement for a single
+/// profile (its own side levels, no smoothing along the edge). `rising`:
+/// brighter toward +a. False when the window leaves the image, has too
+/// little contrast, is saturated, or the edge is not inside it.
+bool measure_edge_point(const LinearImage &img, int axis, double a_pred, int b,
+                        double slope, const DetectorOptions &options,
+                        EdgePoint &out, bool &rising);
+
 } // namespace poscom

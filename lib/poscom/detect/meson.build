@@ -4,6 +4,7 @@ poscom_detect_sources = files(
   'coarse_search.cpp',
   'detector.cpp',
   'fine_search.cpp',
+  'guided_search.cpp',
   'homography.cpp',
   'identification.cpp',
   'line_fit.cpp',

@@ -13,7 +13,7 @@
 
 namespace poscom {
 
-constexpr int kRankCountMax = 256;
+constexpr int kRankCountMax = 64;
 
 /// The k-th smallest (0-based) of v[0 .. n): 0 <= k < n. v may be
 /// reordered. NaNs make the result unspecified, as with nth_element.

@@ -1,6 +1,7 @@
 #include "poscom/detect/verification.h"
 
 #include "poscom/detect/fit_coordinates.h"
+#include "poscom/detect/guided_search.h"
 #include "poscom/detect/homography.h"
 
 #include <algorithm>
@@ -32,18 +33,44 @@ struct Support {
   double covered_px = 0, usable_px = 0;
 };
 
-// Edge points of all segments near one model part A->B with normal n.
+// A part whose traced support covers less than this fraction of its usable
+// length is measured by the guided search instead (guided_search.h).
+constexpr double kGuidedBelowCoverage = 0.5;
+
+// Adds p to the support of part A->B when it is within tol of the line and
+// its profile window stays clear of the crossing edges' blur.
+void add_if_on_part(const EdgePoint &p, const Eigen::Vector2d &A,
+                    const Eigen::Vector2d &u, const Eigen::Vector2d &n,
+                    double len, double tol, double margin, int axis,
+                    Support &s) {
+  if (std::abs(n.dot(p.fit - A)) > tol)
+    return;
+  const Eigen::Vector2d e_a =
+      axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
+  const double t = u.dot(p.fit - A), w = p.window_half_px * std::abs(e_a.dot(u));
+  if (t - w < margin || len - t - w < margin)
+    return;
+  s.pts.push_back(p.fit);
+  s.ratios.push_back(p.ratio);
+  s.covered_px += 1.0 / std::max(0.3, std::abs(e_a.dot(n)));
+}
+
+// Edge points of all segments near one model part A->B with normal n; the
+// guided search where they cover too little of it.
 void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
                  const Eigen::Vector2d &n, float ratio, double tol,
                  const std::vector<const EdgeSegment *> &segs,
-                 const DetectorOptions &o, Support &s) {
+                 const LinearImage &img, const DetectorOptions &o, Support &s) {
   const double len = (B - A).norm();
   const Eigen::Vector2d u = (B - A) / len;
   const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
   const double margin = o.edge_halfwidth_px + 0.5;
-  s.usable_px += std::max(
+  const double usable = std::max(
       1.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
                                    std::min(std::abs(u.x()), std::abs(u.y()))));
+  s.usable_px += usable;
+  const size_t n_before = s.pts.size();
+  const double covered_before = s.covered_px;
   for (const EdgeSegment *segp : segs) {
     const EdgeSegment &seg = *segp;
     if (seg.line.normal.dot(n) < cos_par ||
@@ -57,22 +84,21 @@ void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
     const double t0 = u.dot(e0 - A), t1 = u.dot(e1 - A);
     if (std::max(t0, t1) < 0 || std::min(t0, t1) > len)
       continue;
-    const Eigen::Vector2d e_a =
-        seg.axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
-    const double w_along = std::abs(e_a.dot(u));
-    const double step = 1.0 / std::max(0.3, std::abs(e_a.dot(n)));
-    for (const EdgePoint &p : seg.points) {
-      if (std::abs(n.dot(p.fit - A)) > tol)
-        continue;
-      // The profile window must stay clear of the crossing edge's blur.
-      const double t = u.dot(p.fit - A), w = p.window_half_px * w_along;
-      if (t - w < margin || len - t - w < margin)
-        continue;
-      s.pts.push_back(p.fit);
-      s.ratios.push_back(p.ratio);
-      s.covered_px += step;
-    }
+    for (const EdgePoint &p : seg.points)
+      add_if_on_part(p, A, u, n, len, tol, margin, seg.axis, s);
   }
+  if (s.covered_px - covered_before >= kGuidedBelowCoverage * usable)
+    return;
+  // Too little traced: measure the whole part instead.
+  s.pts.resize(n_before);
+  s.ratios.resize(n_before);
+  s.covered_px = covered_before;
+  thread_local std::vector<EdgePoint> guided;
+  guided.clear();
+  guided_edge_points(img, A, B, n, ratio, tol, o, guided);
+  const int axis = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
+  for (const EdgePoint &p : guided)
+    add_if_on_part(p, A, u, n, len, tol, margin, axis, s);
 }
 
 Eigen::Vector2d image_normal(const Eigen::Matrix3d &H, const ModelLine &ml,
@@ -97,7 +123,8 @@ struct LineFits {
 
 bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
                  double tol, const std::vector<const EdgeSegment *> &segs,
-                 const DetectorOptions &o, LineFits &out) {
+                 const LinearImage &img, const DetectorOptions &o,
+                 LineFits &out) {
   const auto v = g.vertices_2d_mm();
   out = LineFits{};
   for (int l = 0; l < 6; ++l) {
@@ -109,8 +136,8 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
                             B = apply_homography(H, Q);
       if (!A.allFinite() || !B.allFinite() || (B - A).norm() < 2)
         return false;
-      gather_part(A, B, image_normal(H, ml, P, Q, A, B), ratio, tol, segs, o,
-                  s);
+      gather_part(A, B, image_normal(H, ml, P, Q, A, B), ratio, tol, segs, img,
+                  o, s);
     }
     const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
     out.min_coverage = std::min(out.min_coverage, coverage);
@@ -288,7 +315,7 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   for (double tol :
        {std::max(3.0, 4 * o.support_distance_px),
         std::max(1.5, 2 * o.support_distance_px), o.support_distance_px}) {
-    if (!refit_lines(H, g, hyp.ratio, tol, near, o, fits)) {
+    if (!refit_lines(H, g, hyp.ratio, tol, near, img, o, fits)) {
       why = DetectorRejection::kMissingEdge;
       return std::nullopt;
     }
