@@ -30,10 +30,13 @@ Scene heavy_frame(std::mt19937_64 &rng, uint64_t seed) {
     const double gy = (cy - 1.5) * 0.16 + 0.01 * (u(rng) - 0.5);
     // Card at 0.37: gain 2.0 x 1.3 stays below full scale (a saturated
     // surround has no ratio); gain 0.3 x 0.7 puts it at ~20 DN.
+    // One draw per statement: argument evaluation order is unspecified
+    // (gcc and clang differ) and both must render the same seeded set.
+    const double axis_deg = 360 * u(rng), tilt_deg = 60 * u(rng),
+                 inplane_deg = 360 * u(rng);
     s.targets.push_back(make_target(
         cat.entries()[k % 7],
-        card_pose({gx * z, gy * z, z}, 360 * u(rng), 60 * u(rng), 360 * u(rng)),
-        0.37));
+        card_pose({gx * z, gy * z, z}, inplane_deg, tilt_deg, axis_deg), 0.37));
   }
   RenderConditions &c = s.conditions;
   c.lighting_gain = 0.3 + 1.7 * u(rng);
@@ -94,13 +97,11 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
          "vertex > 0.5 px off\n",
          instances, found, 100 * rate, wrong, extra, worst_px, coarse_fit);
   EXPECT_GE(instances, 2000);
-  // MISS (reported): the brief asks >= 99.5 %; reached 99.05 % on this
-  // seeded set with gcc -O3, 98.81 % with clang + ASan (floating-point
-  // differences move targets that sit on a threshold), 96.9 % before
-  // traces were split at corners. The misses:
-  // 60 deg tilts whose stripes are 8-16 px wide in the image, and the
-  // dimmest id 14 cards at gain 0.3-0.4. Wrong ids and false targets: 0.
-  EXPECT_GE(rate, 0.985);
+  // 99.57 % on this seeded set (9 of 2100 missed: five strong tilts whose
+  // stripes are 8-13 px wide in the image, three cards at gain 0.33-0.35,
+  // one foreshortened to 25 x 42 px); 99.05 % before the guided search
+  // measured the short sides of thin stripes.
+  EXPECT_GE(rate, 0.995);
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(extra, 0);
 }

@@ -6,6 +6,7 @@
 
 #include "poscom/render/scene.h"
 
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <gst/check/gstharness.h>
@@ -15,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <string>
+#include <unistd.h>
 
 #if defined(__SANITIZE_ADDRESS__)
 #define POSCOM_TEST_ASAN 1
@@ -69,10 +71,16 @@ inline const RenderedPair &default_pair() {
   return pair;
 }
 
-/// A fresh folder under the build tree for one test's files.
+/// A fresh folder for one test's files: under the build tree when run by
+/// meson (POSCOM_BUILD_DIR), else under the system temp folder, never in
+/// the working directory (the benchmark and soak are run by hand too).
 inline std::string temp_dir(const std::string &name) {
-  const std::filesystem::path d =
-      std::filesystem::path(build_dir()) / "tests" / "gst-tmp" / name;
+  const char *build = std::getenv("POSCOM_BUILD_DIR");
+  const std::filesystem::path root =
+      build && *build ? std::filesystem::path(build) / "tests" / "gst-tmp"
+                      : std::filesystem::temp_directory_path() /
+                            ("poscom-gst-" + std::to_string(getpid()));
+  const std::filesystem::path d = root / name;
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d.string();

@@ -35,8 +35,8 @@ int strongest_step(const LinearImage &img, int axis, int b, int lo, int hi,
 
 void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
                         const Eigen::Vector2d &B, const Eigen::Vector2d &n,
-                        float ratio, double search_px,
-                        const DetectorOptions &o, std::vector<EdgePoint> &out) {
+                        float ratio, double search_px, const DetectorOptions &o,
+                        std::vector<EdgePoint> &out) {
   // Profiles run along the image axis closest to the normal, as in the
   // fine search; lens distortion bends a short part by far less than the
   // search distance, so the raw end points give the raw line.
@@ -45,8 +45,10 @@ void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
     return;
   const int axis = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
   const bool rising = (axis == 0 ? n.x() : n.y()) > 0;
-  const double aA = axis == 0 ? rA.x() : rA.y(), bA = axis == 0 ? rA.y() : rA.x();
-  const double aB = axis == 0 ? rB.x() : rB.y(), bB = axis == 0 ? rB.y() : rB.x();
+  const double aA = axis == 0 ? rA.x() : rA.y(),
+               bA = axis == 0 ? rA.y() : rA.x();
+  const double aB = axis == 0 ? rB.x() : rB.y(),
+               bB = axis == 0 ? rB.y() : rB.x();
   if (std::abs(bB - bA) < 1)
     return;
   const double slope = (aB - aA) / (bB - bA);
@@ -56,10 +58,9 @@ void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
   const int b1 = static_cast<int>(std::floor(std::max(bA, bB)));
   for (int b = b0; b <= b1; ++b) {
     const double a_line = aA + slope * (b - bA);
-    const int c = strongest_step(img, axis, b,
-                                 static_cast<int>(std::floor(a_line - reach)),
-                                 static_cast<int>(std::ceil(a_line + reach)),
-                                 rising, o.min_gradient);
+    const int c = strongest_step(
+        img, axis, b, static_cast<int>(std::floor(a_line - reach)),
+        static_cast<int>(std::ceil(a_line + reach)), rising, o.min_gradient);
     if (c < 0)
       continue;
     EdgePoint e;

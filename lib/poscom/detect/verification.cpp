@@ -37,55 +37,83 @@ struct Support {
 // length is measured by the guided search instead (guided_search.h).
 constexpr double kGuidedBelowCoverage = 0.5;
 
-// Adds p to the support of part A->B when it is within tol of the line and
+// One part A->B of a model line in the image: its normal (dark -> bright)
+// and the directions of the edges that cross it at A and at B.
+struct Part {
+  Eigen::Vector2d A, B, u, n, cross_a, cross_b;
+  double len = 0;
+};
+
+// Distance along the part from an end beyond which a profile of half
+// window w along e_a is used. Its samples come closer to the edge v that
+// crosses there by w |e_a x v|, and a point t along the part lies t |u x v|
+// from it: the exact clearance. For a rectangle seen square on that is
+// margin + w |e_a . u|, the rule the traced points always had; a sheared
+// stripe (strong tilt) keeps that rule, which tested better than the exact
+// one there (only the window's dark-side half matters), and a thin stripe
+// whose profiles run along its long sides gets the exact one, which lets
+// its short sides keep their few points.
+double end_clearance(const Part &q, const Eigen::Vector2d &v,
+                     const Eigen::Vector2d &e_a, double w, double margin) {
+  const auto cross = [](const Eigen::Vector2d &a, const Eigen::Vector2d &b) {
+    return std::abs(a.x() * b.y() - a.y() * b.x());
+  };
+  const double square = margin + w * std::abs(e_a.dot(q.u));
+  const double exact =
+      (margin + w * cross(e_a, v)) / std::max(0.2, cross(q.u, v));
+  return std::min(square, exact);
+}
+
+// Adds p to the support of the part when it is within tol of the line and
 // its profile window stays clear of the crossing edges' blur.
-void add_if_on_part(const EdgePoint &p, const Eigen::Vector2d &A,
-                    const Eigen::Vector2d &u, const Eigen::Vector2d &n,
-                    double len, double tol, double margin, int axis,
-                    Support &s) {
-  if (std::abs(n.dot(p.fit - A)) > tol)
+void add_if_on_part(const EdgePoint &p, const Part &q, double tol,
+                    double margin, int axis, Support &s) {
+  if (std::abs(q.n.dot(p.fit - q.A)) > tol)
     return;
   const Eigen::Vector2d e_a =
       axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
-  const double t = u.dot(p.fit - A), w = p.window_half_px * std::abs(e_a.dot(u));
-  if (t - w < margin || len - t - w < margin)
+  const double t = q.u.dot(p.fit - q.A);
+  if (t < end_clearance(q, q.cross_a, e_a, p.window_half_px, margin) ||
+      q.len - t < end_clearance(q, q.cross_b, e_a, p.window_half_px, margin))
     return;
   s.pts.push_back(p.fit);
   s.ratios.push_back(p.ratio);
-  s.covered_px += 1.0 / std::max(0.3, std::abs(e_a.dot(n)));
+  s.covered_px += 1.0 / std::max(0.3, std::abs(e_a.dot(q.n)));
 }
 
-// Edge points of all segments near one model part A->B with normal n; the
-// guided search where they cover too little of it.
-void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
-                 const Eigen::Vector2d &n, float ratio, double tol,
+// Edge points of all segments near one model part; the guided search where
+// they cover too little of it.
+void gather_part(const Part &q, float ratio, double tol,
                  const std::vector<const EdgeSegment *> &segs,
                  const LinearImage &img, const DetectorOptions &o, Support &s) {
-  const double len = (B - A).norm();
-  const Eigen::Vector2d u = (B - A) / len;
   const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
   const double margin = o.edge_halfwidth_px + 0.5;
+  // Usable length for a typical profile window along the nearest axis.
+  const int near_axis = std::abs(q.n.x()) >= std::abs(q.n.y()) ? 0 : 1;
+  const Eigen::Vector2d e_near =
+      near_axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
+  const double w_typical = o.edge_halfwidth_px + 3;
   const double usable = std::max(
-      1.0, len - 2 * (margin + (o.edge_halfwidth_px + 3) *
-                                   std::min(std::abs(u.x()), std::abs(u.y()))));
+      1.0, q.len - end_clearance(q, q.cross_a, e_near, w_typical, margin) -
+               end_clearance(q, q.cross_b, e_near, w_typical, margin));
   s.usable_px += usable;
   const size_t n_before = s.pts.size();
   const double covered_before = s.covered_px;
   for (const EdgeSegment *segp : segs) {
     const EdgeSegment &seg = *segp;
-    if (seg.line.normal.dot(n) < cos_par ||
+    if (seg.line.normal.dot(q.n) < cos_par ||
         std::abs(seg.ratio - ratio) > o.trace_ratio_tolerance)
       continue;
     const Eigen::Vector2d e0 = seg.line.point + seg.t_min * seg.line.dir,
                           e1 = seg.line.point + seg.t_max * seg.line.dir;
-    const double d0 = n.dot(e0 - A), d1 = n.dot(e1 - A);
+    const double d0 = q.n.dot(e0 - q.A), d1 = q.n.dot(e1 - q.A);
     if ((d0 > tol + 1 && d1 > tol + 1) || (d0 < -tol - 1 && d1 < -tol - 1))
       continue;
-    const double t0 = u.dot(e0 - A), t1 = u.dot(e1 - A);
-    if (std::max(t0, t1) < 0 || std::min(t0, t1) > len)
+    const double t0 = q.u.dot(e0 - q.A), t1 = q.u.dot(e1 - q.A);
+    if (std::max(t0, t1) < 0 || std::min(t0, t1) > q.len)
       continue;
     for (const EdgePoint &p : seg.points)
-      add_if_on_part(p, A, u, n, len, tol, margin, seg.axis, s);
+      add_if_on_part(p, q, tol, margin, seg.axis, s);
   }
   if (s.covered_px - covered_before >= kGuidedBelowCoverage * usable)
     return;
@@ -95,10 +123,15 @@ void gather_part(const Eigen::Vector2d &A, const Eigen::Vector2d &B,
   s.covered_px = covered_before;
   thread_local std::vector<EdgePoint> guided;
   guided.clear();
-  guided_edge_points(img, A, B, n, ratio, tol, o, guided);
-  const int axis = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
+  guided_edge_points(img, q.A, q.B, q.n, ratio, tol, o, guided);
   for (const EdgePoint &p : guided)
-    add_if_on_part(p, A, u, n, len, tol, margin, axis, s);
+    add_if_on_part(p, q, tol, margin, near_axis, s);
+}
+
+// The stripe neighbour of vertex i other than j (i, j adjacent corners).
+int other_neighbour(int i, int j) {
+  const int base = i / 4 * 4, next = base + (i + 1) % 4;
+  return next != j ? next : base + (i + 3) % 4;
 }
 
 Eigen::Vector2d image_normal(const Eigen::Matrix3d &H, const ModelLine &ml,
@@ -131,13 +164,23 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
     const ModelLine &ml = kModelLines[l];
     Support s;
     for (int p = 0; p < ml.parts; ++p) {
-      const Eigen::Vector2d &P = v[ml.ends[p][0]], &Q = v[ml.ends[p][1]];
-      const Eigen::Vector2d A = apply_homography(H, P),
-                            B = apply_homography(H, Q);
-      if (!A.allFinite() || !B.allFinite() || (B - A).norm() < 2)
+      const int i = ml.ends[p][0], j = ml.ends[p][1];
+      const Eigen::Vector2d &P = v[i], &Q = v[j];
+      Part q;
+      q.A = apply_homography(H, P);
+      q.B = apply_homography(H, Q);
+      q.len = (q.B - q.A).norm();
+      const Eigen::Vector2d CA = apply_homography(H, v[other_neighbour(i, j)]),
+                            CB = apply_homography(H, v[other_neighbour(j, i)]);
+      if (!q.A.allFinite() || !q.B.allFinite() || !CA.allFinite() ||
+          !CB.allFinite() || q.len < 2 || (CA - q.A).norm() < 1 ||
+          (CB - q.B).norm() < 1)
         return false;
-      gather_part(A, B, image_normal(H, ml, P, Q, A, B), ratio, tol, segs, img,
-                  o, s);
+      q.u = (q.B - q.A) / q.len;
+      q.n = image_normal(H, ml, P, Q, q.A, q.B);
+      q.cross_a = (CA - q.A).normalized();
+      q.cross_b = (CB - q.B).normalized();
+      gather_part(q, ratio, tol, segs, img, o, s);
     }
     const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
     out.min_coverage = std::min(out.min_coverage, coverage);

@@ -58,16 +58,20 @@ std::vector<ImagePolygon> make_clutter(int count, int view, int width,
     ImagePolygon p;
     p.view = view;
     p.factor = 0.05 + 0.9 * u(rng);
-    const Eigen::Vector2d c(u(rng) * width, u(rng) * height);
+    // One draw per statement: the order in which function arguments are
+    // evaluated is unspecified (gcc and clang differ), and a seed must give
+    // the same clutter with both. This is the order gcc used.
+    const double cy = u(rng) * height, cx = u(rng) * width;
+    const Eigen::Vector2d c(cx, cy);
     const double angle = u(rng) * M_PI;
     const double kind = u(rng);
     if (kind < 0.5) { // rectangle
-      p.vertices_px =
-          rotated_rectangle(c, 15 + 185 * u(rng), 15 + 185 * u(rng), angle);
+      const double across = 15 + 185 * u(rng), along = 15 + 185 * u(rng);
+      p.vertices_px = rotated_rectangle(c, along, across, angle);
       shapes.push_back(std::move(p));
     } else if (kind < 0.85) { // stripe
-      p.vertices_px =
-          rotated_rectangle(c, 100 + 500 * u(rng), 3 + 37 * u(rng), angle);
+      const double across = 3 + 37 * u(rng), along = 100 + 500 * u(rng);
+      p.vertices_px = rotated_rectangle(c, along, across, angle);
       shapes.push_back(std::move(p));
     } else { // edge: one side of a huge square passes through c
       const Eigen::Vector2d n(std::cos(angle), std::sin(angle));
