@@ -1,5 +1,7 @@
 #include "poscom/detect/fine_search.h"
 
+#include "poscom/detect/order_statistic.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -106,9 +108,8 @@ float window_median(const std::vector<Profile> &prof, int lo, int hi,
   scratch.clear();
   for (int j = lo; j <= hi; ++j)
     scratch.push_back(right ? prof[j].right : prof[j].left);
-  const auto mid = scratch.begin() + scratch.size() / 2;
-  std::nth_element(scratch.begin(), mid, scratch.end());
-  return *mid;
+  const int n = static_cast<int>(scratch.size());
+  return kth_smallest(scratch.data(), n, n / 2);
 }
 
 // Spacing of the profiles at which the window medians are taken; levels in
@@ -271,6 +272,28 @@ int trace_edge(const LinearImage &img, const EdgeSeed &seed,
   return added;
 }
 
+bool measure_edge_point(const LinearImage &img, int axis, double a_pred, int b,
+                        double slope, const DetectorOptions &o, EdgePoint &e,
+                        bool &rising) {
+  Profile p;
+  if (!measure(img, axis, a_pred, b, slope, o, p))
+    return false;
+  e.px = axis == 0 ? Eigen::Vector2d(p.a, b) : Eigen::Vector2d(b, p.a);
+  e.fit = e.px;
+  if (o.camera) {
+    const auto xn = o.camera->pixel_to_normalized(e.px);
+    if (!xn)
+      return false;
+    e.fit = o.camera->normalized_to_ideal_pixel(*xn);
+  }
+  e.dark = std::min(p.left, p.right);
+  e.bright = std::max(p.left, p.right);
+  e.ratio = ratio_of(p.left, p.right);
+  e.window_half_px = static_cast<float>(p.half + 2);
+  rising = p.right > p.left;
+  return true;
+}
+
 } // namespace poscom
 
 namespace poscom {
@@ -305,9 +328,8 @@ bool finish_segment(const DetectorOptions &o, EdgeSegment &seg) {
     seg.t_min = std::min(seg.t_min, t);
     seg.t_max = std::max(seg.t_max, t);
   }
-  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2,
-                   ratios.end());
-  seg.ratio = ratios[ratios.size() / 2];
+  const int n_ratios = static_cast<int>(ratios.size());
+  seg.ratio = kth_smallest(ratios.data(), n_ratios, n_ratios / 2);
   return true;
 }
 
