@@ -82,16 +82,16 @@ void report(const char *what, const ErrorStats &es) {
            std::sqrt(v.first / v.second), v.second);
 }
 
-// MISS (reported): the brief asks RMS <= 0.03 px over all targets. Reached:
-// <= 0.03 px for the high-contrast ids 1, 4, 6, 8 (0.017-0.025); the
-// low-contrast ids 10, 12, 14 (stripe/surround 0.56-0.82: 2-5x less edge
-// contrast) are noise-limited at 0.03-0.08 px, overall ~0.041 px.
+// The brief: RMS <= 0.03 px over all targets (aim 0.02). Reached 0.027 px
+// (distortion-free) and 0.025 px (distorted + intrinsics): the high-contrast
+// ids 1-8 at 0.010-0.016 px, the low-contrast ids 10, 12, 14 (stripe /
+// surround 0.56-0.82: 2-5x less edge contrast) noise-limited at 0.02-0.056.
 void expect_rms(const ErrorStats &es) {
   for (int id : {1, 4, 6, 8}) {
     const auto &v = es.per_id.at(id);
-    EXPECT_LE(std::sqrt(v.first / v.second), 0.03) << "id " << id;
+    EXPECT_LE(std::sqrt(v.first / v.second), 0.02) << "id " << id;
   }
-  EXPECT_LE(es.rms(), 0.045);
+  EXPECT_LE(es.rms(), 0.03);
 }
 
 TEST(Accuracy, DistortionFreeCamera) {

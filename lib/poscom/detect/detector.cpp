@@ -56,6 +56,8 @@ void check_options(const DetectorOptions &o) {
     fail("probe_offset_px", "must be >= 2");
   if (!(o.edge_halfwidth_px >= 1 && o.edge_halfwidth_px <= 10))
     fail("edge_halfwidth_px", "must be in [1, 10]");
+  if (!(o.integration_halfwidth_px >= 0.5 && o.integration_halfwidth_px <= 10))
+    fail("integration_halfwidth_px", "must be in [0.5, 10]");
   if (!(o.min_contrast > 0))
     fail("min_contrast", "must be > 0");
   if (o.min_segment_points < 3)

@@ -66,6 +66,12 @@ struct DetectorOptions {
   /// Half width (px, along the normal) of the blurred edge transition;
   /// profile levels are taken beyond it. Covers blur sigma up to ~0.9 px.
   double edge_halfwidth_px = 2.0;
+  /// Half width (px, across the edge) of the window whose normalised sum
+  /// gives the sub-pixel position (edge_halfwidth_px if that is smaller). It
+  /// may cut the transition's faint tails (at sigma 0.7 px, +-1.2 px window
+  /// rounds to +-2 px: 99.6 % of the step) and sums fewer noisy samples: vertex
+  /// RMS 0.041 -> 0.029 px at noise sigma 2 DN.
+  double integration_halfwidth_px = 1.2;
   /// Minimum step between the side levels (linear intensity).
   double min_contrast = 0.009;
   /// A traced point may be this far (px) from the position predicted by

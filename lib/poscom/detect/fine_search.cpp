@@ -12,6 +12,7 @@ namespace {
 // One profile across the edge at scan position b, before level smoothing.
 struct Profile {
   int b = 0, c = 0, half = 0; // window centre and half width (integration)
+  int reach = 0;              // distance of the level samples from c
   float sum = 0;              // sum of values over [c - half, c + half]
   float left = 0, right = 0;  // levels beyond the window
   double a = 0;               // edge position along the axis
@@ -27,9 +28,12 @@ bool measure(const LinearImage &img, int axis, double a_pred, int b,
              double slope, const DetectorOptions &o, Profile &p) {
   p.b = b;
   p.c = static_cast<int>(std::floor(a_pred + 0.5)); // not lround: a libm call
-  p.half = static_cast<int>(
-      std::ceil(o.edge_halfwidth_px * std::sqrt(1 + slope * slope)));
-  const int reach = p.half + 2;
+  // Along the axis the transition is sqrt(1 + slope^2) wider than across.
+  const double stretch = std::sqrt(1 + slope * slope);
+  p.half = static_cast<int>(std::ceil(
+      std::min(o.integration_halfwidth_px, o.edge_halfwidth_px) * stretch));
+  p.reach = static_cast<int>(std::ceil(o.edge_halfwidth_px * stretch)) + 2;
+  const int reach = p.reach;
   if (b < 0 || b >= img.size_b(axis) || p.c - reach < 0 ||
       p.c + reach >= img.size_a(axis))
     return false;
@@ -158,7 +162,7 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
     e.ratio = ratio_of(prof[i].left, prof[i].right);
     e.dark = std::min(l, r);
     e.bright = std::max(l, r);
-    e.window_half_px = static_cast<float>(prof[i].half + 2);
+    e.window_half_px = static_cast<float>(prof[i].reach);
     seg.points.push_back(e);
   }
   seg.rising = n > 0 && prof[0].right > prof[0].left;
@@ -289,7 +293,7 @@ bool measure_edge_point(const LinearImage &img, int axis, double a_pred, int b,
   e.dark = std::min(p.left, p.right);
   e.bright = std::max(p.left, p.right);
   e.ratio = ratio_of(p.left, p.right);
-  e.window_half_px = static_cast<float>(p.half + 2);
+  e.window_half_px = static_cast<float>(p.reach);
   rising = p.right > p.left;
   return true;
 }
