@@ -97,10 +97,10 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
          "vertex > 0.5 px off\n",
          instances, found, 100 * rate, wrong, extra, worst_px, coarse_fit);
   EXPECT_GE(instances, 2000);
-  // 99.57 % on this seeded set (9 of 2100 missed: five strong tilts whose
-  // stripes are 8-13 px wide in the image, three cards at gain 0.33-0.35,
-  // one foreshortened to 25 x 42 px); 99.05 % before the guided search
-  // measured the short sides of thin stripes.
+  // 99.71 % on this seeded set with gcc and with clang + ASan (6 of 2100
+  // missed: five strong tilts whose stripes are 8-13 px wide in the image,
+  // one card foreshortened to 25 x 42 px); 99.05 % before the guided
+  // search measured the short sides of thin stripes.
   EXPECT_GE(rate, 0.995);
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(extra, 0);
