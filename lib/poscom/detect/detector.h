@@ -70,7 +70,7 @@ struct DetectorOptions {
   /// gives the sub-pixel position (edge_halfwidth_px if that is smaller). It
   /// may cut the transition's faint tails (at sigma 0.7 px, +-1.2 px window
   /// rounds to +-2 px: 99.6 % of the step) and sums fewer noisy samples: vertex
-  /// RMS 0.041 -> 0.029 px at noise sigma 2 DN.
+  /// RMS 0.041 -> 0.032 px at noise sigma 2 DN (before the homography step).
   double integration_halfwidth_px = 1.2;
   /// Minimum step between the side levels (linear intensity).
   double min_contrast = 0.009;
