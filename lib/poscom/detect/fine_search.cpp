@@ -54,6 +54,21 @@ bool measure(const LinearImage &img, int axis, double a_pred, int b,
 
 float ratio_of(float l, float r) { return std::min(l, r) / std::max(l, r); }
 
+// Raw and fit positions of the edge at a along the axis on scan line b;
+// false when the intrinsics cannot undistort it.
+bool place_edge_point(const DetectorOptions &o, int axis, double a, int b,
+                      EdgePoint &e) {
+  e.px = axis == 0 ? Eigen::Vector2d(a, b) : Eigen::Vector2d(b, a);
+  e.fit = e.px;
+  if (!o.camera)
+    return true;
+  const auto xn = o.camera->pixel_to_normalized(e.px);
+  if (!xn)
+    return false;
+  e.fit = o.camera->normalized_to_ideal_pixel(*xn);
+  return true;
+}
+
 // Walk one way from the seed profile; appends accepted profiles in order.
 void walk(const LinearImage &img, int axis, const Profile &seed, double slope,
           int dir, float ref_ratio, const DetectorOptions &o,
@@ -150,15 +165,8 @@ void build_segment_points(const std::vector<Profile> &prof, int axis,
     const float r = kr[k] + w * (kr[k1] - kr[k]);
     const double a = edge_position(prof[i], l, r);
     EdgePoint e;
-    e.px = axis == 0 ? Eigen::Vector2d(a, prof[i].b)
-                     : Eigen::Vector2d(prof[i].b, a);
-    e.fit = e.px;
-    if (o.camera) {
-      const auto xn = o.camera->pixel_to_normalized(e.px);
-      if (!xn)
-        continue;
-      e.fit = o.camera->normalized_to_ideal_pixel(*xn);
-    }
+    if (!place_edge_point(o, axis, a, prof[i].b, e))
+      continue;
     e.ratio = ratio_of(prof[i].left, prof[i].right);
     e.dark = std::min(l, r);
     e.bright = std::max(l, r);
@@ -282,14 +290,8 @@ bool measure_edge_point(const LinearImage &img, int axis, double a_pred, int b,
   Profile p;
   if (!measure(img, axis, a_pred, b, slope, o, p))
     return false;
-  e.px = axis == 0 ? Eigen::Vector2d(p.a, b) : Eigen::Vector2d(b, p.a);
-  e.fit = e.px;
-  if (o.camera) {
-    const auto xn = o.camera->pixel_to_normalized(e.px);
-    if (!xn)
-      return false;
-    e.fit = o.camera->normalized_to_ideal_pixel(*xn);
-  }
+  if (!place_edge_point(o, axis, p.a, b, e))
+    return false;
   e.dark = std::min(p.left, p.right);
   e.bright = std::max(p.left, p.right);
   e.ratio = ratio_of(p.left, p.right);

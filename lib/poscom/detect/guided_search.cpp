@@ -43,7 +43,7 @@ void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
   const Eigen::Vector2d rA = fit_to_raw(o, A), rB = fit_to_raw(o, B);
   if (!rA.allFinite() || !rB.allFinite())
     return;
-  const int axis = std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
+  const int axis = profile_axis(n);
   const bool rising = (axis == 0 ? n.x() : n.y()) > 0;
   const double aA = axis == 0 ? rA.x() : rA.y(),
                bA = axis == 0 ? rA.y() : rA.x();

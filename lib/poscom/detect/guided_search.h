@@ -14,9 +14,16 @@
 #include "poscom/detect/fine_search.h"
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 namespace poscom {
+
+/// The image axis the profiles across an edge of normal n run along (as in
+/// the fine search): 0 = rows, 1 = columns.
+inline int profile_axis(const Eigen::Vector2d &n) {
+  return std::abs(n.x()) >= std::abs(n.y()) ? 0 : 1;
+}
 
 /// Edge points of the edge from A to B (fit coordinates) whose dark side is
 /// toward -n, found within search_px of the line, with a dark / bright

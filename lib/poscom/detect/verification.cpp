@@ -89,7 +89,7 @@ void gather_part(const Part &q, float ratio, double tol,
   const double cos_par = std::cos(o.max_parallel_deg * kPi / 180);
   const double margin = o.edge_halfwidth_px + 0.5;
   // Usable length for a typical profile window along the nearest axis.
-  const int near_axis = std::abs(q.n.x()) >= std::abs(q.n.y()) ? 0 : 1;
+  const int near_axis = profile_axis(q.n);
   const Eigen::Vector2d e_near =
       near_axis == 0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY();
   const double w_typical = o.edge_halfwidth_px + 3;
