@@ -102,6 +102,25 @@ TEST(BadPinhole, MalformedYamlIsPoscomError) {
                  "FileStorage");
 }
 
+// OpenCV chooses its parser by the first bytes: YAML text in a ".json" file
+// reached the YAML parser's hang without the YAML checks (found by
+// fuzz_calibration in CI); a file with no known start is refused by name.
+TEST(BadPinhole, ParserFollowsContentNotExtension) {
+  expect_message(calib_error("yaml_in.json", "%YAML:1.trix]\n   s: \xcf"
+                                             "2\n \n---\n-"),
+                 "yaml_in.json", "line 2",
+                 "first field must start at the line start");
+  const std::string yaml = pinhole_text(".yml");
+  EXPECT_EQ(
+      load_stereo_calibration(write("yaml_named.json", yaml))->image_width(),
+      1280);
+  expect_message(calib_error("no_header.yml", yaml.substr(yaml.find("---"))),
+                 "no_header.yml", "", "must start with \"%YAML\"");
+  expect_message(
+      calib_error("bom.json", "\xEF\xBB\xBF" + pinhole_text(".json")),
+      "bom.json", "", "'{' (JSON)");
+}
+
 TEST(BadPinhole, WrongTypes) {
   const std::string t = pinhole_text(".yml");
   expect_message(calib_error("w1.yml", replace(t, "image_width: 1280",

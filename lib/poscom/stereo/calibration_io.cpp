@@ -39,6 +39,21 @@ std::string read_text(const std::string &path) {
 std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
                                               const std::string &path);
 
+enum class FileStorageParser { none, yaml, json, xml };
+
+// The parser cv::FileStorage reads `text` with: OpenCV 4.6 looks at the
+// first bytes only, not at the extension ("%YAML", '{' or "<?xml" at offset
+// 0; anything else, a byte order mark too, is "Input file is invalid").
+FileStorageParser file_storage_parser(const std::string &text) {
+  if (text.rfind("%YAML", 0) == 0)
+    return FileStorageParser::yaml;
+  if (text.rfind("{", 0) == 0)
+    return FileStorageParser::json;
+  if (text.rfind("<?xml", 0) == 0)
+    return FileStorageParser::xml;
+  return FileStorageParser::none;
+}
+
 // OpenCV 4.6's YAML parser never returns on some malformed files (found by
 // fuzz_calibration): a first field that is indented (" s: 2", or after
 // the marker as in "--- h: 1"), then a less indented line with "--"
@@ -85,8 +100,14 @@ std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   if (nul != std::string::npos)
     throw Error(path + ": not a text file (NUL byte at offset " +
                 std::to_string(nul) + ")");
-  const std::string ext = extension(path);
-  if (ext == "yml" || ext == "yaml")
+  // OpenCV picks its parser from the first bytes, not from the extension: a
+  // ".json" file that starts with "%YAML" goes to the YAML parser, so the
+  // YAML checks follow the content (found by fuzz_calibration).
+  const FileStorageParser parser = file_storage_parser(text);
+  if (parser == FileStorageParser::none)
+    throw Error(path + ": not an OpenCV FileStorage file: it must start "
+                       "with \"%YAML\" (YAML), '{' (JSON) or \"<?xml\" (XML)");
+  if (parser == FileStorageParser::yaml)
     check_yaml_markers(text, path);
   cv::FileStorage fs;
   try {
