@@ -36,40 +36,93 @@ ImagePolygon band(const Eigen::Vector2d &a, const Eigen::Vector2d &b,
   return poly;
 }
 
+// Half-brightness strips across the target, in four placements: oblique
+// from stripe 0's outer side to stripe 1's (12 px half width, and 25 px),
+// square across both stripes through their middle, and along the other
+// diagonal, where the strip covers the gap's centre for most of its length.
+enum class Strip { kOblique, kObliqueWide, kAcross, kOtherDiagonal };
+
+ImagePolygon shadow_strip(const TargetTruth &t, Strip kind) {
+  const auto &v = t.vertices_px;
+  const Eigen::Vector2d a = 0.5 * (v[0] + v[3]), b = 0.5 * (v[5] + v[6]);
+  switch (kind) {
+  case Strip::kOblique:
+    return band(a + 0.3 * (v[3] - a), b + 0.3 * (v[5] - b), 12, 80, 0.5);
+  case Strip::kObliqueWide:
+    return band(a + 0.3 * (v[3] - a), b + 0.3 * (v[5] - b), 25, 80, 0.5);
+  case Strip::kAcross:
+    return band(a, b, 10, 80, 0.5);
+  case Strip::kOtherDiagonal:
+    return band(v[3] + 0.2 * (v[0] - v[3]), v[5] + 0.2 * (v[6] - v[5]), 12, 80,
+                0.5);
+  }
+  return {};
+}
+
 TEST(Robustness, ShadowStripAcrossTarget) {
-  for (int idx = 0; idx < 7; ++idx) {
-    Scene s = single_target(idx, 25 + 40 * idx, 300 + idx);
-    const TargetTruth t = project_truth(s, 0)[0];
-    // A strip of half brightness crossing both stripes obliquely.
-    const Eigen::Vector2d a = 0.5 * (t.vertices_px[0] + t.vertices_px[3]);
-    const Eigen::Vector2d b = 0.5 * (t.vertices_px[5] + t.vertices_px[6]);
-    s.conditions.shadows.push_back(band(a + 0.3 * (t.vertices_px[3] - a),
-                                        b + 0.3 * (t.vertices_px[5] - b), 12,
-                                        80, 0.5));
-    const RenderedView v = render_view(s, 0);
-    DetectorStats st;
-    const ViewDetections d =
-        Detector(Catalog::thesis_default()).detect(v.image, &st);
-    const TruthMatch m = match_truth(v.truth[0], d);
-    printf("shadow id %d: found %d id %d ratio %.3f max err %.3f px "
-           "(stripes %d, hypotheses %d, quick-rejected %d, missing-edge %d, "
-           "photometric %d, unmatched ratio %d)\n",
-           t.id, m.found, m.id, m.ratio, m.max_error_px, st.stripe_candidates,
-           st.hypotheses, st.quick_rejected,
-           st.rejected(DetectorRejection::kMissingEdge),
-           st.rejected(DetectorRejection::kPhotometric),
-           st.rejected(DetectorRejection::kRatioUnmatched));
-    // MISS (reported): for ratios >= 0.4 the half-brightness strip makes
-    // the measured ratio fall outside the catalog range and the target is
-    // rejected (never misnamed). Asserted: ids 1, 4, 6 found and right;
-    // every id never reported wrong, never a false target.
-    if (t.id <= 6) {
-      EXPECT_TRUE(m.found) << "id " << t.id;
-      EXPECT_LT(m.max_error_px, 0.3);
+  const char *const kName[] = {"oblique", "oblique wide", "across",
+                               "other diagonal"};
+  for (int kind = 0; kind < 4; ++kind) {
+    for (int idx = 0; idx < 7; ++idx) {
+      Scene s = single_target(idx, 25 + 40 * idx, 300 + idx);
+      const TargetTruth t = project_truth(s, 0)[0];
+      s.conditions.shadows.push_back(shadow_strip(t, Strip(kind)));
+      const RenderedView v = render_view(s, 0);
+      DetectorStats st;
+      const ViewDetections d =
+          Detector(Catalog::thesis_default()).detect(v.image, &st);
+      const TruthMatch m = match_truth(v.truth[0], d);
+      printf("shadow %s id %d: found %d id %d ratio %.3f max err %.3f px "
+             "(hypotheses %d, quick-rejected %d, missing-edge %d, "
+             "photometric %d)\n",
+             kName[kind], t.id, m.found, m.id, m.ratio, m.max_error_px,
+             st.hypotheses, st.quick_rejected,
+             st.rejected(DetectorRejection::kMissingEdge),
+             st.rejected(DetectorRejection::kPhotometric));
+      EXPECT_TRUE(m.found) << kName[kind] << " id " << t.id;
+      EXPECT_EQ(m.id, t.id) << kName[kind];
+      EXPECT_LT(m.max_error_px, 0.3) << kName[kind] << " id " << t.id;
+      EXPECT_EQ(unmatched_detections(v.truth, d), 0);
     }
-    if (m.found)
-      EXPECT_EQ(m.id, t.id);
-    EXPECT_EQ(unmatched_detections(v.truth, d), 0);
+  }
+}
+
+// A shadow whose edge runs along the target, through the middle of stripe 0
+// or of the gap: the shadow edge then passes through the photometric
+// samples. Found for ratios up to 0.56 (ids 1-10); the paler ids may be
+// rejected (MISS, reported), never misnamed or misplaced.
+TEST(Robustness, ShadowEdgeAlongTheTarget) {
+  for (const bool through_gap : {false, true}) {
+    for (int idx = 0; idx < 7; ++idx) {
+      Scene s = single_target(idx, 25 + 40 * idx, 300 + idx);
+      const TargetTruth t = project_truth(s, 0)[0];
+      const auto &v = t.vertices_px;
+      const Eigen::Vector2d e0 = through_gap ? 0.5 * (v[1] + v[4])
+                                             : 0.5 * (v[0] + v[1]),
+                            e3 = through_gap ? 0.5 * (v[2] + v[7])
+                                             : 0.5 * (v[3] + v[2]);
+      const Eigen::Vector2d out = 3.0 * (v[0] - v[1]),
+                            u = 80 * (e3 - e0).normalized();
+      ImagePolygon half;
+      half.factor = 0.5;
+      half.vertices_px = {e0 - u, e3 + u, e3 + out + u, e0 + out - u};
+      s.conditions.shadows.push_back(half);
+      const RenderedView r = render_view(s, 0);
+      const ViewDetections d =
+          Detector(Catalog::thesis_default()).detect(r.image);
+      const TruthMatch m = match_truth(r.truth[0], d);
+      printf("shadow edge along %s, id %d: found %d id %d max err %.3f px\n",
+             through_gap ? "the gap" : "stripe 0", t.id, m.found, m.id,
+             m.max_error_px);
+      if (t.id <= 10) {
+        EXPECT_TRUE(m.found) << "id " << t.id;
+      }
+      if (m.found) {
+        EXPECT_EQ(m.id, t.id);
+        EXPECT_LT(m.max_error_px, 0.3) << "id " << t.id;
+      }
+      EXPECT_EQ(unmatched_detections(r.truth, d), 0);
+    }
   }
 }
 

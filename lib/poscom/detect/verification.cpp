@@ -221,10 +221,9 @@ float sample(const LinearImage &img, const DetectorOptions &o,
   return img.bilinear(p.x(), p.y());
 }
 
-bool ratio_agrees(float dark, float bright, float ratio) {
-  if (!(dark >= 0) || !(bright > 0))
-    return false;
-  return std::abs(dark / bright - ratio) <= 0.08f + 0.25f * ratio;
+// The quick check's tolerance on a measured dark / bright ratio.
+bool ratio_agrees(float measured, float ratio) {
+  return std::abs(measured - ratio) <= 0.08f + 0.25f * ratio;
 }
 
 // Looser, for the sample pairs of the verification: a shadow boundary
@@ -328,19 +327,27 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
                              const DetectorOptions &o) {
   const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
   const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
-  // Median of three samples along the stripe axis, near the centre line:
-  // the hypothesis may still be a few pixels off at the ends.
-  auto mean3 = [&](double x) {
-    std::array<float, 3> v;
-    for (int k = 0; k < 3; ++k)
-      v[k] = sample(img, o, hyp.H, x, 0.15 * L * (k - 1));
-    std::sort(v.begin(), v.end());
-    return v[1];
+  // Dark / bright at five heights along the stripe axis, within 0.3 of
+  // its length from the centre (the hypothesis may still be a few pixels
+  // off at the ends), and the median of the five ratios: a shadow edge
+  // crossing the target spoils the heights where it passes between the two
+  // samples, not the median. (The median of each place's three samples,
+  // then their ratio, mixed shadowed and lit places: it rejected the right
+  // hypotheses of ids 8-14 under a half-brightness strip.)
+  auto median_ratio_agrees = [&](double x_dark, double x_bright) {
+    std::array<float, 5> r;
+    for (int k = 0; k < 5; ++k) {
+      const double y = 0.15 * L * (k - 2);
+      const float d = sample(img, o, hyp.H, x_dark, y),
+                  b = sample(img, o, hyp.H, x_bright, y);
+      r[k] = d >= 0 && b > 0 ? d / b : -1.0f; // NaN (outside) fails
+    }
+    std::sort(r.begin(), r.end());
+    return ratio_agrees(r[2], hyp.ratio);
   };
-  const float s0 = mean3(-h - w / 2), gap = mean3(0), s1 = mean3(h + w / 2),
-              out = mean3(h + w + off);
-  return ratio_agrees(s0, gap, hyp.ratio) && ratio_agrees(s1, gap, hyp.ratio) &&
-         ratio_agrees(s1, out, hyp.ratio);
+  const double x0 = -h - w / 2, x1 = h + w / 2;
+  return median_ratio_agrees(x0, 0) && median_ratio_agrees(x1, 0) &&
+         median_ratio_agrees(x1, h + w + off);
 }
 
 std::optional<VerifiedTarget>
