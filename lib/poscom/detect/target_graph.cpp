@@ -168,6 +168,47 @@ unique_quads(const std::vector<StripeCandidate> &all) {
   return unique;
 }
 
+// What the side-pair loop tests first, in centre-x order.
+struct SegmentKey {
+  Eigen::Vector2d centre, normal;
+  double length;
+  float ratio;
+  int index;
+};
+
+std::vector<SegmentKey> sorted_keys(const std::vector<EdgeSegment> &segs) {
+  std::vector<SegmentKey> key(segs.size());
+  for (size_t i = 0; i < segs.size(); ++i)
+    key[i] = {segs[i].centre(), segs[i].line.normal, segs[i].length(),
+              segs[i].ratio, static_cast<int>(i)};
+  // std::sort as before this table existed: the same order of ties.
+  std::sort(key.begin(), key.end(), [](const auto &x, const auto &y) {
+    return x.centre.x() < y.centre.x();
+  });
+  return key;
+}
+
+// What the pair-of-pairs loop tests first, in pair-centre-x order.
+struct PairKey {
+  Eigen::Vector2d centre_a, centre_b, dir_a;
+  double x; // centre x of the pair
+  SegmentPair pair;
+};
+
+std::vector<PairKey> sorted_pair_keys(const std::vector<EdgeSegment> &segs,
+                                      const std::vector<SegmentPair> &pairs) {
+  std::vector<PairKey> key(pairs.size());
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Eigen::Vector2d ca = segs[pairs[i].a].centre(),
+                          cb = segs[pairs[i].b].centre();
+    key[i] = {ca, cb, segs[pairs[i].a].line.dir, 0.5 * (ca.x() + cb.x()),
+              pairs[i]};
+  }
+  std::sort(key.begin(), key.end(),
+            [](const auto &x, const auto &y) { return x.x < y.x; });
+  return key;
+}
+
 } // namespace
 
 std::vector<StripeCandidate>
@@ -188,69 +229,60 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   const double cos_crossing = std::cos(30.0 * kPi / 180);
   // Segments sorted by centre x: a stripe's sides are near each other, so
   // each segment is only compared with its neighbours (no O(n^2) on busy
-  // photographs).
-  std::vector<int> order(segs.size());
-  for (size_t i = 0; i < order.size(); ++i)
-    order[i] = static_cast<int>(i);
-  std::vector<Eigen::Vector2d> centre(segs.size());
-  for (size_t i = 0; i < segs.size(); ++i)
-    centre[i] = segs[i].centre();
-  std::sort(order.begin(), order.end(),
-            [&](int x, int y) { return centre[x].x() < centre[y].x(); });
+  // photographs). The loops read compact copies of what their cheap tests
+  // need: on a photograph they make ~0.5 M tests each, and reading the
+  // segments themselves missed the cache.
+  const std::vector<SegmentKey> key = sorted_keys(segs);
   std::vector<SegmentPair> pairs;
-  for (size_t oi = 0; oi < order.size() && budget >= 0; ++oi) {
-    const EdgeSegment &a = segs[order[oi]];
-    const Eigen::Vector2d &ca = centre[order[oi]];
+  for (size_t oi = 0; oi < key.size() && budget >= 0; ++oi) {
+    const SegmentKey &ka = key[oi];
     const double reach = std::min(o.max_stripe_span_px,
-                                  kReachPerLength * a.length() + kReachSlackPx);
-    for (size_t oj = oi + 1; oj < order.size() && spend(); ++oj) {
-      const EdgeSegment &b = segs[order[oj]];
-      const Eigen::Vector2d &cb = centre[order[oj]];
-      if (cb.x() - ca.x() > o.max_stripe_span_px)
+                                  kReachPerLength * ka.length + kReachSlackPx);
+    for (size_t oj = oi + 1; oj < key.size() && spend(); ++oj) {
+      const SegmentKey &kb = key[oj];
+      if (kb.centre.x() - ka.centre.x() > o.max_stripe_span_px)
         break;
       // Cheapest tests first: opposite normals, similar ratio.
-      if (a.line.normal.dot(b.line.normal) > -cos_parallel ||
-          std::abs(a.ratio - b.ratio) > o.trace_ratio_tolerance)
+      if (ka.normal.dot(kb.normal) > -cos_parallel ||
+          std::abs(ka.ratio - kb.ratio) > o.trace_ratio_tolerance)
         continue;
-      const double reach_ab = reach + kReachPerLength * b.length();
-      if ((cb - ca).squaredNorm() > reach_ab * reach_ab)
+      const double reach_ab = reach + kReachPerLength * kb.length;
+      if ((kb.centre - ka.centre).squaredNorm() > reach_ab * reach_ab)
         continue;
-      if (is_stripe_pair(a, b, o, cos_parallel))
+      if (is_stripe_pair(segs[ka.index], segs[kb.index], o, cos_parallel))
         pairs.push_back(
-            {std::min(order[oi], order[oj]), std::max(order[oi], order[oj])});
+            {std::min(ka.index, kb.index), std::max(ka.index, kb.index)});
     }
   }
-  auto pair_x = [&](const SegmentPair &P) {
-    return 0.5 * (centre[P.a].x() + centre[P.b].x());
-  };
-  std::sort(pairs.begin(), pairs.end(), [&](const auto &x, const auto &y) {
-    return pair_x(x) < pair_x(y);
-  });
+  const std::vector<PairKey> pkey = sorted_pair_keys(segs, pairs);
   std::vector<StripeCandidate> out;
   budget = o.max_graph_tests; // the same again for the pairs of pairs
-  for (size_t p = 0; p < pairs.size() && budget >= 0; ++p) {
-    const Eigen::Vector2d &dp = segs[pairs[p].a].line.dir;
-    const Eigen::Vector2d cp = 0.5 * (centre[pairs[p].a] + centre[pairs[p].b]);
+  for (size_t p = 0; p < pkey.size() && budget >= 0; ++p) {
+    const PairKey &P = pkey[p];
+    const Eigen::Vector2d cp = 0.5 * (P.centre_a + P.centre_b);
     // The short sides' centres lie within half a stripe length of the
     // stripe centre: the span never needs to exceed max_stripe_span_px
     // (long photo edges would otherwise pair with everything around).
     const double span =
-        std::min(o.max_stripe_span_px,
-                 (centre[pairs[p].a] - centre[pairs[p].b]).norm() +
-                     segs[pairs[p].a].length() + segs[pairs[p].b].length());
-    for (size_t q = p + 1; q < pairs.size() && spend(); ++q) {
-      const SegmentPair &P = pairs[p], &Q = pairs[q];
-      if (pair_x(Q) - cp.x() > span)
+        std::min(o.max_stripe_span_px, (P.centre_a - P.centre_b).norm() +
+                                           segs[P.pair.a].length() +
+                                           segs[P.pair.b].length());
+    const double span2 = span * span;
+    for (size_t q = p + 1; q < pkey.size() && spend(); ++q) {
+      const PairKey &Q = pkey[q];
+      if (Q.x - cp.x() > span)
         break;
       // The other pair of sides of the same stripe is close by.
-      if ((centre[Q.a] - cp).norm() > span || (centre[Q.b] - cp).norm() > span)
+      if ((Q.centre_a - cp).squaredNorm() > span2 ||
+          (Q.centre_b - cp).squaredNorm() > span2)
         continue;
-      if (Q.a == P.a || Q.a == P.b || Q.b == P.a || Q.b == P.b)
+      if (Q.pair.a == P.pair.a || Q.pair.a == P.pair.b ||
+          Q.pair.b == P.pair.a || Q.pair.b == P.pair.b)
         continue;
-      if (std::abs(dp.dot(segs[Q.a].line.dir)) > cos_crossing)
+      if (std::abs(P.dir_a.dot(Q.dir_a)) > cos_crossing)
         continue;
       StripeCandidate c;
-      if (make_quad(segs, P, Q, o, c))
+      if (make_quad(segs, P.pair, Q.pair, o, c))
         out.push_back(c);
     }
   }
@@ -264,10 +296,10 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   // Small or strongly tilted stripes may lack short sides long enough to
   // trace: a pair of long sides alone, closed at its segment ends, still
   // predicts the target well enough for the refit to take over.
-  for (const SegmentPair &P : pairs)
-    if (!in_quad[P.a] && !in_quad[P.b]) {
+  for (const PairKey &P : pkey)
+    if (!in_quad[P.pair.a] && !in_quad[P.pair.b]) {
       StripeCandidate c;
-      if (pair_quad(segs, P, o, c))
+      if (pair_quad(segs, P.pair, o, c))
         out.push_back(c);
     }
   return unique_quads(out);
