@@ -122,13 +122,14 @@ TEST(CameraResponse, RoiWithStrideIsNotCopied) {
 
 // Blinds, grilles, printed patterns: every edge is a plausible stripe side.
 // The work bounds end the frame (the result is empty, not wrong) instead of
-// the 29 s one such 640x480 frame took without them.
+// the 29 s one such 640x480 frame took without them. Bands 10 px wide: the
+// seeds ask for a bright side flat over 6 px, which 6 px bands are not.
 TEST(BadInput, StripeTextureIsBoundedByTheWorkLimits) {
   for (const cv::Size size : {cv::Size(640, 480), cv::Size(1280, 1024)}) {
     cv::Mat m(size, CV_8UC1);
     for (int y = 0; y < m.rows; ++y)
       for (int x = 0; x < m.cols; ++x)
-        m.at<uchar>(y, x) = ((x / 6 + y / 40) % 2) ? 230 : 20;
+        m.at<uchar>(y, x) = ((x / 10 + y / 40) % 2) ? 230 : 20;
     const Detector det(Catalog::thesis_default());
     DetectorStats st;
     const ViewDetections d = det.detect(m, &st);
