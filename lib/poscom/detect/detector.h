@@ -56,7 +56,8 @@ struct DetectorOptions {
   /// Seed ratio may lie this far outside the catalog's ratio span; one
   /// probe is noisy.
   double seed_ratio_slack = 0.08;
-  /// Each side of a seed must be flat over 3 px around its probe: range
+  /// Each side of a seed must be flat: the dark side over 3 px around its
+  /// probe, the bright side over those and one pixel farther out; range
   /// <= max(seed_flat_floor, seed_flat_fraction * side step). Rejects
   /// photo texture; the floor keeps dim, noisy targets (read noise).
   double seed_flat_fraction = 0.12;
