@@ -244,14 +244,14 @@ TEST(Detect, MessagesAndStatistics) {
 
 namespace {
 
-// Blinds or a grille: every edge a plausible stripe side
+// Blinds or a grille of 10 px bands: every edge a plausible stripe side
 // (tests/detect/test_bad_input.cpp), so the detector stops at its work
 // bounds.
 cv::Mat stripe_texture(int w, int h) {
   cv::Mat m(h, w, CV_8UC1);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x)
-      m.at<uchar>(y, x) = ((x / 6 + y / 40) % 2) ? 230 : 20;
+      m.at<uchar>(y, x) = ((x / 10 + y / 40) % 2) ? 230 : 20;
   return m;
 }
 

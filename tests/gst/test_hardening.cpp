@@ -355,7 +355,7 @@ std::vector<OddFrame> odd_frames() {
   cv::Mat stripes(480, 640, CV_8UC1);
   for (int y = 0; y < stripes.rows; ++y)
     for (int x = 0; x < stripes.cols; ++x)
-      stripes.at<uchar>(y, x) = ((x / 6 + y / 40) % 2) ? 230 : 20;
+      stripes.at<uchar>(y, x) = ((x / 10 + y / 40) % 2) ? 230 : 20;
   v.push_back({"stripe texture", stripes, "GRAY8", 0});
   cv::Mat checker(480, 640, CV_8UC1);
   for (int y = 0; y < checker.rows; ++y)
