@@ -14,7 +14,17 @@ struct ScanLimits {
   float min_gradient, min_contrast, ratio_lo, ratio_hi, saturation;
   float flat_fraction, flat_floor;
   int half_window, probe;
+  /// The gradient-maximum test runs in flag_gradient_maxima: its window
+  /// stays inside [1, n - 2] (half_window <= probe + 1, as by default).
+  bool max_in_flags;
 };
+
+// First and last position of a scan line of n values that can be a seed:
+// the probes and the flatness windows stay inside the line.
+int scan_first(const ScanLimits &lim) {
+  return std::max(lim.probe + 2, lim.half_window);
+}
+int scan_last(const ScanLimits &lim, int n) { return n - lim.probe - 3; }
 
 // Range of v over [i, i + n): a side that is a card face is flat there.
 float side_range(const float *v, int i, int n) {
@@ -24,6 +34,25 @@ float side_range(const float *v, int i, int n) {
     hi = std::max(hi, v[i + k]);
   }
   return hi - lo;
+}
+
+// The gradient maximum in the N x 1 window, where it vectorises: on
+// photographs a third of the flagged positions fail it. Earlier positions
+// strictly smaller, later ones not larger (one seed per plateau). The
+// default window (N = 5) has its own loop: one pass instead of two.
+POSCOM_SIMD_CLONES
+void flag_gradient_maxima(const float *grad, int n, const ScanLimits &lim,
+                          uint8_t *cand) {
+  const int lo = scan_first(lim), hi = scan_last(lim, n);
+  if (lim.half_window == 2) {
+    for (int i = lo; i <= hi; ++i)
+      cand[i] &= (grad[i - 1] < grad[i]) & (grad[i - 2] < grad[i]) &
+                 (grad[i + 1] <= grad[i]) & (grad[i + 2] <= grad[i]);
+    return;
+  }
+  for (int k = 1; k <= lim.half_window; ++k)
+    for (int i = lo; i <= hi; ++i)
+      cand[i] &= (grad[i - k] < grad[i]) & (grad[i + k] <= grad[i]);
 }
 
 // First pass over a scan line, branch-free so that it vectorises: flags the
@@ -47,6 +76,8 @@ void flag_candidates(const float *v, int n, const ScanLimits &lim, float *grad,
               (bright - dark >= lim.min_contrast) & (bright < lim.saturation) &
               (dark >= lim.ratio_lo * bright) & (dark <= lim.ratio_hi * bright);
   }
+  if (lim.max_in_flags)
+    flag_gradient_maxima(grad, n, lim, cand);
 }
 
 // One scan line of n linear values; grad and cand are scratch of size n.
@@ -56,8 +87,7 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
   if (n < 2 * lim.probe + 6)
     return;
   flag_candidates(v, n, lim, grad, cand);
-  const int lo = std::max(lim.probe + 2, lim.half_window);
-  const int hi = n - lim.probe - 3;
+  const int lo = scan_first(lim), hi = scan_last(lim, n);
   for (int i = lo; i <= hi; ++i) {
     if (!cand[i]) {
       // Candidates are rare: skip eight flags at a time.
@@ -69,7 +99,8 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
     }
     const float g = grad[i];
     bool is_max = true;
-    for (int j = i - lim.half_window; j <= i + lim.half_window && is_max; ++j)
+    for (int j = i - lim.half_window;
+         !lim.max_in_flags && j <= i + lim.half_window && is_max; ++j)
       if (j != i && j > 0 && j + 1 < n)
         is_max = j < i ? grad[j] < g : grad[j] <= g;
     if (!is_max)
@@ -169,6 +200,7 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
   lim.flat_floor = static_cast<float>(o.seed_flat_floor);
   lim.half_window = std::max(1, o.gradient_window_px / 2);
   lim.probe = std::max(2, o.probe_offset_px);
+  lim.max_in_flags = lim.half_window <= lim.probe + 1;
   const int k = std::max(1, o.scan_spacing_px);
   std::vector<EdgeSeed> seeds;
   if (img.is16)
