@@ -346,7 +346,7 @@ TEST(Detect, BadFilesFailTheStateChange) {
   gst_setup();
   const std::string dir = temp_dir("detect-bad");
   { std::ofstream(dir + "/broken.json") << "{ \"poscom_catalog\": 1, "; }
-  for (const std::string prop :
+  for (const std::string &prop :
        {"catalog=" + dir + "/missing.json", "catalog=" + dir + "/broken.json",
         "calibration=" + dir + "/missing.yml"}) {
     const std::string desc =

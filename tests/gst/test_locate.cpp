@@ -125,8 +125,9 @@ TEST(Locate, ReferenceTargetAndReasons) {
   ASSERT_NE(m, nullptr);
   EXPECT_STREQ(m->reference, "target:4");
   for (guint k = 0; k < m->n_poses; ++k)
-    if (m->poses[k].id == 4)
+    if (m->poses[k].id == 4) {
       EXPECT_NEAR(m->poses[k].position_mm[0], 0.0, 1e-6);
+    }
   gst_buffer_unref(out);
   // A buffer without a stereo meta: no poses, and the reason says why.
   const auto &img = default_pair().left.image;

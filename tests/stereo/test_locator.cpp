@@ -166,8 +166,9 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   EXPECT_EQ(st.world_targets_used, 3);
   EXPECT_LT(st.world_fit_rms_mm, 1e-6);
   for (const auto &p : out.targets)
-    if (p.id == 10)
+    if (p.id == 10) {
       EXPECT_LT((p.position_mm() - W * E.translation()).norm(), 1e-6);
+    }
   // The cameras relative to a target, and one target relative to another
   // (modulo the half turns the symmetry convention chose).
   const auto cam_in_10 = left_camera_in_target(out, *f.model, 10);
@@ -195,9 +196,10 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   const FramePoses rel = Locator(f.model, f.catalog, o).locate(l, r, &st);
   EXPECT_EQ(rel.reference, "target:1");
   for (const auto &p : rel.targets) {
-    if (p.id == 1)
+    if (p.id == 1) {
       EXPECT_LT((p.T_ref_target.matrix() - Eigen::Matrix4d::Identity()).norm(),
                 1e-9);
+    }
     if (p.id == 10) {
       const Eigen::Vector3d want = A.inverse() * E.translation();
       // Target 1's own half turn is resolved by the convention, so compare
