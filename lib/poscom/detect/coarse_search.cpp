@@ -36,10 +36,19 @@ float side_range(const float *v, int i, int n) {
   return hi - lo;
 }
 
-// The gradient maximum in the N x 1 window, where it vectorises: on
-// photographs a third of the flagged positions fail it. Earlier positions
-// strictly smaller, later ones not larger (one seed per plateau). The
-// default window (N = 5) has its own loop: one pass instead of two.
+// Gradient maximum in the N x 1 window around i: earlier positions strictly
+// smaller, later ones not larger (one seed per plateau).
+bool is_gradient_max(const float *grad, int n, int i, int half_window) {
+  for (int j = i - half_window; j <= i + half_window; ++j)
+    if (j != i && j > 0 && j + 1 < n &&
+        !(j < i ? grad[j] < grad[i] : grad[j] <= grad[i]))
+      return false;
+  return true;
+}
+
+// The same test for a whole scan line, where it vectorises (coarse search
+// 0.56x on photographs). The default window (N = 5) has its own loop: one
+// pass instead of two.
 POSCOM_SIMD_CLONES
 void flag_gradient_maxima(const float *grad, int n, const ScanLimits &lim,
                           uint8_t *cand) {
@@ -97,13 +106,7 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
       if (!cand[i])
         continue;
     }
-    const float g = grad[i];
-    bool is_max = true;
-    for (int j = i - lim.half_window;
-         !lim.max_in_flags && j <= i + lim.half_window && is_max; ++j)
-      if (j != i && j > 0 && j + 1 < n)
-        is_max = j < i ? grad[j] < g : grad[j] <= g;
-    if (!is_max)
+    if (!lim.max_in_flags && !is_gradient_max(grad, n, i, lim.half_window))
       continue;
     const float s1 = 0.5f * (v[i - lim.probe] + v[i - lim.probe - 1]);
     const float s2 = 0.5f * (v[i + lim.probe] + v[i + lim.probe + 1]);
@@ -112,8 +115,8 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
     // card faces on both sides. Cheap, and it removes most seeds on photos.
     // The dark side is flat over 3 px around its probe; the bright side (the
     // card's margin or the gap, both as wide as a stripe, >= 8 px) one pixel
-    // farther out too: a third fewer seeds on photographs (7019 -> 5100),
-    // none lost on targets.
+    // farther out too: 27 % fewer seeds on photographs (7019 -> 5100), the
+    // same recognition.
     const float flat =
         std::max(lim.flat_floor, lim.flat_fraction * (bright - dark));
     const bool left_dark = s1 < s2;
