@@ -26,11 +26,7 @@ gstvideo_dep = dependency('gstreamer-video-1.0', version : '>= 1.22', required :
 gstcheck_dep = dependency('gstreamer-check-1.0', version : '>= 1.22', required : false)
 apriltag_dep = dependency('apriltag', required : false)
 
-# Where tests find the shared thesis data and real photographs without hard-coding a checkout layout.
-shared_dir = get_option('shared_dir')
-if shared_dir == ''
-  shared_dir = meson.project_source_root() / '..' / 'shared'
-endif
+# Real photographs for backgrounds and false-target tests (a Debian package).
 photo_dir = get_option('photo_dir')
 
 subdir('lib')

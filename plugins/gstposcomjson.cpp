@@ -3,7 +3,7 @@
  * @title: poscomjson
  *
  * Turns the POSCOM metadata of each video buffer into JSON lines
- * (`application/x-ndjson`, the contract of DESIGN.md): the detections of
+ * (`application/x-ndjson`, the format of docs/json-lines.md): the detections of
  * each view and/or the poses, chosen by #GstPoscomJson:what. One output
  * buffer per input buffer, each line ending in a newline, timestamps
  * carried over, so the stream can go to filesink, fdsink, tcpserversink,

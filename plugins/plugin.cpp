@@ -21,5 +21,4 @@ static gboolean plugin_init(GstPlugin *plugin) {
 
 GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, poscom,
                   "POSCOM: stereo pose of two-stripe targets", plugin_init,
-                  POSCOM_VERSION, "LGPL", "POSCOM",
-                  "https://example.invalid/poscom")
+                  POSCOM_VERSION, "LGPL", "POSCOM", POSCOM_PACKAGE_ORIGIN)

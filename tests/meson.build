@@ -1,6 +1,5 @@
 # Test suites per area; each area adds GoogleTest programs with poscom_test().
 test_env = environment()
-test_env.set('POSCOM_SHARED_DIR', shared_dir)
 test_env.set('POSCOM_PHOTO_DIR', photo_dir)
 test_env.set('POSCOM_SOURCE_DIR', meson.project_source_root())
 test_env.set('POSCOM_BUILD_DIR', meson.project_build_root())

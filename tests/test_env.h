@@ -10,15 +10,15 @@ inline std::string env_or(const char *name, const char *fallback) {
   const char *v = std::getenv(name);
   return v && *v ? v : fallback;
 }
-/// Folder with thesis-data/ (../shared by default).
-inline std::string shared_dir() {
-  return env_or("POSCOM_SHARED_DIR", "../shared");
-}
 /// Real photographs (Debian's opencv-doc examples).
 inline std::string photo_dir() {
   return env_or("POSCOM_PHOTO_DIR", "/usr/share/doc/opencv-doc/examples/data");
 }
 inline std::string source_dir() { return env_or("POSCOM_SOURCE_DIR", "."); }
 inline std::string build_dir() { return env_or("POSCOM_BUILD_DIR", "."); }
+/// The thesis's measured tables (tests/data/thesis, README there).
+inline std::string thesis_data(const std::string &name) {
+  return source_dir() + "/tests/data/thesis/" + name;
+}
 
 } // namespace poscom::test

@@ -1,5 +1,4 @@
-// poscom-calibrate: fit the stereo model to a correspondence CSV (DESIGN.md
-// "Calibration correspondences") and write the calibration file.
+// poscom-calibrate: fit the stereo model to a correspondence CSV (docs/correspondences.md) and write the calibration file.
 //   poscom-calibrate --model dlt|pinhole --width W --height H
 //                    [--order 1..7] [--passes N] [--no-refine]
 //                    [--plot FILE.png] [--plot-scale S] --out FILE CSV

@@ -3,7 +3,7 @@
 //   poscom-demo TRUTH.json POSES.jsonl
 //
 // TRUTH.json is poscom-render's ground truth, POSES.jsonl the poses stream of
-// poscomjson / poscom-locate (DESIGN.md "JSON lines / Poses"). Poses in the
+// poscomjson / poscom-locate (docs/json-lines.md, "Poses"). Poses in the
 // "world" frame are compared with the world centres, "left-camera" ones with
 // the left-camera centres. Prints one row per located target and frame, the
 // per-target and overall RMS position error (mm) and the targets missed.

@@ -1,7 +1,7 @@
 // poscom-detect [--catalog FILE] [--gamma G] [--black DN] [--white DN]
 //               IMAGE...
 // Finds two-stripe targets in each image and prints one detection JSON line
-// per image (DESIGN.md contract: frame = index of the image, pts_ns = null,
+// per image (docs/json-lines.md: frame = index of the image, pts_ns = null,
 // view = "left"). Errors go to stderr. Exit code (poscom/core/cli_args.h):
 // 2 for a bad option or value, checked before any file is read; 1 when the
 // catalog or any image could not be used (the message names the file; the

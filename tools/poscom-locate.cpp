@@ -1,5 +1,5 @@
-// poscom-locate: one stereo pair of images -> one pose JSON line (DESIGN.md
-// "JSON lines / Poses").
+// poscom-locate: one stereo pair of images -> one pose JSON line (docs/json-lines.md,
+// "Poses").
 //   poscom-locate --calibration FILE [--catalog FILE] [--world-map FILE]
 //                 [--reference left-camera|world|model|target:ID] [--gamma G]
 //                 [--frame N] LEFT RIGHT

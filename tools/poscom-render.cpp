@@ -21,8 +21,8 @@ targets; target id 10 moves along a smooth path from frame to frame).
 Writes into DIR: left_%04d.png, right_%04d.png (frames from 0), truth.json
 (per frame and target: id, ratio, T_world_target, 3D vertices in the world
 and the left camera frame, projected vertices and centre per view, in_view)
-and calib.yml (true calibration, OpenCV FileStorage, DESIGN.md pinhole
-layout; world = left camera frame).
+and calib.yml (true calibration, OpenCV FileStorage, docs/calibration-files.md
+pinhole layout; world = left camera frame).
 
 Options:
   --out DIR          output folder, created if missing (default: .)

@@ -5,10 +5,12 @@
 #include "poscom/core/error.h"
 #include "poscom/stereo/dlt_model.h"
 #include "poscom/stereo/table51.h"
+#include "table51_data.h"
 
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 using namespace poscom;
@@ -28,7 +30,7 @@ const char *kUsage =
     "and detecting\n";
 
 int run(int argc, char **argv) {
-  std::string csv = "../shared/thesis-data/table_5_1_positions.csv";
+  std::string csv; // empty: the thesis's table, built in
   std::string out;
   Table51Options o;
   ArgReader args(argc, argv);
@@ -55,7 +57,11 @@ int run(int argc, char **argv) {
       args.unknown();
     }
   }
-  const Table51Result r = simulate_table51(load_table51_csv(csv), o);
+  std::istringstream builtin(kThesisTable51Csv);
+  const Table51Result r = simulate_table51(
+      csv.empty() ? parse_table51_csv(builtin, "built-in table 5.1")
+                  : load_table51_csv(csv),
+      o);
   std::cout << format_table51(r);
   if (!out.empty())
     save_stereo_calibration(DltStereoModel(r.model), out);

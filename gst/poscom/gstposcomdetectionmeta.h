@@ -1,5 +1,5 @@
-/* Detections of one camera view as buffer metadata (DESIGN.md "JSON lines /
- * Detections"). Pixel coordinates are OpenCV's: (0,0) is the centre of the
+/* Detections of one camera view as buffer metadata (docs/json-lines.md,
+ * "Detections"). Pixel coordinates are OpenCV's: (0,0) is the centre of the
  * top-left pixel, x right, y down. Plain C structs, usable from C. */
 #pragma once
 
@@ -8,7 +8,7 @@
 
 G_BEGIN_DECLS
 
-/** Vertices of a two-stripe target, in the contract order of DESIGN.md. */
+/** Vertices of a two-stripe target, in the order of docs/target.md. */
 #define GST_POSCOM_VERTEX_COUNT 8
 
 /** Which camera of the stereo rig an image comes from. */

@@ -1,5 +1,5 @@
-/* 6-DoF poses of one stereo frame as buffer metadata (DESIGN.md "JSON lines
- * / Poses"). Millimetres; rotation is target frame -> reference, row-major. */
+/* 6-DoF poses of one stereo frame as buffer metadata (docs/json-lines.md,
+ * "Poses"). Millimetres; rotation is target frame -> reference, row-major. */
 #pragma once
 
 #include <gst/gst.h>

@@ -1,17 +1,29 @@
 # GStreamer element and pipeline tests (GstHarness). The plugin must be in
 # <build>/plugins, where test_env points GST_PLUGIN_PATH_1_0.
-# tests/meson.build's test_env hides every system plugin; these tests also
-# need GStreamer's own elements (queue, tee, videoconvert, pngdec, ...), so
-# they see exactly two folders: ours and GStreamer's installed plugins.
+# The tests see exactly two folders: ours and <build>/tests/gst/plugins,
+# which links the GStreamer plugins they use and nothing else (a machine
+# with gstreamer1.0-plugins-bad or -opencv installed must give the same
+# results; test_plugin_isolation checks the registry for it).
 gst_system_plugins = gst_dep.get_variable(pkgconfig : 'pluginsdir')
+gst_used_plugins = [
+  'coreelements', 'coretracers', 'app', 'videoconvertscale', 'videorate',
+  'videotestsrc', 'png', 'multifile', 'vpx', 'matroska', 'playback',
+  'typefindfunctions', 'udp', 'rtp', 'tcp',
+]
+gst_test_plugin_dir = meson.current_build_dir() / 'plugins'
+gst_test_plugins = custom_target('gst-test-plugins',
+  output : 'plugins.stamp',
+  command : [files('plugin-dir.sh'), gst_system_plugins, gst_test_plugin_dir,
+             '@OUTPUT@'] + gst_used_plugins,
+  build_by_default : true)
 gst_test_env = environment()
-gst_test_env.set('POSCOM_SHARED_DIR', shared_dir)
 gst_test_env.set('POSCOM_PHOTO_DIR', photo_dir)
 gst_test_env.set('POSCOM_SOURCE_DIR', meson.project_source_root())
 gst_test_env.set('POSCOM_BUILD_DIR', meson.project_build_root())
+gst_test_env.set('POSCOM_TEST_PLUGINS', ' '.join(gst_used_plugins))
 gst_test_env.set('GST_PLUGIN_SYSTEM_PATH_1_0', '')
 gst_test_env.set('GST_PLUGIN_PATH_1_0',
-  meson.project_build_root() / 'plugins' + ':' + gst_system_plugins)
+  meson.project_build_root() / 'plugins' + ':' + gst_test_plugin_dir)
 gst_test_env.set('GST_REGISTRY_1_0',
   meson.project_build_root() / 'tests' / 'registry-gst.bin')
 foreach k, v : sanitizer_env
@@ -35,12 +47,12 @@ gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep
                  poscom_dep, gtest_dep, json_dep]
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines',
-             'test_stream_faults', 'test_hardening']
+             'test_stream_faults', 'test_hardening', 'test_plugin_isolation']
   if fs.exists(t + '.cpp')
     test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
                        include_directories : [test_common_inc, gstposcom_inc]),
       env : gst_test_env, suite : 'gst', timeout : 300,
-      depends : gstposcom_plugin, is_parallel : false)
+      depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
   endif
 endforeach
 
@@ -48,7 +60,8 @@ if fs.exists('bench_pipeline.cpp')
   benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
       dependencies : gst_test_deps,
       include_directories : [test_common_inc, gstposcom_inc]),
-    env : gst_test_env, suite : 'gst', timeout : 600, depends : gstposcom_plugin)
+    env : gst_test_env, suite : 'gst', timeout : 600,
+    depends : [gstposcom_plugin, gst_test_plugins])
 endif
 
 # The public headers are C: compile one test as C99.
@@ -56,7 +69,7 @@ if add_languages('c', required : false, native : false)
   test('test_c_api', executable('test_c_api', 'test_c_api.c',
       dependencies : [gstposcom_dep],
       c_args : ['-std=c99', '-Wpedantic']),
-    env : gst_test_env, suite : 'gst')
+    env : gst_test_env, suite : 'gst', depends : gst_test_plugins)
 endif
 
 # Soak: 10^5 stereo frames by hand (`soak --frames 100000`); a short run as a
@@ -69,5 +82,7 @@ if fs.exists('soak.cpp')
   test('soak_short', soak_exe,
     args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
     env : gst_test_env, suite : 'gst', timeout : 300,
-    depends : gstposcom_plugin, is_parallel : false)
+    depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 endif
+
+

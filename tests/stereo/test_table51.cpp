@@ -12,8 +12,7 @@ using namespace poscom;
 namespace {
 
 std::vector<Table51Row> cases() {
-  return load_table51_csv(test::shared_dir() +
-                          "/thesis-data/table_5_1_positions.csv");
+  return load_table51_csv(test::thesis_data("table_5_1_positions.csv"));
 }
 
 } // namespace

@@ -16,7 +16,7 @@ using namespace poscom;
 namespace {
 
 std::string data(const char *name) {
-  return test::shared_dir() + "/thesis-data/" + name;
+  return test::thesis_data(name);
 }
 
 std::vector<RatioTable> thesis_tables() {

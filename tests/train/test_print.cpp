@@ -81,7 +81,7 @@ void expect_rect_eq(const ParsedRect &p, const PrintRect &m) {
 }
 
 // Stripe rectangles of a placed target, as target-frame corner sets, must
-// hold the 8 contract vertices (DESIGN.md) to 0.01 mm.
+// hold the 8 vertices (docs/target.md) to 0.01 mm.
 void expect_stripes_match_vertices(const std::vector<ParsedRect> &stripes,
                                    const PlacedTarget &t) {
   ASSERT_EQ(stripes.size(), 2u);

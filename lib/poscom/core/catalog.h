@@ -1,5 +1,4 @@
-// Target catalog: which brightness ratio names which target (DESIGN.md
-// "Target catalog (JSON)").
+// Target catalog: which brightness ratio names which target (docs/catalog.md).
 #pragma once
 
 #include "poscom/core/target.h"
@@ -77,7 +76,7 @@ private:
 Catalog parse_catalog_json(const std::string &text, const std::string &source);
 /// Load a catalog file; errors name the file.
 Catalog load_catalog(const std::string &path);
-/// Catalog JSON text (DESIGN.md layout, optional fields when present).
+/// Catalog JSON text (docs/catalog.md layout, optional fields when present).
 std::string catalog_to_json(const Catalog &catalog);
 /// Write catalog JSON; throws poscom::Error when the file cannot be written.
 void save_catalog(const Catalog &catalog, const std::string &path);

@@ -1,5 +1,5 @@
-// What the detector reports for one image: the contract of DESIGN.md
-// "JSON lines / Detections". Pixel coordinates are OpenCV's: (0,0) is the
+// What the detector reports for one image: docs/json-lines.md,
+// "Detections". Pixel coordinates are OpenCV's: (0,0) is the
 // centre of the top-left pixel, x right, y down.
 #pragma once
 
@@ -16,7 +16,7 @@ struct TargetDetection {
   int id = -1;
   /// Brightness ratio measured over all edge points of the target.
   double ratio = 0.0;
-  /// The 8 vertices in contract order (DESIGN.md), pixels.
+  /// The 8 vertices in the order of docs/target.md, pixels.
   std::array<Eigen::Vector2d, TargetGeometry::kVertexCount> vertices_px{};
   /// Image of the target centre P0 (through the homography, not the mean).
   Eigen::Vector2d center_px = Eigen::Vector2d::Zero();

@@ -1,4 +1,4 @@
-// JSON-lines form of detections and poses (DESIGN.md "JSON lines"): one
+// JSON-lines form of detections and poses (docs/json-lines.md): one
 // object per frame, one line each. Shared by the tools and the GStreamer
 // elements so that there is one writer of the contract.
 #pragma once

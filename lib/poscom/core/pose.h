@@ -1,5 +1,5 @@
-// 6-DoF results for one stereo frame: the contract of DESIGN.md
-// "JSON lines / Poses". Transforms follow lib/CONVENTIONS.md: T_a_b maps
+// 6-DoF results for one stereo frame: docs/json-lines.md,
+// "Poses". Transforms follow lib/CONVENTIONS.md: T_a_b maps
 // points of frame b into frame a; millimetres.
 #pragma once
 

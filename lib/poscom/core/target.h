@@ -1,4 +1,4 @@
-// Target geometry and target frame (DESIGN.md "Target geometry and frame").
+// Target geometry and target frame (docs/target.md).
 //
 // Target frame: origin at the target centre, x across the stripes (stripe 0 at
 // x < 0, stripe 1 at x > 0), y along the stripes, z = x cross y, out of the

@@ -1,6 +1,6 @@
 // Camera response: raw pixel values -> linear intensity (full scale 1), so
 // that brightness ratios are lighting-invariant (thesis 4.2: gamma 0.45
-// cameras; DESIGN.md "Camera response").
+// cameras; docs/camera-response.md).
 #pragma once
 
 #include "poscom/detect/detector.h"

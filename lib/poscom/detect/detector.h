@@ -1,5 +1,4 @@
-// The two-stripe target detector (thesis chapter 4.3, DESIGN.md
-// "Algorithms"): coarse search on scan lines, fine search along each edge,
+// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse search on scan lines, fine search along each edge,
 // target graph from the lines, verification against the target model and
 // identification by the brightness ratio.
 //

@@ -1,4 +1,4 @@
-// Identification (DESIGN.md "Identification"): the brightness ratio of a
+// Identification (docs/detector.md, "Identification"): the brightness ratio of a
 // target from all its edge points, and the catalog entry it names.
 #pragma once
 

@@ -161,7 +161,7 @@ constexpr int kEffectorTargetId = 10;
 Eigen::Isometry3d right_from_left(const Scene &scene);
 
 /// Write the rig's true calibration as OpenCV FileStorage (YAML or JSON by
-/// extension) in the DESIGN.md pinhole layout (model, image_width,
+/// extension) in the pinhole layout of docs/calibration-files.md (model, image_width,
 /// image_height, K1, D1, K2, D2, R, T in mm, world_from_left). Throws
 /// poscom::Error naming the file when it cannot be written.
 void save_calibration(const Scene &scene, const std::string &path);

@@ -2,7 +2,7 @@
 // of a stereo sequence with measured target positions into calibration
 // correspondences.
 //
-// Detections: JSON lines of DESIGN.md ("Detections"), either one file with
+// Detections: JSON lines of docs/json-lines.md ("Detections"), either one file with
 // "view": "left"|"right" per line, or a left and a right file.
 // Measured positions, per frame and target id, one of:
 //  - JSON: objects {"frame": N, "targets": [ {"id": I, ...} ]}, one per

@@ -1,4 +1,4 @@
-// Calibration correspondences (DESIGN.md): a world point (mm) and its pixel
+// Calibration correspondences (docs/correspondences.md): a world point (mm) and its pixel
 // in camera 1 and camera 2. CSV with header x,y,z,f1,g1,f2,g2 in any order;
 // optional columns frame, id, vertex; '#' lines are comments.
 #pragma once

@@ -1,5 +1,5 @@
-// Detections of both views -> 6-DoF poses (thesis 5.3, DESIGN.md
-// "Triangulation", "Cell calibration"): pair targets and vertices between
+// Detections of both views -> 6-DoF poses (thesis 5.3, docs/detector.md
+// "Triangulation", docs/calibration-files.md "World map"): pair targets and vertices between
 // the views, triangulate, fit the target model, place everything in the
 // requested reference frame.
 #pragma once

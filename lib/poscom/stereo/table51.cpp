@@ -151,6 +151,11 @@ std::vector<Table51Row> load_table51_csv(const std::string &path) {
   std::ifstream in(path);
   if (!in)
     throw Error(path + ": cannot read file");
+  return parse_table51_csv(in, path);
+}
+
+std::vector<Table51Row> parse_table51_csv(std::istream &in,
+                                          const std::string &path) {
   std::vector<Table51Row> rows;
   std::string line;
   bool header = false;

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <istream>
 #include <string>
 #include <vector>
 
@@ -63,8 +64,11 @@ struct Table51Result {
   DltStereo model;
 };
 
-/// Rows of thesis-data/table_5_1_positions.csv (true and CMM columns).
+/// Rows of a table 5.1 CSV (tests/data/thesis/table_5_1_positions.csv):
+/// true and CMM columns. `path` names the text in messages.
 std::vector<Table51Row> load_table51_csv(const std::string &path);
+std::vector<Table51Row> parse_table51_csv(std::istream &in,
+                                          const std::string &path);
 
 /// Run the simulation for the given cases. Throws poscom::Error when the
 /// calibration cannot be fitted (too few corners detected).
