@@ -9,6 +9,8 @@ gst_used_plugins = [
   'coreelements', 'coretracers', 'app', 'videoconvertscale', 'videorate',
   'videotestsrc', 'png', 'multifile', 'vpx', 'matroska', 'playback',
   'typefindfunctions', 'udp', 'rtp', 'tcp',
+  # named by pipelines/live.sh, whose launch line test_pipelines parses
+  'video4linux2', 'autodetect', 'jpeg',
 ]
 gst_test_plugin_dir = meson.current_build_dir() / 'plugins'
 gst_test_plugins = custom_target('gst-test-plugins',

@@ -46,8 +46,8 @@ TEST(PluginIsolation, RegistryHoldsExactlyTheListedPlugins) {
 TEST(PluginIsolation, ElementsOfOtherPluginsAreAbsent) {
   gst_setup();
   // In gstreamer1.0-plugins-bad, -opencv and -libav; never in the suite.
-  for (const char *name : {"cvsmooth", "avdec_h264", "openni2src",
-                           "fakevideosink", "autovideosink"}) {
+  for (const char *name :
+       {"cvsmooth", "avdec_h264", "openni2src", "fakevideosink", "x264enc"}) {
     GstElementFactory *f = gst_element_factory_find(name);
     EXPECT_EQ(f, nullptr) << name << " is loaded";
     if (f)
