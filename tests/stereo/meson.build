@@ -7,6 +7,7 @@ stereo_test_deps = {
   'test_locator' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
   'test_table51' : [poscom_dep],
+  'test_continuity' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps
   if fs.exists(t + '.cpp')

@@ -11,6 +11,7 @@ poscom_stereo_sources = files(
   'locator.cpp',
   'pinhole_calibration.cpp',
   'pinhole_model.cpp',
+  'pose_continuity.cpp',
   'pose_fit.cpp',
   'relative_poses.cpp',
   'rig_placement.cpp',
