@@ -103,14 +103,13 @@ build_detector(GstPoscomDetect *self) {
   GST_OBJECT_UNLOCK(self);
   if (!calib_path.empty()) {
     auto model = load_calibration(calib_path.c_str(), "calibration");
-    auto *pinhole =
-        dynamic_cast<const poscom::PinholeStereoModel *>(model.get());
-    if (!pinhole)
-      throw poscom::Error(calib_path +
-                          ": model: edge undistortion needs a "
-                          "pinhole calibration, not " +
-                          model->model_name());
-    opts.camera = pinhole->camera(view);
+    // Pinhole: the detector's own inline distortion (its fast path); any
+    // other model (the thesis DLT) through the model's lens correction.
+    if (auto *pinhole =
+            dynamic_cast<const poscom::PinholeStereoModel *>(model.get()))
+      opts.camera = pinhole->camera(view);
+    else
+      opts.lens = poscom::edge_lens(model, view);
   }
   return std::make_shared<const poscom::Detector>(
       catalog_or_default(catalog_path.c_str()), opts);

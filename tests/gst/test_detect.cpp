@@ -5,6 +5,8 @@
 
 #include "poscom/core/catalog.h"
 #include "poscom/detect/detector.h"
+#include "poscom/stereo/dlt_calibration.h"
+#include "poscom/stereo/dlt_model.h"
 
 #include <fstream>
 
@@ -365,4 +367,52 @@ TEST(Detect, BadFilesFailTheStateChange) {
     gst_element_set_state(p, GST_STATE_NULL);
     gst_object_unref(p);
   }
+}
+
+// A thesis DLT calibration (the model poscom-calibrate writes by default)
+// straightens edges in poscomdetect through its lens polynomial, as a
+// pinhole file does through OpenCV's distortion: the default rig (k1 -0.05)
+// fitted by a cubic DLT from exact projections of points in its view.
+TEST(Detect, DltCalibrationStraightensEdges) {
+  const auto rig = poscom::load_stereo_calibration(default_calibration());
+  std::vector<poscom::Correspondence> corr;
+  for (int i = 0; i < 9; ++i)
+    for (int j = 0; j < 7; ++j)
+      for (double z : {850.0, 1000.0, 1150.0}) {
+        poscom::Correspondence c;
+        c.world_mm = {(i - 4) * 70.0 + 40, (j - 3) * 70.0, z};
+        auto l = rig->project(0, c.world_mm), r = rig->project(1, c.world_mm);
+        if (!l || !r)
+          continue;
+        c.px[0] = *l, c.px[1] = *r;
+        corr.push_back(c);
+      }
+  poscom::CalibrationOptions co;
+  co.image_width = width();
+  co.image_height = height();
+  const auto dlt = poscom::calibrate_dlt(corr, co);
+  const std::string path = temp_dir("dlt") + "/dlt.yml";
+  poscom::save_stereo_calibration(poscom::DltStereoModel(dlt.params), path);
+
+  double worst[2] = {0, 0};
+  guint found[2] = {0, 0};
+  for (int with_dlt = 0; with_dlt < 2; ++with_dlt) {
+    const std::string props = with_dlt ? "calibration=" + path : "";
+    GstHarness *h = detect_harness(props.c_str());
+    GstBuffer *out = nullptr;
+    GstPoscomDetectionMeta *m = push_pull(h, &out);
+    ASSERT_NE(m, nullptr);
+    found[with_dlt] = m->detections.n_targets;
+    for (guint k = 0; k < m->detections.n_targets; ++k)
+      worst[with_dlt] =
+          std::max(worst[with_dlt], vertex_error_px(m->detections.targets[k]));
+    gst_buffer_unref(out);
+    gst_harness_teardown(h);
+  }
+  std::printf("[ figures  ] worst vertex error: no calibration %.4f px (%u "
+              "targets), dlt calibration %.4f px (%u)\n",
+              worst[0], found[0], worst[1], found[1]);
+  EXPECT_EQ(found[1], found[0]);
+  EXPECT_LT(worst[1], 0.1);
+  EXPECT_LT(worst[1], worst[0]);
 }

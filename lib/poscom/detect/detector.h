@@ -1,6 +1,7 @@
-// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse search on scan lines, fine search along each edge,
-// target graph from the lines, verification against the target model and
-// identification by the brightness ratio.
+// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse
+// search on scan lines, fine search along each edge, target graph from the
+// lines, verification against the target model and identification by the
+// brightness ratio.
 //
 // Vertex labelling rule (the plain target is symmetric under a half turn):
 // the printed face is always the one seen, so the model -> image map is
@@ -12,9 +13,11 @@
 
 #include "poscom/core/catalog.h"
 #include "poscom/core/detection.h"
+#include "poscom/core/edge_lens.h"
 #include "poscom/core/pinhole.h"
 
 #include <array>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -39,6 +42,10 @@ struct DetectorOptions {
   /// fit (edges are straight only there) and vertices mapped back to
   /// distorted pixels. Without it lines are fitted in raw pixels.
   std::optional<PinholeCamera> camera;
+  /// Any other camera model's lens correction (the thesis DLT's polynomial,
+  /// from edge_lens() of lib/poscom/stereo/stereo_model.h); used when
+  /// `camera` is not set.
+  std::shared_ptr<const EdgeLens> lens;
 
   // Coarse search.
   /// Every k-th row and column is scanned: smaller finds smaller targets,

@@ -60,8 +60,14 @@ bool place_edge_point(const DetectorOptions &o, int axis, double a, int b,
                       EdgePoint &e) {
   e.px = axis == 0 ? Eigen::Vector2d(a, b) : Eigen::Vector2d(b, a);
   e.fit = e.px;
-  if (!o.camera)
-    return true;
+  if (!o.camera) {
+    if (!o.lens)
+      return true;
+    const auto fit = o.lens->raw_to_fit(e.px);
+    if (fit)
+      e.fit = *fit;
+    return fit.has_value();
+  }
   const auto xn = o.camera->pixel_to_normalized(e.px);
   if (!xn)
     return false;

@@ -9,9 +9,13 @@
 
 namespace poscom {
 
-/// Fit coordinates -> raw (distorted) image pixels.
+/// Fit coordinates -> raw (distorted) image pixels. Where a lens model's
+/// inverse does not converge (far outside its calibrated field) the fit
+/// position is returned: the locator's reprojection checks reject it.
 inline Eigen::Vector2d fit_to_raw(const DetectorOptions &o,
                                   const Eigen::Vector2d &fit) {
+  if (!o.camera && o.lens)
+    return o.lens->fit_to_raw(fit).value_or(fit);
   if (!o.camera || !o.camera->has_distortion())
     return fit;
   const Eigen::Matrix3d &K = o.camera->K;

@@ -228,6 +228,17 @@ DltStereoModel::undistort(int view, const Eigen::Vector2d &px) const {
   return Eigen::Vector2d(FG.cwiseProduct(c.pixel_scale_px) + c.pixel_offset_px);
 }
 
+std::optional<Eigen::Vector2d>
+DltStereoModel::distort(int view, const Eigen::Vector2d &ideal_px) const {
+  const DltCamera &c = p_.cam[view];
+  const auto fg = c.uncorrect(
+      (ideal_px - c.pixel_offset_px).cwiseQuotient(c.pixel_scale_px));
+  if (!fg)
+    return std::nullopt;
+  return Eigen::Vector2d(fg->cwiseProduct(c.pixel_scale_px) +
+                         c.pixel_offset_px);
+}
+
 namespace {
 
 template <size_t N>

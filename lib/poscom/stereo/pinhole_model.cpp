@@ -133,6 +133,15 @@ PinholeStereoModel::undistort(int view, const Eigen::Vector2d &px) const {
   return c.normalized_to_ideal_pixel(*xn);
 }
 
+std::optional<Eigen::Vector2d>
+PinholeStereoModel::distort(int view, const Eigen::Vector2d &ideal_px) const {
+  const PinholeCamera &c = camera(view);
+  const Eigen::Matrix3d &K = c.K;
+  const double y = (ideal_px.y() - K(1, 2)) / K(1, 1);
+  const double x = (ideal_px.x() - K(0, 2) - K(0, 1) * y) / K(0, 0);
+  return c.normalized_to_ideal_pixel(c.distort({x, y}));
+}
+
 Eigen::Matrix<double, 3, 4>
 PinholeStereoModel::projection_matrix(int view) const {
   Eigen::Matrix<double, 3, 4> Rt = Eigen::Matrix<double, 3, 4>::Zero();

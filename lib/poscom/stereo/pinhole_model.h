@@ -42,6 +42,8 @@ public:
   project(int view, const Eigen::Vector3d &X) const override;
   std::optional<Eigen::Vector2d>
   undistort(int view, const Eigen::Vector2d &px) const override;
+  std::optional<Eigen::Vector2d>
+  distort(int view, const Eigen::Vector2d &ideal_px) const override;
   Eigen::Matrix<double, 3, 4> projection_matrix(int view) const override;
   Eigen::Isometry3d reference_from_left() const override {
     return Eigen::Isometry3d::Identity();

@@ -166,4 +166,35 @@ StereoModel::epipolar_distance_px(const Eigen::Vector2d &px_left,
   return std::abs(line.dot(ir->homogeneous())) / n;
 }
 
+namespace {
+
+// One view of a model as the detector's EdgeLens; shares the model so the
+// lens outlives neither the detector nor the model.
+class ModelEdgeLens : public EdgeLens {
+public:
+  ModelEdgeLens(std::shared_ptr<const StereoModel> m, int view)
+      : m_(std::move(m)), view_(view) {}
+  std::optional<Eigen::Vector2d>
+  raw_to_fit(const Eigen::Vector2d &raw_px) const override {
+    return m_->undistort(view_, raw_px);
+  }
+  std::optional<Eigen::Vector2d>
+  fit_to_raw(const Eigen::Vector2d &fit_px) const override {
+    return m_->distort(view_, fit_px);
+  }
+
+private:
+  std::shared_ptr<const StereoModel> m_;
+  int view_;
+};
+
+} // namespace
+
+std::shared_ptr<const EdgeLens> edge_lens(std::shared_ptr<const StereoModel> m,
+                                          int view) {
+  if (!m || (view != 0 && view != 1))
+    throw Error("edge_lens: needs a model and view 0 or 1");
+  return std::make_shared<ModelEdgeLens>(std::move(m), view);
+}
+
 } // namespace poscom

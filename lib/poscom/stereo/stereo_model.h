@@ -7,6 +7,8 @@
 // once on that core; only distortion/correction and project() differ.
 #pragma once
 
+#include "poscom/core/edge_lens.h"
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
@@ -61,6 +63,10 @@ public:
   /// correction does not converge.
   virtual std::optional<Eigen::Vector2d>
   undistort(int view, const Eigen::Vector2d &px) const = 0;
+  /// Inverse of undistort(): ideal pixel -> measured pixel; nullopt where
+  /// it does not converge.
+  virtual std::optional<Eigen::Vector2d>
+  distort(int view, const Eigen::Vector2d &ideal_px) const = 0;
 
   /// Linear projection reference (mm, homogeneous) -> ideal pixel.
   virtual Eigen::Matrix<double, 3, 4> projection_matrix(int view) const = 0;
@@ -120,6 +126,12 @@ void check_image_size_range(int width_px, int height_px,
 /// poscom::Error("<path>: <field>: <problem>").
 std::shared_ptr<const StereoModel>
 load_stereo_calibration(const std::string &path);
+
+/// The model's lens correction of one view for the detector (undistort() /
+/// distort() behind the EdgeLens interface), so that every model a
+/// calibration file can hold also straightens edges before the line fit.
+std::shared_ptr<const EdgeLens> edge_lens(std::shared_ptr<const StereoModel> m,
+                                          int view);
 
 /// Write a model to FileStorage (.yml/.yaml/.json) or, for dlt, the thesis
 /// text layout (.txt). Throws poscom::Error when it cannot.
