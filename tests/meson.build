@@ -36,3 +36,6 @@ endif
 if fs.exists('gst/meson.build') and gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif
+if fs.exists('docs/meson.build')
+  subdir('docs')
+endif
