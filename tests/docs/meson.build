@@ -25,3 +25,7 @@ if is_variable('gst_test_plugin_dir')
   test('test_guide', find_program('test_guide.sh'), env : docs_env, suite : 'docs',
     timeout : 180, depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 endif
+
+# The example files of the reference pages (catalog, calibration) load.
+test('test_doc_examples', find_program('test_doc_examples.sh'), suite : 'docs',
+  env : test_env, timeout : 60)

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# test_doc_examples.sh: the example files shown in the reference pages load
+# with the tools: the catalog of docs/catalog.md and the calibration file of
+# docs/calibration-files.md (which must also locate the rendered cell it
+# describes: all 7 targets, positions within 0.1 mm of the truth).
+#   POSCOM_SOURCE_DIR, POSCOM_BUILD_DIR   set by meson (tests/docs/meson.build)
+set -euo pipefail
+src=${POSCOM_SOURCE_DIR:?set by meson test}
+build=${POSCOM_BUILD_DIR:?set by meson test}
+work=$build/tests/docs/examples-run
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work"
+export PATH=$build/tools:$PATH
+
+# block FILE LANG N: the N-th fenced block whose info string is LANG.
+block() {
+  awk -v lang="$2" -v want="$3" '
+    $0 == "```" lang { n++; if (n == want) { inside = 1; next } }
+    /^```/ { inside = 0 }
+    inside' "$1"
+}
+
+block "$src/docs/catalog.md" json 1 > catalog.json
+[ -s catalog.json ] || { echo "test_doc_examples: no json block in catalog.md" >&2; exit 1; }
+poscom-target --catalog catalog.json --svg catalog.svg > catalog.out
+grep -q 'target 20 ratio 0.300' catalog.out
+
+block "$src/docs/calibration-files.md" yaml 1 > calib.yml
+[ -s calib.yml ] || { echo "test_doc_examples: no yaml block in calibration-files.md" >&2; exit 1; }
+poscom-render --out cell --frames 1 > /dev/null
+poscom-locate --calibration calib.yml cell/left_0000.png cell/right_0000.png > poses.jsonl
+line=$(poscom-demo cell/truth.json poses.jsonl | grep '^all:')
+echo "test_doc_examples: calibration-files.md example: $line" >&2
+echo "$line" | awk '{ for (i = 1; i <= NF; i++) if ($i == "error") rms = $(i + 1) }
+  END { exit !($2 == 7 && rms + 0 <= 0.1) }' || {
+  echo "test_doc_examples: expected 7 located within 0.1 mm RMS" >&2
+  exit 1
+}
+echo "test_doc_examples: ok" >&2
