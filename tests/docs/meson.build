@@ -23,7 +23,7 @@ if is_variable('gst_test_plugin_dir')
   endif
   # `meson test` builds every default target first, the tools included.
   test('test_guide', find_program('test_guide.sh'), env : docs_env, suite : 'docs',
-    timeout : 180, depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
+    timeout : 180, depends : [gstposcom_plugin, gst_test_plugins])
 endif
 
 # The example files of the reference pages (catalog, calibration) load.
