@@ -23,7 +23,7 @@ awk '
   inside    { print }
 ' "$guide" > "$script.body"
 blocks=$(grep -c '^echo "== guide block' "$script.body" || true)
-# The guide has 19 runnable blocks; far fewer means the extraction broke and
+# The guide has 21 runnable blocks; far fewer means the extraction broke and
 # the test would pass on nothing.
 if [ "$blocks" -lt 15 ]; then
   echo "test_guide: only $blocks runnable blocks found in $guide" >&2
@@ -42,9 +42,11 @@ echo "test_guide: running $blocks blocks of $guide in $work" >&2
 bash "$script" > "$work/guide.out"
 
 # The guide's results against the truth of the rendered cell: every target
-# located in both views is within a fraction of a millimetre (today: 0.07 mm
-# RMS with the dlt and the pinhole calibration, 0.12 mm through the world
-# map), and the pipeline located as many as poscom-locate.
+# located in both views is within a fraction of a millimetre (today: 0.067 mm
+# RMS with the dlt calibration, 0.068 mm in the pipeline with the pinhole
+# one, 0.08 mm through the world map, 0.09 mm from the recorded videos), and
+# the pipelines locate as many (24 of 28: target 4 is too small in the right
+# view at 640x512) as poscom-locate.
 cell=$work/cell-work
 truth=$cell/calib-frames/truth.json
 check() { # check POSES MIN_LOCATED MAX_RMS_MM
@@ -62,6 +64,7 @@ check() { # check POSES MIN_LOCATED MAX_RMS_MM
 check poses-calib.jsonl 24 0.3
 check poses.jsonl 24 0.3
 check poses-map.jsonl 6 0.5
+check recorded/poses.jsonl 24 0.3
 grep -q '"reference":"target:1"' "$cell/poses-relative.jsonl" || {
   echo "test_guide: poses-relative.jsonl: reference is not target:1" >&2
   exit 1
