@@ -10,6 +10,13 @@
  * udpsink or appsink. Buffers with nothing to write are skipped and
  * counted.
  *
+ * Each line carries "capture_utc", the wall-clock (UTC) capture time of the
+ * frame: from a #GstReferenceTimestampMeta with caps `timestamp/x-unix` when
+ * the buffer has one (v4l2src, libcamerasrc and RTP sources with RFC 7273
+ * clocks add it), else from the pipeline clock: base time + running time of
+ * the buffer's pts, turned into wall-clock time with the offset between the
+ * clock and g_get_real_time() sampled once. null when neither is known.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 videotestsrc num-buffers=3 ! video/x-raw,format=GRAY8 !
@@ -65,26 +72,78 @@ static void append_line(std::string &out, gchar *line) {
   g_free(line);
 }
 
-// Detection lines: both views of a stereo meta, else the single view.
-static void append_detections(std::string &out, GstBuffer *buf,
-                              GstClockTime pts) {
-  if (GstPoscomStereoMeta *s = gst_buffer_get_poscom_stereo_meta(buf))
-    append_line(out, gst_poscom_stereo_meta_to_json(s, pts));
-  else if (GstPoscomDetectionMeta *d =
-               gst_buffer_get_poscom_detection_meta(buf))
-    append_line(out, gst_poscom_detection_meta_to_json(d, pts));
+// Capture time from the source: ns since 1970-01-01 UTC, or -1.
+static gint64 reference_utc_ns(GstBuffer *buf) {
+  static GstCaps *unix_caps = gst_caps_new_empty_simple("timestamp/x-unix");
+  GstReferenceTimestampMeta *m =
+      gst_buffer_get_reference_timestamp_meta(buf, unix_caps);
+  return m && GST_CLOCK_TIME_IS_VALID(m->timestamp) ? gint64(m->timestamp) : -1;
 }
 
-static std::string json_text(GstPoscomJsonWhat what, GstBuffer *buf) {
+// Capture time from the pipeline clock: the clock time at which the pts is
+// due (base time + running time), moved to wall-clock time by an offset
+// sampled once per clock. How exact: live sources stamp buffers with the
+// running time of capture (v4l2src: the driver's frame time), so the figure
+// is that time plus the offset; the two clock reads behind the offset are
+// back to back (a few us apart); afterwards the monotonic pipeline clock and
+// the NTP-slewed wall clock drift apart by at most 500 ppm (0.5 ms per
+// second of running; usually tens of ppm), and a wall-clock step after the
+// sample is not followed. For non-live sources (files) it is the time the
+// frame is due in the pipeline, not a capture time.
+static gint64 clock_utc_ns(GstPoscomJson *self, GstClockTime pts) {
+  auto *trans = GST_BASE_TRANSFORM(self);
+  if (!GST_CLOCK_TIME_IS_VALID(pts) || trans->segment.format != GST_FORMAT_TIME)
+    return -1;
+  GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (!clock)
+    return -1;
+  if (clock != self->utc_clock) {
+    const GstClockTime now = gst_clock_get_time(clock);
+    self->utc_minus_clock_ns = g_get_real_time() * 1000 - gint64(now);
+    gst_object_replace(reinterpret_cast<GstObject **>(&self->utc_clock),
+                       GST_OBJECT(clock));
+  }
+  gst_object_unref(clock);
+  const GstClockTime running =
+      gst_segment_to_running_time(&trans->segment, GST_FORMAT_TIME, pts);
+  const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
+  if (!GST_CLOCK_TIME_IS_VALID(running))
+    return -1;
+  const gint64 utc = gint64(base + running) + self->utc_minus_clock_ns;
+  return utc >= 0 ? utc : -1;
+}
+
+static gint64 capture_utc_ns(GstPoscomJson *self, GstBuffer *buf) {
+  const gint64 ref = reference_utc_ns(buf);
+  return ref >= 0 ? ref : clock_utc_ns(self, GST_BUFFER_PTS(buf));
+}
+
+// Detection lines: both views of a stereo meta, else the single view.
+static void append_detections(std::string &out, GstBuffer *buf,
+                              GstClockTime pts, gint64 utc_ns) {
+  if (GstPoscomStereoMeta *s = gst_buffer_get_poscom_stereo_meta(buf))
+    append_line(out, gst_poscom_stereo_meta_to_json_at(s, pts, utc_ns));
+  else if (GstPoscomDetectionMeta *d =
+               gst_buffer_get_poscom_detection_meta(buf))
+    append_line(out, gst_poscom_detection_meta_to_json_at(d, pts, utc_ns));
+}
+
+static std::string json_text(GstPoscomJson *self, GstPoscomJsonWhat what,
+                             GstBuffer *buf) {
   const GstClockTime pts = GST_BUFFER_PTS(buf);
   GstPoscomPoseMeta *pose = gst_buffer_get_poscom_pose_meta(buf);
+  const bool detections = what == GST_POSCOM_JSON_WHAT_DETECTIONS ||
+                          what == GST_POSCOM_JSON_WHAT_ALL ||
+                          (what == GST_POSCOM_JSON_WHAT_AUTO && !pose);
+  const bool poses = pose && what != GST_POSCOM_JSON_WHAT_DETECTIONS;
+  if (!detections && !poses)
+    return {};
+  const gint64 utc_ns = capture_utc_ns(self, buf);
   std::string out;
-  if (what == GST_POSCOM_JSON_WHAT_DETECTIONS ||
-      what == GST_POSCOM_JSON_WHAT_ALL ||
-      (what == GST_POSCOM_JSON_WHAT_AUTO && !pose))
-    append_detections(out, buf, pts);
-  if (pose && what != GST_POSCOM_JSON_WHAT_DETECTIONS)
-    append_line(out, gst_poscom_pose_meta_to_json(pose, pts));
+  if (detections)
+    append_detections(out, buf, pts, utc_ns);
+  if (poses)
+    append_line(out, gst_poscom_pose_meta_to_json_at(pose, pts, utc_ns));
   return out;
 }
 
@@ -116,7 +175,7 @@ static GstFlowReturn gst_poscom_json_generate_output(GstBaseTransform *trans,
   GST_OBJECT_LOCK(self);
   const GstPoscomJsonWhat what = self->what;
   GST_OBJECT_UNLOCK(self);
-  const std::string text = json_text(what, input);
+  const std::string text = json_text(self, what, input);
   guint n_lines = 0;
   for (char c : text)
     n_lines += c == '\n';
@@ -140,7 +199,15 @@ static gboolean gst_poscom_json_start(GstBaseTransform *trans) {
   GST_OBJECT_LOCK(self);
   self->lines = self->skipped = 0;
   GST_OBJECT_UNLOCK(self);
+  gst_object_replace(reinterpret_cast<GstObject **>(&self->utc_clock),
+                     nullptr); // sample the clock offset again
   return TRUE;
+}
+
+static void gst_poscom_json_finalize(GObject *object) {
+  auto *self = GST_POSCOM_JSON(object);
+  gst_object_replace(reinterpret_cast<GstObject **>(&self->utc_clock), nullptr);
+  G_OBJECT_CLASS(gst_poscom_json_parent_class)->finalize(object);
 }
 
 static void gst_poscom_json_set_property(GObject *object, guint prop_id,
@@ -180,6 +247,8 @@ static void gst_poscom_json_get_property(GObject *object, guint prop_id,
 static void gst_poscom_json_init(GstPoscomJson *self) {
   self->what = DEFAULT_WHAT;
   self->lines = self->skipped = 0;
+  self->utc_clock = nullptr;
+  self->utc_minus_clock_ns = 0;
 }
 
 static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
@@ -188,6 +257,7 @@ static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
   auto *tc = GST_BASE_TRANSFORM_CLASS(klass);
   oc->set_property = gst_poscom_json_set_property;
   oc->get_property = gst_poscom_json_get_property;
+  oc->finalize = gst_poscom_json_finalize;
   const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
   g_object_class_install_property(
       oc, PROP_WHAT,

@@ -30,6 +30,11 @@ struct _GstPoscomJson {
   /* statistics, under the object lock */
   guint64 lines;
   guint64 skipped;
+
+  /* streaming thread only: wall clock minus pipeline clock (ns), sampled
+   * once per clock, for "capture_utc" without a reference timestamp */
+  GstClock *utc_clock;
+  gint64 utc_minus_clock_ns;
 };
 
 GST_ELEMENT_REGISTER_DECLARE(poscomjson);

@@ -1,4 +1,19 @@
-# One program per file; a tool is built when its source exists, so areas can land independently.
+# The tools' own helper library: command-line tables, image reading,
+# progress lines and the table 5.1 experiment. Tests of the tools link it
+# too (poscom_tools_dep).
+poscom_tools_lib = static_library('poscom_tools', files(
+    'common/cli_args.cpp',
+    'common/image_io.cpp',
+    'common/progress.cpp',
+    'common/table51.cpp',
+  ),
+  dependencies : [poscom_dep])
+poscom_tools_dep = declare_dependency(link_with : poscom_tools_lib,
+  include_directories : include_directories('common'),
+  dependencies : [poscom_dep])
+
+# One program per file; every tool listed here must exist (a deleted tool
+# fails the build).
 tool_names = [
   'poscom-render', 'poscom-detect', 'poscom-bench', 'poscom-demo',
   'poscom-calibrate', 'poscom-locate', 'poscom-collect', 'poscom-table51',
@@ -12,10 +27,8 @@ configure_file(input : 'table51_data.h.in', output : 'table51_data.h',
   configuration : table51_conf)
 tool_extra_deps = {'poscom-bench' : [apriltag_dep]}
 foreach t : tool_names
-  if fs.exists(t + '.cpp')
-    executable(t, t + '.cpp',
-      dependencies : [poscom_dep] + tool_extra_deps.get(t, []),
-      cpp_args : apriltag_dep.found() ? ['-DPOSCOM_HAVE_APRILTAG=1'] : [],
-      install : true)
-  endif
+  executable(t, t + '.cpp',
+    dependencies : [poscom_tools_dep] + tool_extra_deps.get(t, []),
+    cpp_args : apriltag_dep.found() ? ['-DPOSCOM_HAVE_APRILTAG=1'] : [],
+    install : true)
 endforeach

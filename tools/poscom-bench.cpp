@@ -1,12 +1,13 @@
-// poscom-bench [--frames N] [--photo-dir DIR] [--only-ours]
-// Renders 1280x1024 GRAY8 frames with seven targets on real photographs,
-// times the detector single-threaded (median and p99 ms per frame, time per
-// stage) and, where available, AprilTag (tag36h11) and OpenCV aruco
+// poscom-bench: renders 1280x1024 GRAY8 frames with seven targets on real
+// photographs, times the detector single-threaded (median and p99 ms per frame,
+// time per stage) and, where available, AprilTag (tag36h11) and OpenCV aruco
 // (DICT_APRILTAG_36h11) on frames with seven of their markers at the same
 // size on the same backgrounds.
+#include "cli_args.h"
 #include "poscom/core/catalog.h"
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
+#include "progress.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -31,6 +32,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using namespace poscom;
+
+const ToolInfo kInfo = {
+    "poscom-bench", "[options]",
+    "Times the detector, single-threaded, on rendered 1280x1024 GRAY8 frames "
+    "with seven targets on real photographs and on the plain background of "
+    "the demo cell: median and p99 ms per frame and the mean time per stage. "
+    "Where available it times AprilTag (tag36h11) and OpenCV aruco "
+    "(DICT_APRILTAG_36h11) on frames with seven of their markers at the same "
+    "size on the same backgrounds. The default run takes about 30 s on one "
+    "core; progress goes to stderr when it is a terminal.",
+    "poscom-bench --frames 20 --only-ours",
+    "0 done; 1 the frames could not be rendered (e.g. a photograph missing "
+    "from --photo-dir); 2 a usage error (one line naming the option)."};
+
+struct Args {
+  int frames = 60;
+  std::string photo_dir = "/usr/share/doc/opencv-doc/examples/data";
+  bool only_ours = false;
+};
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--frames", "N", "frames per timed set, 2..100000 (default: 60)",
+       [&](ArgReader &r) { a.frames = r.integer(2, 100000); }},
+      {"--photo-dir", "DIR",
+       "folder with the background photographs building.jpg, home.jpg, "
+       "stuff.jpg, board.jpg, fruits.jpg (default: "
+       "/usr/share/doc/opencv-doc/examples/data, package opencv-doc)",
+       [&](ArgReader &r) { a.photo_dir = r.value(); }},
+      {"--only-ours", "",
+       "time only our detector, not AprilTag and aruco (default: all)",
+       [&](ArgReader &) { a.only_ours = true; }},
+  };
+}
 
 const char *const kBackgrounds[] = {"building.jpg", "home.jpg", "stuff.jpg",
                                     "board.jpg", "fruits.jpg"};
@@ -134,7 +169,8 @@ void print(const char *name, const Timing &t, const Timing *ours) {
 
 // Times our detector on `frames` and prints the median and the stages.
 Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
-                 const char *label) {
+                 const char *label, Progress *progress) {
+  progress->phase(std::string("timing ") + label, 0);
   DetectorStats sum{};
   int calls = 0;
   const Timing t = time_frames(frames, [&](const cv::Mat &img) {
@@ -150,6 +186,7 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
     ++calls;
     return k;
   });
+  progress->finish();
   print(label, t, nullptr);
   printf("  per stage (mean ms): coarse %.3f  fine %.3f  graph %.3f  "
          "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f\n",
@@ -172,76 +209,88 @@ std::vector<cv::Mat> marker_images(int dict_id) {
   return out;
 }
 
+// The three frame sets: ours on photographs, markers on the same
+// photographs, ours on the plain background.
+struct FrameSets {
+  std::vector<cv::Mat> ours, tags, plain;
+};
+
+FrameSets render_frames(const Args &a) {
+  FrameSets s;
+  const auto markers = marker_images(cv::aruco::DICT_APRILTAG_36h11);
+  Progress progress("poscom-bench", "rendering frames", a.frames);
+  for (int f = 0; f < a.frames; ++f) {
+    progress.update(f);
+    s.ours.push_back(
+        render_view(bench_scene(f, a.photo_dir, nullptr), 0).image);
+    s.tags.push_back(
+        render_view(bench_scene(f, a.photo_dir, &markers), 0).image);
+    s.plain.push_back(render_view(bench_scene(f, "", nullptr), 0).image);
+  }
+  return s;
+}
+
+void time_others(const FrameSets &s, const Timing &t_ours) {
+  Progress progress("poscom-bench", "timing opencv aruco", 0);
+  const auto dict =
+      cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+  const auto params = cv::aruco::DetectorParameters::create();
+  const Timing t_aruco = time_frames(s.tags, [&](const cv::Mat &img) {
+    std::vector<std::vector<cv::Point2f>> corners;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(img, dict, corners, ids, params);
+    return static_cast<int>(ids.size());
+  });
+  progress.finish();
+  print("opencv aruco APRILTAG_36h11", t_aruco, &t_ours);
+#ifdef POSCOM_HAVE_APRILTAG
+  progress.phase("timing apriltag", 0);
+  apriltag_family_t *tf = tag36h11_create();
+  apriltag_detector_t *td = apriltag_detector_create();
+  apriltag_detector_add_family(td, tf);
+  td->nthreads = 1;
+  const Timing t_april = time_frames(s.tags, [&](const cv::Mat &img) {
+    image_u8_t im = {img.cols, img.rows, static_cast<int>(img.step[0]),
+                     img.data};
+    zarray_t *dets = apriltag_detector_detect(td, &im);
+    const int k = zarray_size(dets);
+    apriltag_detections_destroy(dets);
+    return k;
+  });
+  progress.finish();
+  char name[64];
+  snprintf(name, sizeof name, "apriltag tag36h11 (decim %.0f)",
+           td->quad_decimate);
+  print(name, t_april, &t_ours);
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(tf);
+#else
+  printf("apriltag: not built (libapriltag not found)\n");
+#endif
+}
+
+int run(int argc, char **argv) {
+  Args a;
+  if (!parse_command_line(argc, argv, kInfo, options(a)))
+    return 0;
+  cv::setNumThreads(0);
+  const FrameSets s = render_frames(a);
+  const Detector det(Catalog::thesis_default());
+  printf("%d frames 1280x1024 GRAY8, seven targets, single thread\n", a.frames);
+  fflush(stdout);
+  Timing t_ours;
+  {
+    Progress progress("poscom-bench", "timing poscom", 0);
+    t_ours = time_ours(det, s.ours, "poscom on photographs", &progress);
+    time_ours(det, s.plain, "poscom on plain background", &progress);
+  }
+  if (!a.only_ours)
+    time_others(s, t_ours);
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
-  int n = 60;
-  std::string photo_dir = "/usr/share/doc/opencv-doc/examples/data";
-  bool only_ours = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--only-ours") {
-      only_ours = true;
-      continue;
-    }
-    if (i + 1 >= argc)
-      break;
-    if (a == "--frames")
-      n = std::max(2, std::atoi(argv[i + 1]));
-    else if (a == "--photo-dir")
-      photo_dir = argv[i + 1];
-    ++i;
-  }
-  cv::setNumThreads(0);
-  try {
-    std::vector<cv::Mat> ours, tags, plain;
-    const auto markers = marker_images(cv::aruco::DICT_APRILTAG_36h11);
-    for (int f = 0; f < n; ++f) {
-      ours.push_back(render_view(bench_scene(f, photo_dir, nullptr), 0).image);
-      tags.push_back(render_view(bench_scene(f, photo_dir, &markers), 0).image);
-      plain.push_back(render_view(bench_scene(f, "", nullptr), 0).image);
-    }
-    const Detector det(Catalog::thesis_default());
-    printf("%d frames 1280x1024 GRAY8, seven targets, single thread\n", n);
-    const Timing t_ours = time_ours(det, ours, "poscom on photographs");
-    time_ours(det, plain, "poscom on plain background");
-    if (only_ours)
-      return 0;
-    const auto dict =
-        cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
-    const auto params = cv::aruco::DetectorParameters::create();
-    const Timing t_aruco = time_frames(tags, [&](const cv::Mat &img) {
-      std::vector<std::vector<cv::Point2f>> corners;
-      std::vector<int> ids;
-      cv::aruco::detectMarkers(img, dict, corners, ids, params);
-      return static_cast<int>(ids.size());
-    });
-    print("opencv aruco APRILTAG_36h11", t_aruco, &t_ours);
-#ifdef POSCOM_HAVE_APRILTAG
-    apriltag_family_t *tf = tag36h11_create();
-    apriltag_detector_t *td = apriltag_detector_create();
-    apriltag_detector_add_family(td, tf);
-    td->nthreads = 1;
-    const Timing t_april = time_frames(tags, [&](const cv::Mat &img) {
-      image_u8_t im = {img.cols, img.rows, static_cast<int>(img.step[0]),
-                       img.data};
-      zarray_t *dets = apriltag_detector_detect(td, &im);
-      const int k = zarray_size(dets);
-      apriltag_detections_destroy(dets);
-      return k;
-    });
-    char name[64];
-    snprintf(name, sizeof name, "apriltag tag36h11 (decim %.0f)",
-             td->quad_decimate);
-    print(name, t_april, &t_ours);
-    apriltag_detector_destroy(td);
-    tag36h11_destroy(tf);
-#else
-    printf("apriltag: not built (libapriltag not found)\n");
-#endif
-  } catch (const std::exception &e) {
-    fprintf(stderr, "poscom-bench: %s\n", e.what());
-    return 2;
-  }
-  return 0;
+  return run_tool("poscom-bench", [&] { return run(argc, argv); });
 }

@@ -1,8 +1,9 @@
 // poscom-choose: choose the largest set of targets whose brightness ratio
 // ranges cannot be confused, from measured ratio tables (thesis tables
-// 4.1 / 4.2), and report any set a user proposes.
+// 4.1 / 4.2), and report any set a user proposes. Usage, options and exit
+// codes: kInfo / options() below (poscom-choose --help).
+#include "cli_args.h"
 #include "poscom/core/catalog.h"
-#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/train/ratio_table.h"
 #include "poscom/train/target_set_choice.h"
@@ -17,27 +18,23 @@ using namespace poscom;
 
 namespace {
 
-const char *kUsage =
-    R"(usage: poscom-choose --table [CAMERA=]FILE [--table ...] [options]
-
-Tables: CSV, '#' comments, header "condition,t1,t2,...", one row per
-measurement condition, one column per candidate target (thesis 4.1/4.2).
-
-Rule: each candidate's readings are pooled over all cameras and conditions;
-readings beyond --outlier-sigmas robust sigmas (1.4826 MAD) of the median are
-reported and left out; the range is mean +- max(z*stddev, largest deviation),
-z the two-sided z of --confidence; the chosen set is the largest with
-pairwise disjoint ranges (ties: largest worst separation).
-
-options:
-  --confidence C        in (0,1), default 0.999
-  --outlier-sigmas S    default 5
-  --min-separation S    adjacent separation demanded, sigmas (default 0)
-  --set 1,4,6,...       also report this set
-  --reference FILE      table 4.3 style ranges to check for overlaps
-  --out FILE            catalog of the chosen set (JSON)
-  --out-set FILE        catalog of --set (refused when its ranges overlap)
-)";
+const ToolInfo kInfo = {
+    "poscom-choose", "--table [CAMERA=]FILE [--table ...] [options]",
+    "Chooses the largest set of targets whose brightness-ratio ranges "
+    "cannot be confused, from measured ratio tables (thesis tables 4.1 and "
+    "4.2), and reports any set proposed with --set; the report goes to "
+    "stdout.\n\n"
+    "Tables: CSV, '#' comments, header \"condition,t1,t2,...\", one row per "
+    "measurement condition, one column per candidate target.\n\n"
+    "Rule: each candidate's readings are pooled over all cameras and "
+    "conditions; readings beyond --outlier-sigmas robust sigmas (1.4826 "
+    "MAD) of the median are reported and left out; the range is mean +- "
+    "max(z*stddev, largest deviation), z the two-sided z of --confidence; "
+    "the chosen set is the largest with pairwise disjoint ranges (ties: "
+    "largest worst separation).",
+    "poscom-choose --table cam1=table_4_1.csv --table cam2=table_4_2.csv \\\n"
+    "    --out chosen.json",
+    ""};
 
 std::vector<int> parse_ids(const std::string &s) {
   std::vector<int> ids;
@@ -95,51 +92,77 @@ void print_reference(const std::string &path) {
   }
 }
 
-int run(int argc, char **argv) {
-  // Options are all checked before any file is read.
-  std::vector<std::pair<std::string, std::string>> table_args; // camera, path
+struct Args {
+  std::vector<std::pair<std::string, std::string>> tables; // camera, path
   TargetSetOptions opt;
   std::string set_arg, reference, out, out_set;
   std::vector<int> set_ids;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      std::cout << kUsage;
-      return 0;
-    } else if (args.is("--table")) {
-      const std::string v = args.value();
-      const auto eq = v.find('=');
-      table_args.emplace_back(eq == std::string::npos
-                                  ? "camera" +
-                                        std::to_string(table_args.size() + 1)
-                                  : v.substr(0, eq),
-                              eq == std::string::npos ? v : v.substr(eq + 1));
-    } else if (args.is("--confidence")) {
-      const std::string v = args.value();
-      opt.confidence = parse_double_arg("--confidence", v);
-      if (!(opt.confidence > 0 && opt.confidence < 1))
-        throw UsageError("--confidence: " + v + " is not in (0, 1)");
-    } else if (args.is("--outlier-sigmas")) {
-      opt.outlier_robust_sigmas = args.number();
-      if (!(opt.outlier_robust_sigmas > 0))
-        throw UsageError("--outlier-sigmas: must be > 0");
-    } else if (args.is("--min-separation")) {
-      opt.min_separation_sigmas = args.number();
-      if (opt.min_separation_sigmas < 0)
-        throw UsageError("--min-separation: must be >= 0");
-    } else if (args.is("--set")) {
-      set_arg = args.value();
-      set_ids = parse_ids(set_arg);
-    } else if (args.is("--reference")) {
-      reference = args.value();
-    } else if (args.is("--out")) {
-      out = args.value();
-    } else if (args.is("--out-set")) {
-      out_set = args.value();
-    } else {
-      args.unknown();
-    }
-  }
+};
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--table", "[CAMERA=]FILE",
+       "a measured ratio table; CAMERA names its camera (default: camera1, "
+       "camera2, ... in order); at least one, may be repeated",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         const auto eq = v.find('=');
+         a.tables.emplace_back(eq == std::string::npos
+                                   ? "camera" +
+                                         std::to_string(a.tables.size() + 1)
+                                   : v.substr(0, eq),
+                               eq == std::string::npos ? v : v.substr(eq + 1));
+       }},
+      {"--confidence", "C",
+       "confidence of each range, in (0, 1) (default: 0.999)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         a.opt.confidence = parse_double_arg("--confidence", v);
+         if (!(a.opt.confidence > 0 && a.opt.confidence < 1))
+           throw UsageError("--confidence: " + v + " is not in (0, 1)");
+       }},
+      {"--outlier-sigmas", "S",
+       "readings farther than S robust sigmas from the median are left out, "
+       "> 0 (default: 5)",
+       [&](ArgReader &r) {
+         a.opt.outlier_robust_sigmas = r.number();
+         if (!(a.opt.outlier_robust_sigmas > 0))
+           throw UsageError("--outlier-sigmas: must be > 0");
+       }},
+      {"--min-separation", "S",
+       "separation demanded between adjacent ranges, in sigmas, >= 0 "
+       "(default: 0)",
+       [&](ArgReader &r) {
+         a.opt.min_separation_sigmas = r.number();
+         if (a.opt.min_separation_sigmas < 0)
+           throw UsageError("--min-separation: must be >= 0");
+       }},
+      {"--set", "ID,ID,...", "also report this set of target ids",
+       [&](ArgReader &r) {
+         a.set_arg = r.value();
+         a.set_ids = parse_ids(a.set_arg);
+       }},
+      {"--reference", "FILE",
+       "table 4.3 style ranges (CSV) to check for overlaps (default: none)",
+       [&](ArgReader &r) { a.reference = r.value(); }},
+      {"--out", "FILE", "write the catalog of the chosen set (JSON)",
+       [&](ArgReader &r) { a.out = r.value(); }},
+      {"--out-set", "FILE",
+       "write the catalog of --set (JSON; refused when its ranges overlap)",
+       [&](ArgReader &r) { a.out_set = r.value(); }},
+  };
+}
+
+int run(int argc, char **argv) {
+  // Options are all checked before any file is read.
+  Args a;
+  if (!parse_command_line(argc, argv, kInfo, options(a)))
+    return 0;
+  const auto &table_args = a.tables;
+  const TargetSetOptions &opt = a.opt;
+  const std::string &set_arg = a.set_arg, &reference = a.reference,
+                    &out = a.out, &out_set = a.out_set;
+  const std::vector<int> &set_ids = a.set_ids;
   if (table_args.empty())
     throw UsageError("no --table given (see --help)");
   if (!out_set.empty() && set_arg.empty())

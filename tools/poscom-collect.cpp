@@ -1,19 +1,18 @@
 // poscom-collect: detections of a stereo sequence + measured target
 // positions -> calibration correspondence CSV (thesis 5.2; formats in
-// stereo/collect.h).
-//   poscom-collect --detections FILE            (one file, "view" per line)
-//   poscom-collect --left FILE --right FILE
-//                  --measured FILE [--catalog FILE] [--vertices 4|8]
-//                  [--no-half-turn] [--out FILE.csv]
-#include "poscom/core/cli_args.h"
+// stereo/collect.h). Usage, options and exit codes: kInfo / options() below
+// (poscom-collect --help).
+#include "cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/collect.h"
+#include "progress.h"
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 using namespace poscom;
 
@@ -34,48 +33,75 @@ std::string read_text(const std::string &path) {
   return s.str();
 }
 
-const char *kUsage =
-    "usage: poscom-collect (--detections FILE | --left FILE --right FILE) "
-    "--measured FILE [--catalog FILE] [--vertices 4|8] [--no-half-turn] "
-    "[--out FILE.csv]\n";
+const ToolInfo kInfo = {
+    "poscom-collect",
+    "(--detections FILE | --left FILE --right FILE) --measured FILE "
+    "[options]",
+    "Pairs the detections of a stereo sequence (detection JSON lines of "
+    "poscom-detect or poscomjson) with the measured positions of the "
+    "targets in each frame (e.g. by a CMM, thesis 5.2) and writes the "
+    "calibration correspondence CSV (docs/correspondences.md) that "
+    "poscom-calibrate reads: one row per target vertex seen in both views. "
+    "The counts of what was used and skipped go to stderr; the steps are "
+    "shown on stderr when it is a terminal.",
+    "poscom-collect --detections dets.jsonl --measured cmm.json --out "
+    "corr.csv",
+    ""};
 
-int run(int argc, char **argv) {
+struct Args {
   std::string both, left, right, measured, catalog_path, out;
   CollectOptions o;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      std::fputs(kUsage, stderr);
-      return 0;
-    } else if (args.is("--detections")) {
-      both = args.value();
-    } else if (args.is("--left")) {
-      left = args.value();
-    } else if (args.is("--right")) {
-      right = args.value();
-    } else if (args.is("--measured")) {
-      measured = args.value();
-    } else if (args.is("--catalog")) {
-      catalog_path = args.value();
-    } else if (args.is("--vertices")) {
-      const std::string v = args.value();
-      if (v != "4" && v != "8")
-        throw UsageError("--vertices: '" + v + "' is not 4 or 8");
-      o.vertices = v == "4" ? 4 : 8;
-    } else if (args.is("--no-half-turn")) {
-      o.resolve_half_turn = false;
-    } else if (args.is("--out")) {
-      out = args.value();
-    } else if (args.is_option()) {
-      args.unknown();
-    } else {
-      throw UsageError("'" + args.arg() + "': unexpected argument");
-    }
-  }
+};
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--detections", "FILE",
+       "detection lines of both views in one file, told apart by \"view\"",
+       [&](ArgReader &r) { a.both = r.value(); }},
+      {"--left", "FILE", "detection lines of the left view",
+       [&](ArgReader &r) { a.left = r.value(); }},
+      {"--right", "FILE", "detection lines of the right view",
+       [&](ArgReader &r) { a.right = r.value(); }},
+      {"--measured", "FILE",
+       "measured targets per frame, mm: JSON (8 vertices or a pose per "
+       "target; poscom-render's truth.json loads as is) or CSV "
+       "frame,id,vertex,x,y,z of measured corners (required)",
+       [&](ArgReader &r) { a.measured = r.value(); }},
+      {"--catalog", "FILE",
+       "target catalog, JSON (default: the thesis's seven targets)",
+       [&](ArgReader &r) { a.catalog_path = r.value(); }},
+      {"--vertices", "4|8",
+       "vertices per target: 4, the external corners P1..P4 (as the "
+       "thesis), or all 8 (default: 4)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         if (v != "4" && v != "8")
+           throw UsageError("--vertices: '" + v + "' is not 4 or 8");
+         a.o.vertices = v == "4" ? 4 : 8;
+       }},
+      {"--no-half-turn", "",
+       "keep the detector's vertex labelling; by default a half turn "
+       "between it and the measured labelling is resolved per target and "
+       "view by the consistency of a linear DLT fitted to all of them",
+       [&](ArgReader &) { a.o.resolve_half_turn = false; }},
+      {"--out", "FILE.csv", "correspondence CSV to write (default: stdout)",
+       [&](ArgReader &r) { a.out = r.value(); }},
+  };
+}
+
+int run(int argc, char **argv) {
+  Args a;
+  if (!parse_command_line(argc, argv, kInfo, options(a)))
+    return 0;
+  const std::string &both = a.both, &left = a.left, &right = a.right,
+                    &measured = a.measured, &catalog_path = a.catalog_path,
+                    &out = a.out;
+  const CollectOptions &o = a.o;
   if (measured.empty() || (both.empty() && (left.empty() || right.empty())))
     throw UsageError("need --measured and --detections or --left and --right");
   if (!both.empty() && (!left.empty() || !right.empty()))
     throw UsageError("--detections: not together with --left / --right");
+  Progress progress("poscom-collect", "reading detections", 0);
   DetectionSequence seq;
   if (!both.empty())
     read_detection_lines(read_text(both), both, -1, seq);
@@ -85,10 +111,13 @@ int run(int argc, char **argv) {
   }
   const Catalog catalog = catalog_path.empty() ? Catalog::thesis_default()
                                                : load_catalog(catalog_path);
+  progress.phase("reading measured positions", 0);
   const MeasuredSequence m =
       read_measured_positions(read_text(measured), measured, catalog);
+  progress.phase("pairing", 0);
   CollectStats st;
   const auto c = collect_correspondences(seq, m, o, &st);
+  progress.finish();
   if (out.empty())
     std::cout << correspondences_csv(c);
   else
@@ -107,6 +136,5 @@ int run(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
-  return run_tool(
-      "poscom-collect", [&] { return run(argc, argv); }, kUsage);
+  return run_tool("poscom-collect", [&] { return run(argc, argv); });
 }

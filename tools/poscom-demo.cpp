@@ -1,12 +1,6 @@
 // poscom-demo: true against computed target positions, as thesis table 5.1.
-//
-//   poscom-demo TRUTH.json POSES.jsonl
-//
-// TRUTH.json is poscom-render's ground truth, POSES.jsonl the poses stream of
-// poscomjson / poscom-locate (docs/json-lines.md, "Poses"). Poses in the
-// "world" frame are compared with the world centres, "left-camera" ones with
-// the left-camera centres. Prints one row per located target and frame, the
-// per-target and overall RMS position error (mm) and the targets missed.
+// Usage and exit codes: kInfo below (poscom-demo --help).
+#include "cli_args.h"
 #include "poscom/core/error.h"
 
 #include <cmath>
@@ -15,10 +9,23 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 using nlohmann::json;
 
 namespace {
+
+const poscom::ToolInfo kInfo = {
+    "poscom-demo", "TRUTH.json POSES.jsonl",
+    "Compares computed target positions with the true ones, as thesis table "
+    "5.1 does. TRUTH.json is poscom-render's ground truth, POSES.jsonl the "
+    "poses stream of poscomjson or poscom-locate (docs/json-lines.md, "
+    "\"Poses\"); other lines are skipped. Poses in the \"world\" frame are "
+    "compared with the world centres, \"left-camera\" ones with the "
+    "left-camera centres. Prints one row per located target and frame (mm), "
+    "the per-target and overall RMS position error (mm) and the targets "
+    "missed. It has no options besides --help.",
+    "poscom-demo cell/truth.json poses.jsonl", ""};
 
 struct Totals {
   double sum_sq_mm2 = 0;
@@ -101,44 +108,44 @@ void print_summary(const std::map<int, Totals> &per_id) {
               all.located ? std::sqrt(all.sum_sq_mm2 / all.located) : NAN);
 }
 
+int run(int argc, char **argv) {
+  std::vector<std::string> files;
+  if (!poscom::parse_command_line(argc, argv, kInfo, {},
+                                  [&](const auto &f) { files.push_back(f); }))
+    return 0;
+  if (files.size() != 2)
+    throw poscom::UsageError("need TRUTH.json and POSES.jsonl (see --help)");
+  const json truth = read_json(files[0]);
+  std::ifstream in(files[1]);
+  if (!in)
+    throw poscom::Error(files[1] + ": cannot open");
+  std::printf("%5s %4s %9s %9s %9s %9s %9s %9s %7s\n", "frame", "id", "true_x",
+              "true_y", "true_z", "calc_x", "calc_y", "calc_z", "err_mm");
+  std::map<int, Totals> per_id;
+  std::string text;
+  int n_lines = 0;
+  while (std::getline(in, text)) {
+    if (text.empty())
+      continue;
+    ++n_lines;
+    json line;
+    try {
+      line = json::parse(text);
+    } catch (const std::exception &e) {
+      throw poscom::Error(files[1] + ": line " + std::to_string(n_lines) +
+                          ": not JSON");
+    }
+    if (line.contains("reference")) // poses lines only
+      compare_line(line, truth, per_id);
+  }
+  if (n_lines == 0)
+    throw poscom::Error(files[1] + ": no poses lines");
+  print_summary(per_id);
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char **argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: poscom-demo TRUTH.json POSES.jsonl\n");
-    return 2;
-  }
-  try {
-    const json truth = read_json(argv[1]);
-    std::ifstream in(argv[2]);
-    if (!in)
-      throw poscom::Error(std::string(argv[2]) + ": cannot open");
-    std::printf("%5s %4s %9s %9s %9s %9s %9s %9s %7s\n", "frame", "id",
-                "true_x", "true_y", "true_z", "calc_x", "calc_y", "calc_z",
-                "err_mm");
-    std::map<int, Totals> per_id;
-    std::string text;
-    int n_lines = 0;
-    while (std::getline(in, text)) {
-      if (text.empty())
-        continue;
-      ++n_lines;
-      json line;
-      try {
-        line = json::parse(text);
-      } catch (const std::exception &e) {
-        throw poscom::Error(std::string(argv[2]) + ": line " +
-                            std::to_string(n_lines) + ": not JSON");
-      }
-      if (line.contains("reference")) // poses lines only
-        compare_line(line, truth, per_id);
-    }
-    if (n_lines == 0)
-      throw poscom::Error(std::string(argv[2]) + ": no poses lines");
-    print_summary(per_id);
-  } catch (const std::exception &e) {
-    std::fprintf(stderr, "poscom-demo: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  return poscom::run_tool("poscom-demo", [&] { return run(argc, argv); });
 }

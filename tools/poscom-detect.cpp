@@ -1,19 +1,16 @@
-// poscom-detect [--catalog FILE] [--gamma G] [--black DN] [--white DN]
-//               IMAGE...
-// Finds two-stripe targets in each image and prints one detection JSON line
-// per image (docs/json-lines.md: frame = index of the image, pts_ns = null,
-// view = "left"). Errors go to stderr. Exit code (poscom/core/cli_args.h):
-// 2 for a bad option or value, checked before any file is read; 1 when the
-// catalog or any image could not be used (the message names the file; the
-// other images are still processed); 0 otherwise.
+// poscom-detect: one detection JSON line per image (docs/json-lines.md).
+// Usage, options and exit codes: the table in kInfo / options() below
+// (poscom-detect --help prints it).
+#include "cli_args.h"
+#include "image_io.h"
 #include "poscom/core/catalog.h"
-#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
 #include "poscom/core/json_lines.h"
 #include "poscom/detect/camera_response.h"
 #include "poscom/detect/detector.h"
+#include "poscom/stereo/pinhole_model.h"
 
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -24,54 +21,126 @@ using namespace poscom;
 
 namespace {
 
-const char *kUsage = "usage: poscom-detect [--catalog FILE] [--gamma G] "
-                     "[--black DN] [--white DN] IMAGE...\n";
+const ToolInfo kInfo = {
+    "poscom-detect", "[options] IMAGE...",
+    "Finds the two-stripe targets in each image and prints one detection "
+    "JSON line per image to stdout (docs/json-lines.md): \"frame\" is the "
+    "number in the image's file name (left_0007.png: 7), else the image's "
+    "index among the arguments (from 0); \"view\" is --view; \"source\" the "
+    "file name; \"pts_ns\" and \"capture_utc\" are null. Errors go to "
+    "stderr; an image that cannot be used is reported and the others are "
+    "still processed.",
+    "poscom-detect --view right --calibration calib.yml right_0007.png",
+    "0 done; 1 the catalog, the calibration or any image could not be used "
+    "(the message names the file); 2 a usage error, checked before any file "
+    "is read (one line naming the option)."};
+
+struct Args {
+  std::string catalog, calibration, view = "left";
+  DetectorOptions options;
+  std::vector<std::string> images;
+};
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--catalog", "FILE",
+       "target catalog, JSON (default: the thesis's seven targets)",
+       [&](ArgReader &r) { a.catalog = r.value(); }},
+      {"--view", "left|right",
+       "the camera the images come from: written in each line and picks the "
+       "camera of --calibration (default: left)",
+       [&](ArgReader &r) {
+         a.view = r.value();
+         if (a.view != "left" && a.view != "right")
+           throw UsageError("--view: '" + a.view + "' is not left or right");
+       }},
+      {"--calibration", "FILE",
+       "pinhole stereo calibration (docs/calibration-files.md); the --view "
+       "camera's intrinsics undistort the edges, as poscomdetect's "
+       "calibration property does, and the images must have the calibrated "
+       "size (default: none, edges in raw pixels)",
+       [&](ArgReader &r) { a.calibration = r.value(); }},
+      {"--gamma", "G",
+       "camera gamma: 0.45 for a camera in video mode (default: 1, a linear "
+       "camera)",
+       [&](ArgReader &r) { a.options.response.gamma = r.number(); }},
+      {"--black", "DN", "black level in DN (default: 0)",
+       [&](ArgReader &r) { a.options.response.black_level_dn = r.number(); }},
+      {"--white", "DN", "white level in DN (default: full scale, 255 or 65535)",
+       [&](ArgReader &r) { a.options.response.white_level_dn = r.number(); }},
+  };
+}
+
+// The last run of digits in the file name (not the folder), e.g.
+// "run3/left_0007.png" -> 7; -1 when there is none or it is too long.
+int64_t frame_of_name(const std::string &path) {
+  const size_t slash = path.find_last_of('/');
+  const std::string name =
+      slash == std::string::npos ? path : path.substr(slash + 1);
+  size_t end = name.size();
+  while (end > 0 && !std::isdigit(static_cast<unsigned char>(name[end - 1])))
+    --end;
+  size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(name[begin - 1])))
+    --begin;
+  if (begin == end || end - begin > 18)
+    return -1;
+  return std::stoll(name.substr(begin, end - begin));
+}
+
+void use_calibration(Args &a) {
+  const auto model = load_stereo_calibration(a.calibration);
+  const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
+  if (!pin)
+    throw Error(a.calibration +
+                ": model: edge undistortion needs a pinhole calibration, not " +
+                model->model_name());
+  a.options.camera = pin->camera(a.view == "right" ? 1 : 0);
+}
+
+void check_size(const cv::Mat &img, const std::string &path, const Args &a) {
+  const auto &cam = a.options.camera;
+  if (cam && (img.cols != cam->width || img.rows != cam->height))
+    throw Error(path + ": image size " + std::to_string(img.cols) + "x" +
+                std::to_string(img.rows) + " differs from " + a.calibration +
+                "'s " + std::to_string(cam->width) + "x" +
+                std::to_string(cam->height));
+}
 
 int run(int argc, char **argv) {
-  std::vector<std::string> images;
-  std::string catalog_path;
-  DetectorOptions options;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      std::fputs(kUsage, stderr);
-      return 0;
-    } else if (args.is("--catalog")) {
-      catalog_path = args.value();
-    } else if (args.is("--gamma")) {
-      options.response.gamma = args.number();
-    } else if (args.is("--black")) {
-      options.response.black_level_dn = args.number();
-    } else if (args.is("--white")) {
-      options.response.white_level_dn = args.number();
-    } else if (args.is_option()) {
-      args.unknown();
-    } else {
-      images.push_back(args.arg());
-    }
-  }
-  if (images.empty())
-    throw UsageError("no IMAGE given");
+  Args a;
+  if (!parse_command_line(argc, argv, kInfo, options(a),
+                          [&](const auto &s) { a.images.push_back(s); }))
+    return 0;
+  if (a.images.empty())
+    throw UsageError("no IMAGE given (see --help)");
   try { // the values of --gamma, --black, --white
-    check_camera_response(options.response);
+    check_camera_response(a.options.response);
   } catch (const Error &e) {
     throw UsageError(e.what());
   }
-  const Catalog catalog = catalog_path.empty() ? Catalog::thesis_default()
-                                               : load_catalog(catalog_path);
-  const Detector detector(catalog, options);
+  const Catalog catalog =
+      a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
+  if (!a.calibration.empty())
+    use_calibration(a);
+  const Detector detector(catalog, a.options);
   int failures = 0;
-  for (size_t k = 0; k < images.size(); ++k) {
+  for (size_t k = 0; k < a.images.size(); ++k) {
+    const std::string &path = a.images[k];
     try {
-      const cv::Mat img = load_gray_image(images[k]);
-      const ViewDetections d = detector.detect(img);
-      std::cout << detections_json_line(static_cast<int64_t>(k), -1, "left", d)
+      const cv::Mat img = load_gray_image(path);
+      check_size(img, path, a);
+      LineStamp stamp;
+      const int64_t named = frame_of_name(path);
+      stamp.frame = named >= 0 ? named : static_cast<int64_t>(k);
+      stamp.source = {path};
+      std::cout << detections_json_line(stamp, a.view, detector.detect(img))
                 << "\n";
     } catch (const Error &e) { // names the file; go on with the next one
       std::cerr << "poscom-detect: " << e.what() << "\n";
       ++failures;
     } catch (const std::exception &e) { // e.g. OpenCV on an odd file
-      std::cerr << "poscom-detect: " << images[k] << ": " << e.what() << "\n";
+      std::cerr << "poscom-detect: " << path << ": " << e.what() << "\n";
       ++failures;
     }
   }
@@ -82,6 +151,5 @@ int run(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
-  return run_tool(
-      "poscom-detect", [&] { return run(argc, argv); }, kUsage);
+  return run_tool("poscom-detect", [&] { return run(argc, argv); });
 }

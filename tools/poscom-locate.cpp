@@ -1,13 +1,10 @@
-// poscom-locate: one stereo pair of images -> one pose JSON line (docs/json-lines.md,
-// "Poses").
-//   poscom-locate --calibration FILE [--catalog FILE] [--world-map FILE]
-//                 [--reference left-camera|world|model|target:ID] [--gamma G]
-//                 [--frame N] LEFT RIGHT
-// Counted rejection reasons go to stderr.
+// poscom-locate: one stereo pair of images -> one pose JSON line
+// (docs/json-lines.md, "Poses"). Usage, options and exit codes: kInfo /
+// options() below (poscom-locate --help).
+#include "cli_args.h"
+#include "image_io.h"
 #include "poscom/core/catalog.h"
-#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
 #include "poscom/core/json_lines.h"
 #include "poscom/detect/detector.h"
 #include "poscom/stereo/locator.h"
@@ -23,64 +20,84 @@ using namespace poscom;
 
 namespace {
 
-const char *kUsage =
-    "usage: poscom-locate --calibration FILE [--catalog FILE] "
-    "[--world-map FILE] [--reference left-camera|world|model|target:ID] "
-    "[--gamma G] [--frame N] LEFT RIGHT\n";
+const ToolInfo kInfo = {
+    "poscom-locate", "--calibration FILE [options] LEFT RIGHT",
+    "Detects the targets in one stereo pair of images, matches them by id, "
+    "triangulates their vertices and fits each target's 6-DoF pose; prints "
+    "one pose JSON line to stdout (docs/json-lines.md, \"Poses\"; "
+    "\"source\" names both images, \"pts_ns\" and \"capture_utc\" are "
+    "null). The counts of targets found, located and rejected (by reason) "
+    "go to stderr.",
+    "poscom-locate --calibration cell/calib.yml --reference world \\\n"
+    "    cell/left_0000.png cell/right_0000.png",
+    ""};
 
 struct Args {
   std::string calibration, catalog, world_map, reference;
   double gamma = 1.0;
   long frame = 0;
-  bool help = false;
   std::vector<std::string> images;
 };
 
-Args parse(int argc, char **argv) {
+void check_reference(const std::string &r) {
+  if (r.rfind("target:", 0) == 0)
+    parse_int_arg("--reference", r.substr(7), 0, 1000000);
+  else if (r != "left-camera" && r != "world" && r != "model")
+    throw UsageError("--reference: '" + r +
+                     "' is not left-camera, world, model or target:ID");
+}
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--calibration", "FILE",
+       "stereo calibration, DLT or pinhole (docs/calibration-files.md; "
+       "required); with a pinhole model the edges are undistorted before "
+       "the line fit",
+       [&](ArgReader &r) { a.calibration = r.value(); }},
+      {"--catalog", "FILE",
+       "target catalog, JSON (default: the thesis's seven targets)",
+       [&](ArgReader &r) { a.catalog = r.value(); }},
+      {"--world-map", "FILE",
+       "fixed targets of the cell (JSON); when one is visible the rig is "
+       "placed in the cell's world frame (default: none)",
+       [&](ArgReader &r) { a.world_map = r.value(); }},
+      {"--reference", "left-camera|world|model|target:ID",
+       "frame the poses are given in; target:ID is relative to that target "
+       "(default: world when the world map placed the rig or the "
+       "calibration has world_from_left, else the model's frame)",
+       [&](ArgReader &r) {
+         a.reference = r.value();
+         check_reference(a.reference);
+       }},
+      {"--gamma", "G",
+       "camera gamma of both images: 0.45 for a camera in video mode "
+       "(default: 1, linear)",
+       [&](ArgReader &r) {
+         a.gamma = r.number();
+         if (!(a.gamma > 0))
+           throw UsageError("--gamma: must be > 0");
+       }},
+      {"--frame", "N", "\"frame\" written in the line, >= 0 (default: 0)",
+       [&](ArgReader &r) { a.frame = r.integer(0); }},
+  };
+}
+
+Args parse(int argc, char **argv, bool &help) {
   Args a;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      a.help = true;
-      return a;
-    } else if (args.is("--calibration")) {
-      a.calibration = args.value();
-    } else if (args.is("--catalog")) {
-      a.catalog = args.value();
-    } else if (args.is("--world-map")) {
-      a.world_map = args.value();
-    } else if (args.is("--reference")) {
-      a.reference = args.value();
-      const std::string &r = a.reference;
-      if (r.rfind("target:", 0) == 0)
-        parse_int_arg("--reference", r.substr(7), 0, 1000000);
-      else if (r != "left-camera" && r != "world" && r != "model")
-        throw UsageError("--reference: '" + r +
-                         "' is not left-camera, world, model or target:ID");
-    } else if (args.is("--gamma")) {
-      a.gamma = args.number();
-      if (!(a.gamma > 0))
-        throw UsageError("--gamma: must be > 0");
-    } else if (args.is("--frame")) {
-      a.frame = args.integer(0);
-    } else if (args.is_option()) {
-      args.unknown();
-    } else {
-      a.images.push_back(args.arg());
-    }
-  }
-  if (a.calibration.empty() || a.images.size() != 2)
-    throw UsageError("need --calibration FILE and two images LEFT RIGHT");
+  help = !parse_command_line(argc, argv, kInfo, options(a),
+                             [&](const auto &f) { a.images.push_back(f); });
+  if (!help && (a.calibration.empty() || a.images.size() != 2))
+    throw UsageError("need --calibration FILE and two images LEFT RIGHT "
+                     "(see --help)");
   return a;
 }
 
 int run(int argc, char **argv) {
   {
-    const Args a = parse(argc, argv);
-    if (a.help) {
-      std::fputs(kUsage, stderr);
+    bool help = false;
+    const Args a = parse(argc, argv, help);
+    if (help)
       return 0;
-    }
     const auto model = load_stereo_calibration(a.calibration);
     const Catalog catalog =
         a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
@@ -107,7 +124,10 @@ int run(int argc, char **argv) {
     LocateStats st;
     const FramePoses poses =
         Locator(model, catalog, lo).locate(det[0], det[1], &st);
-    std::cout << poses_json_line(a.frame, -1, poses) << "\n";
+    LineStamp stamp;
+    stamp.frame = a.frame;
+    stamp.source = {a.images[0], a.images[1]};
+    std::cout << poses_json_line(stamp, poses) << "\n";
     std::fprintf(stderr,
                  "poscom-locate: %zu/%zu targets left/right, %d pairs, %d "
                  "located; rejected: unknown id %d, triangulation %d, rms %d, "
@@ -125,6 +145,5 @@ int run(int argc, char **argv) {
 } // namespace
 
 int main(int argc, char **argv) {
-  return run_tool(
-      "poscom-locate", [&] { return run(argc, argv); }, kUsage);
+  return run_tool("poscom-locate", [&] { return run(argc, argv); });
 }

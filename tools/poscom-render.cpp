@@ -1,8 +1,9 @@
 // poscom-render: render the default synthetic cell as a stereo sequence with
 // ground truth (truth.json) and the rig's true calibration (calib.yml).
-#include "poscom/core/cli_args.h"
+#include "cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/render/scene.h"
+#include "progress.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -11,37 +12,23 @@
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
 namespace {
 
-const char *kUsage = R"(Usage: poscom-render [options]
-Render the default POSCOM cell (two 1280x1024 cameras, the seven thesis
-targets; target id 10 moves along a smooth path from frame to frame).
-
-Writes into DIR: left_%04d.png, right_%04d.png (frames from 0), truth.json
-(per frame and target: id, ratio, T_world_target, 3D vertices in the world
-and the left camera frame, projected vertices and centre per view, in_view)
-and calib.yml (true calibration, OpenCV FileStorage, docs/calibration-files.md
-pinhole layout; world = left camera frame).
-
-Options:
-  --out DIR          output folder, created if missing (default: .)
-  --frames N         number of stereo frames (default: 1)
-  --seed S           noise and clutter seed (default: 1)
-  --noise SIGMA_DN   read noise sigma in output DN (default: 2)
-  --shot E           shot noise: electrons per output DN, 0 = none (default: 0)
-  --blur SIGMA_PX    Gaussian defocus sigma in pixels (default: 0.7)
-  --gamma G          camera response exponent (default: 1)
-  --black DN         black level in output DN (default: 0)
-  --gain G           lighting gain, 1 = reflectance 1 at full scale (default: 1)
-  --gradient G[,GY]  linear lighting gradient across the image; G alone is
-                     along x: +-G over the half diagonal (default: 0)
-  --background PHOTO image file used as background reflectance
-  --clutter N        procedural clutter shapes in the background (default: 0)
-  --bit-depth 8|16   output bits per pixel (default: 8)
-  --size WxH         image size; intrinsics scale with it (default: 1280x1024)
-  --help             show this text
-)";
+const poscom::ToolInfo kInfo = {
+    "poscom-render", "[options]",
+    "Renders the default POSCOM cell (two 1280x1024 cameras, the seven thesis "
+    "targets; target id 10 moves along a smooth path from frame to frame) as "
+    "a stereo sequence with its ground truth.\n\n"
+    "Writes into --out: left_%04d.png, right_%04d.png (frames from 0), "
+    "truth.json (per frame and target: id, ratio, T_world_target, 3D vertices "
+    "in the world and the left camera frame, projected vertices and centre "
+    "per view, in_view) and calib.yml (the true calibration, OpenCV "
+    "FileStorage, the pinhole layout of docs/calibration-files.md; world = "
+    "left camera frame). Shows the frames done on stderr when it is a "
+    "terminal.",
+    "poscom-render --out cell --frames 10 --noise 1 --clutter 20", ""};
 
 struct Options {
   std::string out = ".";
@@ -53,7 +40,7 @@ struct Options {
   int clutter = 0, bit_depth = 8, width = 1280, height = 1024;
 };
 
-// Exit 2: the command line; exit 1: a file (poscom/core/cli_args.h).
+// Exit 2: the command line; exit 1: a file (cli_args.h).
 [[noreturn]] void usage_fail(const std::string &msg) {
   throw poscom::UsageError(msg);
 }
@@ -86,51 +73,62 @@ void parse_gradient(const std::string &v, Options &o) {
                      : poscom::parse_double_arg("--gradient", v.substr(c + 1));
 }
 
-/// Returns false when --help was asked for.
-bool parse(int argc, char **argv, Options &o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h")
-      return false;
-    if (a.rfind("--", 0) != 0)
-      usage_fail("unexpected argument '" + a + "' (see --help)");
-    if (i + 1 >= argc)
-      usage_fail(a + ": missing value (see --help)");
-    const std::string v = argv[++i];
-    if (a == "--out")
-      o.out = v;
-    else if (a == "--frames")
-      o.frames = int(to_int(a, v, 1, 100000));
-    else if (a == "--seed")
-      o.seed = to_int(a, v, 0, (1LL << 62));
-    else if (a == "--noise")
-      o.noise = poscom::parse_double_arg(a, v);
-    else if (a == "--shot")
-      o.shot = poscom::parse_double_arg(a, v);
-    else if (a == "--blur")
-      o.blur = poscom::parse_double_arg(a, v);
-    else if (a == "--gamma")
-      o.gamma = poscom::parse_double_arg(a, v);
-    else if (a == "--black")
-      o.black = poscom::parse_double_arg(a, v);
-    else if (a == "--gain")
-      o.gain = poscom::parse_double_arg(a, v);
-    else if (a == "--gradient")
-      parse_gradient(v, o);
-    else if (a == "--background")
-      o.background = v;
-    else if (a == "--clutter")
-      o.clutter = int(to_int(a, v, 0, 100000));
-    else if (a == "--bit-depth")
-      o.bit_depth = int(to_int(a, v, 8, 16));
-    else if (a == "--size")
-      parse_size(v, o);
-    else
-      usage_fail("unknown option '" + a + "' (see --help)");
-  }
-  if (o.bit_depth != 8 && o.bit_depth != 16)
-    usage_fail("--bit-depth: must be 8 or 16");
-  return true;
+using poscom::ArgReader;
+
+std::vector<poscom::Option> options(Options &o) {
+  return {
+      {"--out", "DIR", "output folder, created if missing (default: .)",
+       [&](ArgReader &a) { o.out = a.value(); }},
+      {"--frames", "N", "number of stereo frames, 1..100000 (default: 1)",
+       [&](ArgReader &a) {
+         o.frames = int(to_int(a.arg(), a.value(), 1, 100000));
+       }},
+      {"--seed", "S", "noise and clutter seed, 0..2^62 (default: 1)",
+       [&](ArgReader &a) {
+         o.seed = to_int(a.arg(), a.value(), 0, 1LL << 62);
+       }},
+      {"--noise", "SIGMA_DN", "read noise sigma in output DN (default: 2)",
+       [&](ArgReader &a) { o.noise = a.number(); }},
+      {"--shot", "E",
+       "shot noise: electrons per output DN, 0 = none (default: 0)",
+       [&](ArgReader &a) { o.shot = a.number(); }},
+      {"--blur", "SIGMA_PX", "Gaussian defocus sigma in pixels (default: 0.7)",
+       [&](ArgReader &a) { o.blur = a.number(); }},
+      {"--gamma", "G",
+       "camera response exponent: value = black + (white-black) * "
+       "linear^G (default: 1, linear)",
+       [&](ArgReader &a) { o.gamma = a.number(); }},
+      {"--black", "DN", "black level in output DN (default: 0)",
+       [&](ArgReader &a) { o.black = a.number(); }},
+      {"--gain", "G",
+       "lighting gain, 1 = reflectance 1 at full scale (default: 1)",
+       [&](ArgReader &a) { o.gain = a.number(); }},
+      {"--gradient", "G[,GY]",
+       "linear lighting gradient across the image: the gain varies by +-G "
+       "over the half diagonal (0.3 = +-30 %); G alone is along x "
+       "(default: 0)",
+       [&](ArgReader &a) { parse_gradient(a.value(), o); }},
+      {"--background", "PHOTO",
+       "image file used as background reflectance (default: none, a plain "
+       "background)",
+       [&](ArgReader &a) { o.background = a.value(); }},
+      {"--clutter", "N",
+       "procedural clutter shapes in the background, 0..100000 (default: 0)",
+       [&](ArgReader &a) {
+         o.clutter = int(to_int(a.arg(), a.value(), 0, 100000));
+       }},
+      {"--bit-depth", "8|16", "output bits per pixel (default: 8)",
+       [&](ArgReader &a) {
+         const std::string v = a.value();
+         if (v != "8" && v != "16")
+           usage_fail("--bit-depth: '" + v + "' is not 8 or 16");
+         o.bit_depth = v == "8" ? 8 : 16;
+       }},
+      {"--size", "WxH",
+       "image size in pixels, 16..16384 each; the intrinsics scale with it "
+       "(default: 1280x1024)",
+       [&](ArgReader &a) { parse_size(a.value(), o); }},
+  };
 }
 
 /// Scale intrinsics to another image size (pixel centres at integers).
@@ -199,7 +197,9 @@ void run(const Options &o) {
   const std::string truth_path = (dir / "truth.json").string();
   std::ofstream out(truth_path);
   out << "{\"poscom_truth\": 1, \"frames\": [\n";
+  poscom::Progress progress("poscom-render", "frames", o.frames);
   for (int f = 0; f < o.frames; ++f) {
+    progress.update(f);
     const poscom::Scene s = poscom::cell_at_frame(base, f);
     write_png((dir / frame_name("left", f)).string(),
               poscom::render_view(s, 0).image);
@@ -207,6 +207,7 @@ void run(const Options &o) {
               poscom::render_view(s, 1).image);
     out << poscom::truth_json(s, f) << (f + 1 < o.frames ? ",\n" : "\n");
   }
+  progress.finish();
   out << "]}\n";
   out.flush();
   if (!out)
@@ -218,10 +219,8 @@ void run(const Options &o) {
 int main(int argc, char **argv) {
   return poscom::run_tool("poscom-render", [&] {
     Options o;
-    if (!parse(argc, argv, o)) {
-      std::cout << kUsage;
+    if (!poscom::parse_command_line(argc, argv, kInfo, options(o)))
       return 0;
-    }
     run(o);
     return 0;
   });

@@ -1,7 +1,8 @@
 // poscom-target: printable targets (SVG, PDF, PNG) at true size for one
 // catalog entry or a whole catalog, laid out on A4 / Letter sheets.
+// Usage, options and exit codes: kInfo / options() below (--help).
+#include "cli_args.h"
 #include "poscom/core/catalog.h"
-#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
 #include "poscom/train/print_layout.h"
 #include "poscom/train/print_pdf.h"
@@ -14,29 +15,20 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 using namespace poscom;
 
 namespace {
 
-const char *kUsage =
-    R"(usage: poscom-target [options] (--svg F | --pdf F | --png F)...
-
-  --catalog FILE     catalog JSON (default: the thesis's seven targets)
-  --id N             print only target N (with --ratio: a new target N)
-  --ratio R          wanted brightness ratio of the new target --id N
-  --sheet S          a4 (default), letter or fit (page = the cards)
-  --response FILE    measured printer response, CSV "gray,ratio"; default:
-                     the thesis's (target k printed at gray 16(k-1) on white,
-                     ratios = means of tables 4.1/4.2, white 255 -> 1)
-  --margin MM        white surround around the stripes (default: catalog's)
-  --svg FILE         SVG, one file per page (FILE-pN.svg when several)
-  --pdf FILE         PDF 1.4, all pages
-  --png FILE         PNG per page at --dpi (default 300)
-  --gray-steps G,G,..  print a gray-step chart of these levels instead
-                     (for poscom-train --steps-rect); e.g. 0,32,...,224,255
-Print at 100 % (no "fit to page"); check the scale bar with a ruler.
-)";
+const ToolInfo kInfo = {
+    "poscom-target", "[options] (--svg FILE | --pdf FILE | --png FILE)...",
+    "Writes printable targets at true size (SVG, PDF, PNG) for one catalog "
+    "entry or a whole catalog, laid out on A4 or Letter sheets, or a "
+    "gray-step chart for poscom-train --steps-rect. Prints per target the "
+    "gray level it is printed at and the ratio that gives.\n\n"
+    "Print at 100 % (no \"fit to page\"); check the scale bar with a ruler.",
+    "poscom-target --sheet a4 --pdf targets.pdf", ""};
 
 std::vector<CatalogEntry> select_entries(const Catalog &catalog,
                                          std::optional<int> id,
@@ -65,55 +57,84 @@ std::vector<CatalogEntry> select_entries(const Catalog &catalog,
   return out;
 }
 
-int run(int argc, char **argv) {
+struct Args {
   std::string catalog_path, response_path, svg, pdf, png;
   std::optional<int> id;
   std::optional<double> ratio, margin;
   std::vector<double> steps;
   PrintOptions po;
   RasterOptions ro;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      std::cout << kUsage;
-      return 0;
-    } else if (args.is("--catalog")) {
-      catalog_path = args.value();
-    } else if (args.is("--id")) {
-      id = args.integer(0, 1000000);
-    } else if (args.is("--ratio")) {
-      ratio = args.number();
-      if (!(*ratio > 0 && *ratio < 1))
-        throw UsageError("--ratio: must be in (0, 1)");
-    } else if (args.is("--sheet")) {
-      const std::string v = args.value();
-      try {
-        po.sheet = parse_sheet_size(v);
-      } catch (const Error &e) { // the library's message names --sheet
-        throw UsageError(e.what());
-      }
-    } else if (args.is("--response")) {
-      response_path = args.value();
-    } else if (args.is("--margin")) {
-      margin = args.number();
-      if (*margin < 0)
-        throw UsageError("--margin: must be >= 0");
-    } else if (args.is("--svg")) {
-      svg = args.value();
-    } else if (args.is("--pdf")) {
-      pdf = args.value();
-    } else if (args.is("--png")) {
-      png = args.value();
-    } else if (args.is("--gray-steps")) {
-      steps = args.numbers();
-    } else if (args.is("--dpi")) {
-      ro.dpi = args.number();
-      if (!(ro.dpi > 0))
-        throw UsageError("--dpi: must be > 0");
-    } else {
-      args.unknown();
-    }
-  }
+};
+
+std::vector<Option> options(Args &a) {
+  return {
+      {"--catalog", "FILE",
+       "catalog JSON (default: the thesis's seven targets)",
+       [&](ArgReader &r) { a.catalog_path = r.value(); }},
+      {"--id", "N",
+       "print only target N; with --ratio a new target N (default: all)",
+       [&](ArgReader &r) { a.id = r.integer(0, 1000000); }},
+      {"--ratio", "R",
+       "wanted brightness ratio of the new target --id N, in (0, 1)",
+       [&](ArgReader &r) {
+         a.ratio = r.number();
+         if (!(*a.ratio > 0 && *a.ratio < 1))
+           throw UsageError("--ratio: must be in (0, 1)");
+       }},
+      {"--sheet", "a4|letter|fit",
+       "page size; fit: the page is the cards (default: a4)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         try {
+           a.po.sheet = parse_sheet_size(v);
+         } catch (const Error &e) { // the library's message names --sheet
+           throw UsageError(e.what());
+         }
+       }},
+      {"--response", "FILE",
+       "measured printer response, CSV \"gray,ratio\" (default: the "
+       "thesis's: target k printed at gray 16(k-1) on white, ratios = means "
+       "of tables 4.1/4.2, white 255 -> 1)",
+       [&](ArgReader &r) { a.response_path = r.value(); }},
+      {"--margin", "MM",
+       "white surround around the stripes in mm, >= 0 (default: the "
+       "catalog's)",
+       [&](ArgReader &r) {
+         a.margin = r.number();
+         if (*a.margin < 0)
+           throw UsageError("--margin: must be >= 0");
+       }},
+      {"--svg", "FILE", "SVG, one file per page (FILE-pN.svg when several)",
+       [&](ArgReader &r) { a.svg = r.value(); }},
+      {"--pdf", "FILE", "PDF 1.4, all pages in one file",
+       [&](ArgReader &r) { a.pdf = r.value(); }},
+      {"--png", "FILE", "PNG per page at --dpi",
+       [&](ArgReader &r) { a.png = r.value(); }},
+      {"--dpi", "D", "PNG resolution in dots per inch, > 0 (default: 300)",
+       [&](ArgReader &r) {
+         a.ro.dpi = r.number();
+         if (!(a.ro.dpi > 0))
+           throw UsageError("--dpi: must be > 0");
+       }},
+      {"--gray-steps", "G,G,...",
+       "print a gray-step chart of these gray levels (0..255) instead of "
+       "targets, e.g. 0,32,64,96,128,160,192,224,255",
+       [&](ArgReader &r) { a.steps = r.numbers(); }},
+  };
+}
+
+int run(int argc, char **argv) {
+  Args a;
+  if (!parse_command_line(argc, argv, kInfo, options(a)))
+    return 0;
+  const std::string &catalog_path = a.catalog_path,
+                    &response_path = a.response_path, &svg = a.svg,
+                    &pdf = a.pdf, &png = a.png;
+  const std::optional<int> &id = a.id;
+  const std::optional<double> &ratio = a.ratio, &margin = a.margin;
+  const std::vector<double> &steps = a.steps;
+  const PrintOptions &po = a.po;
+  const RasterOptions &ro = a.ro;
   if (svg.empty() && pdf.empty() && png.empty())
     throw UsageError("no output: give --svg, --pdf or --png (see --help)");
   if (ratio && !id)

@@ -1,49 +1,42 @@
 // poscom-train: target brightness calibration from images (thesis 4.2,
-// appendix A). Options apply to the images that follow them.
+// appendix A). Options apply to the images that follow them. Usage,
+// options and exit codes: kInfo / options() below (poscom-train --help).
+#include "cli_args.h"
+#include "image_io.h"
 #include "poscom/core/catalog.h"
-#include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
 #include "poscom/detect/detector.h"
 #include "poscom/train/brightness_training.h"
 #include "poscom/train/gray_step_response.h"
 #include "poscom/train/printer_response.h"
 #include "poscom/train/seed_locate.h"
+#include "progress.h"
 
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 using namespace poscom;
 
 namespace {
 
-const char *kUsage =
-    R"(usage: poscom-train [options] IMAGE... --out CATALOG.json
-
-Options apply to the images after them:
-  --camera NAME        camera the next images come from (default "camera")
-  --condition LABEL    row label of the next images (default: file name)
-  --id N               the target in the next images is target N
-  --label-with FILE    name the targets found by the nearest entry of this
-                       catalog (several targets per image)
-  --seed X,Y           locate the target by a point on one of its stripes
-  --rect X,Y,W,H       locate the target inside this rectangle
-  --auto               back to the detector (loose catalog 0.03..0.97)
-  --gamma G --black B --white W   camera response (linearise first)
-  --steps-rect X,Y,W,H the next image is a gray-step chart in this rect:
-                       fit the camera response and use it from then on
-  --steps-grays 0,32,...  printed gray levels of the chart's patches
-  --probes N           probes per functional region (default 16)
-Outputs:
-  --out FILE           trained catalog (JSON; ratio, tolerance from the
-                       spread at 99.9 %, ratio_stddev, min_gradient, camera)
-  --csv FILE           appendix A table (every probe) as CSV
-  --markdown FILE      appendix A blocks + table 4.3 summary in Markdown
-  --expect FILE        catalog the targets were printed for: gamma check
-)";
+const ToolInfo kInfo = {
+    "poscom-train", "[options] IMAGE... [--out CATALOG.json]",
+    "Target brightness calibration from images (thesis 4.2, appendix A): "
+    "finds the target in each image, measures the brightness ratio of its "
+    "stripes with probes over its functional regions, and prints per "
+    "target and camera the ratio's mean, spread and the tolerance that "
+    "covers 99.9 % of the readings; --out writes the trained catalog.\n\n"
+    "Options apply to the images after them, so one run can take several "
+    "cameras, conditions and targets. Per image \"<file>: target N: k of n "
+    "probes valid\" goes to stdout; the images done are shown on stderr "
+    "when it is a terminal.",
+    "poscom-train --camera cam1 --id 1 t1_*.png --id 4 t4_*.png \\\n"
+    "    --out trained.json",
+    ""};
 
 enum class Locate { kDetector, kSeed, kRect };
 
@@ -146,92 +139,136 @@ struct Outputs {
   std::optional<Catalog> expect;
 };
 
-// One walk over the arguments. With `dry` it only checks the options (so a
-// usage error is reported before any file is read) and returns the number
-// of images, or -1 for --help; otherwise it loads the catalogs and measures
-// the images in argument order.
-int walk(int argc, char **argv, bool dry,
-         std::vector<TargetMeasurement> &measurements, Outputs &o) {
-  State st;
-  int images = 0;
-  ArgReader args(argc, argv);
-  auto rect = [&] {
+// The option table of one walk over the arguments (see walk()).
+std::vector<Option> options(State &st, Outputs &o, bool dry) {
+  auto rect = [](ArgReader &args) {
     const auto v = args.numbers(4);
     if (v[2] < 1 || v[3] < 1)
       throw UsageError(args.arg() + ": width and height must be >= 1");
     return cv::Rect(int(v[0]), int(v[1]), int(v[2]), int(v[3]));
   };
-  while (args.next()) {
-    if (args.is_help()) {
-      return -1;
-    } else if (args.is("--camera")) {
-      st.camera = args.value();
-    } else if (args.is("--condition")) {
-      st.condition = args.value();
-    } else if (args.is("--id")) {
-      st.id = args.integer(0, 1000000);
-    } else if (args.is("--label-with")) {
-      const std::string path = args.value();
-      if (!dry)
-        st.label_with = load_catalog(path);
-    } else if (args.is("--seed")) {
-      const auto v = args.numbers(2);
-      st.locate = Locate::kSeed, st.seed = {v[0], v[1]};
-    } else if (args.is("--rect")) {
-      st.rect = rect();
-      st.locate = Locate::kRect;
-    } else if (args.is("--auto")) {
-      st.locate = Locate::kDetector;
-    } else if (args.is("--gamma")) {
-      st.response.gamma = args.number();
-      if (!(st.response.gamma > 0))
-        throw UsageError("--gamma: must be > 0");
-    } else if (args.is("--black")) {
-      st.response.black_level_dn = args.number();
-    } else if (args.is("--white")) {
-      st.response.white_level_dn = args.number();
-    } else if (args.is("--steps-rect")) {
-      st.steps_rect = rect();
-    } else if (args.is("--steps-grays")) {
-      st.steps_grays = args.numbers();
-    } else if (args.is("--probes")) {
-      st.probe.probes_per_region = args.integer(1, 100000);
-    } else if (args.is("--out")) {
-      o.out = args.value();
-    } else if (args.is("--csv")) {
-      o.csv = args.value();
-    } else if (args.is("--markdown")) {
-      o.md = args.value();
-    } else if (args.is("--expect")) {
-      const std::string path = args.value();
-      if (!dry)
-        o.expect = load_catalog(path);
-    } else if (args.is_option()) {
-      args.unknown();
-    } else if (dry) {
+  return {
+      {"--camera", "NAME",
+       "camera the next images come from (default: \"camera\")",
+       [&](ArgReader &r) { st.camera = r.value(); }},
+      {"--condition", "LABEL",
+       "row label of the next images (default: the file name)",
+       [&](ArgReader &r) { st.condition = r.value(); }},
+      {"--id", "N", "the target in the next images is target N, 0..1000000",
+       [&](ArgReader &r) { st.id = r.integer(0, 1000000); }},
+      {"--label-with", "FILE",
+       "name the targets found in the next images by the nearest ratio of "
+       "this catalog (several targets per image)",
+       [&, dry](ArgReader &r) {
+         const std::string path = r.value();
+         if (!dry)
+           st.label_with = load_catalog(path);
+       }},
+      {"--seed", "X,Y",
+       "locate the target by a point on one of its stripes, px (needs --id)",
+       [&](ArgReader &r) {
+         const auto v = r.numbers(2);
+         st.locate = Locate::kSeed, st.seed = {v[0], v[1]};
+       }},
+      {"--rect", "X,Y,W,H",
+       "locate the target inside this rectangle, px (needs --id)",
+       [&, rect](ArgReader &r) {
+         st.rect = rect(r);
+         st.locate = Locate::kRect;
+       }},
+      {"--auto", "",
+       "back to the detector with a loose catalog (ratios 0.03..0.97); the "
+       "default",
+       [&](ArgReader &) { st.locate = Locate::kDetector; }},
+      {"--gamma", "G",
+       "camera gamma of the next images, > 0: 0.45 for a camera in video "
+       "mode (default: 1, linear)",
+       [&](ArgReader &r) {
+         st.response.gamma = r.number();
+         if (!(st.response.gamma > 0))
+           throw UsageError("--gamma: must be > 0");
+       }},
+      {"--black", "DN", "black level of the next images in DN (default: 0)",
+       [&](ArgReader &r) { st.response.black_level_dn = r.number(); }},
+      {"--white", "DN",
+       "white level of the next images in DN (default: full scale)",
+       [&](ArgReader &r) { st.response.white_level_dn = r.number(); }},
+      {"--steps-rect", "X,Y,W,H",
+       "the next image is a gray-step chart (poscom-target --gray-steps) in "
+       "this rectangle, px: fit the camera response and use it from then on",
+       [&, rect](ArgReader &r) { st.steps_rect = rect(r); }},
+      {"--steps-grays", "G,G,...",
+       "printed gray levels of the chart's patches (default: "
+       "0,32,64,96,128,160,192,224,255)",
+       [&](ArgReader &r) { st.steps_grays = r.numbers(); }},
+      {"--probes", "N", "probes per functional region, 1..100000 (default: 16)",
+       [&](ArgReader &r) {
+         st.probe.probes_per_region = r.integer(1, 100000);
+       }},
+      {"--out", "FILE",
+       "write the trained catalog (JSON: ratio, tolerance from the spread at "
+       "99.9 %, ratio_stddev, min_gradient, camera)",
+       [&](ArgReader &r) { o.out = r.value(); }},
+      {"--csv", "FILE", "write the appendix A table (every probe) as CSV",
+       [&](ArgReader &r) { o.csv = r.value(); }},
+      {"--markdown", "FILE",
+       "write the appendix A blocks and the table 4.3 summary in Markdown",
+       [&](ArgReader &r) { o.md = r.value(); }},
+      {"--expect", "FILE",
+       "catalog the targets were printed for: check the camera's linearity "
+       "against it",
+       [&, dry](ArgReader &r) {
+         const std::string path = r.value();
+         if (!dry)
+           o.expect = load_catalog(path);
+       }},
+  };
+}
+
+// Measures one image with the state the options before it set.
+void measure(const std::string &file, State &st,
+             std::vector<TargetMeasurement> &measurements) {
+  const cv::Mat img = load_gray_image(file);
+  if (st.steps_rect) {
+    fit_steps(img, file, st);
+    return;
+  }
+  st.probe.response = st.response;
+  for (const auto &[id, v] : locate(img, file, st)) {
+    TargetMeasurement m;
+    m.id = id, m.camera = st.camera;
+    m.condition = st.condition.empty() ? base_name(file) : st.condition;
+    m.probes = probe_target(img, v, st.probe, &m.stats);
+    std::printf("%s: target %d: %d of %d probes valid\n", file.c_str(), id,
+                m.stats.valid, m.stats.requested);
+    measurements.push_back(m);
+  }
+}
+
+// One walk over the arguments. With `dry` it only checks the options (so a
+// usage error is reported before any file is read) and returns the number
+// of images (-1 after --help); otherwise it loads the catalogs and measures
+// the images in argument order, drawing `progress` (total: the images).
+int walk(int argc, char **argv, bool dry,
+         std::vector<TargetMeasurement> &measurements, Outputs &o,
+         Progress *progress = nullptr) {
+  State st;
+  int images = 0;
+  auto image = [&](const std::string &file) {
+    if (dry) {
       if (st.steps_rect)
         st.steps_rect.reset(); // this image is the chart
       else
         ++images;
-    } else {
-      const std::string &a = args.arg();
-      const cv::Mat img = load_gray_image(a);
-      if (st.steps_rect) {
-        fit_steps(img, a, st);
-        continue;
-      }
-      st.probe.response = st.response;
-      for (const auto &[id, v] : locate(img, a, st)) {
-        TargetMeasurement m;
-        m.id = id, m.camera = st.camera;
-        m.condition = st.condition.empty() ? base_name(a) : st.condition;
-        m.probes = probe_target(img, v, st.probe, &m.stats);
-        std::printf("%s: target %d: %d of %d probes valid\n", a.c_str(), id,
-                    m.stats.valid, m.stats.requested);
-        measurements.push_back(m);
-      }
+      return;
     }
-  }
+    const bool chart = bool(st.steps_rect);
+    measure(file, st, measurements);
+    if (progress && !chart)
+      progress->update(++images);
+  };
+  if (!parse_command_line(argc, argv, kInfo, options(st, o, dry), image))
+    return -1;
   return images;
 }
 
@@ -239,13 +276,14 @@ int run(int argc, char **argv) {
   std::vector<TargetMeasurement> measurements;
   Outputs o;
   const int images = walk(argc, argv, true, measurements, o);
-  if (images < 0) {
-    std::cout << kUsage;
+  if (images < 0)
     return 0;
-  }
   if (images == 0)
     throw UsageError("no images to measure (see --help)");
-  walk(argc, argv, false, measurements, o);
+  {
+    Progress progress("poscom-train", "images", images);
+    walk(argc, argv, false, measurements, o, &progress);
+  }
   const std::string &out = o.out, &csv = o.csv, &md = o.md;
   const std::optional<Catalog> &expect = o.expect;
   if (measurements.empty())

@@ -138,19 +138,34 @@ gst_buffer_get_poscom_detection_meta(GstBuffer *buffer) {
 
 gchar *gst_poscom_view_detections_to_json(const GstPoscomViewDetections *dets,
                                           guint64 frame, GstClockTime pts) {
+  return gst_poscom_view_detections_to_json_at(dets, frame, pts, -1);
+}
+
+gchar *
+gst_poscom_view_detections_to_json_at(const GstPoscomViewDetections *dets,
+                                      guint64 frame, GstClockTime pts,
+                                      gint64 capture_utc_ns) {
   g_return_val_if_fail(dets != nullptr, nullptr);
-  const int64_t pts_ns = GST_CLOCK_TIME_IS_VALID(pts) ? int64_t(pts) : -1;
+  poscom::LineStamp stamp;
+  stamp.frame = int64_t(frame);
+  stamp.pts_ns = GST_CLOCK_TIME_IS_VALID(pts) ? int64_t(pts) : -1;
+  stamp.capture_utc_ns = capture_utc_ns;
   std::string line = poscom::detections_json_line(
-      int64_t(frame), pts_ns, gst_poscom_view_to_string(dets->view),
-      from_c(*dets));
+      stamp, gst_poscom_view_to_string(dets->view), from_c(*dets));
   return g_strdup(line.c_str());
 }
 
 gchar *gst_poscom_detection_meta_to_json(const GstPoscomDetectionMeta *meta,
                                          GstClockTime pts) {
+  return gst_poscom_detection_meta_to_json_at(meta, pts, -1);
+}
+
+gchar *gst_poscom_detection_meta_to_json_at(const GstPoscomDetectionMeta *meta,
+                                            GstClockTime pts,
+                                            gint64 capture_utc_ns) {
   g_return_val_if_fail(meta != nullptr, nullptr);
-  return gst_poscom_view_detections_to_json(&meta->detections, meta->frame,
-                                            pts);
+  return gst_poscom_view_detections_to_json_at(&meta->detections, meta->frame,
+                                               pts, capture_utc_ns);
 }
 
 GstStructure *gst_poscom_target_to_structure(const GstPoscomTarget *t) {

@@ -88,6 +88,15 @@ gst_poscom_view_detections_to_json(const GstPoscomViewDetections *dets,
 GST_POSCOM_API gchar *
 gst_poscom_detection_meta_to_json(const GstPoscomDetectionMeta *meta,
                                   GstClockTime pts);
+/** The same with "capture_utc": @capture_utc_ns is the wall-clock capture
+ * time in ns since 1970-01-01 UTC, or -1 (written as null). */
+GST_POSCOM_API gchar *
+gst_poscom_view_detections_to_json_at(const GstPoscomViewDetections *dets,
+                                      guint64 frame, GstClockTime pts,
+                                      gint64 capture_utc_ns);
+GST_POSCOM_API gchar *
+gst_poscom_detection_meta_to_json_at(const GstPoscomDetectionMeta *meta,
+                                     GstClockTime pts, gint64 capture_utc_ns);
 
 /** "poscom-target": id, ratio, vertices (array of 16 doubles x0,y0,..),
  * center-x, center-y, score. */

@@ -140,13 +140,22 @@ void gst_poscom_pose_meta_set_rig_pose(GstPoscomPoseMeta *meta,
 
 gchar *gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta,
                                     GstClockTime pts) {
+  return gst_poscom_pose_meta_to_json_at(meta, pts, -1);
+}
+
+gchar *gst_poscom_pose_meta_to_json_at(const GstPoscomPoseMeta *meta,
+                                       GstClockTime pts,
+                                       gint64 capture_utc_ns) {
   g_return_val_if_fail(meta != nullptr, nullptr);
-  const int64_t pts_ns = GST_CLOCK_TIME_IS_VALID(pts) ? int64_t(pts) : -1;
-  std::string line =
-      poscom::poses_json_line(int64_t(meta->frame), pts_ns, from_c(*meta));
+  poscom::LineStamp stamp;
+  stamp.frame = int64_t(meta->frame);
+  stamp.pts_ns = GST_CLOCK_TIME_IS_VALID(pts) ? int64_t(pts) : -1;
+  stamp.capture_utc_ns = capture_utc_ns;
+  std::string line = poscom::poses_json_line(stamp, from_c(*meta));
   if (meta->n_reasons > 0) {
     // An addition to the contract: why targets of this frame got no pose.
-    nlohmann::json j = nlohmann::json::parse(line);
+    // Ordered, so that the header stays first.
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(line);
     for (guint k = 0; k < meta->n_reasons; ++k)
       j["reasons"][meta->reasons[k].reason] = meta->reasons[k].count;
     line = j.dump();

@@ -82,6 +82,11 @@ GST_POSCOM_API guint gst_poscom_pose_meta_get_reason(
  * when any target went without a pose. Free with g_free(). */
 GST_POSCOM_API gchar *
 gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta, GstClockTime pts);
+/** The same with "capture_utc": @capture_utc_ns is the wall-clock capture
+ * time in ns since 1970-01-01 UTC, or -1 (written as null). */
+GST_POSCOM_API gchar *
+gst_poscom_pose_meta_to_json_at(const GstPoscomPoseMeta *meta, GstClockTime pts,
+                                gint64 capture_utc_ns);
 
 /** "poscom-pose": frame, reference, targets (array of "poscom-target-pose":
  * id, position-mm[3], rotation[9], vertices-mm[24], angle-deg, rms-mm,

@@ -129,11 +129,17 @@ GstPoscomStereoMeta *gst_buffer_get_poscom_stereo_meta(GstBuffer *buffer) {
 
 gchar *gst_poscom_stereo_meta_to_json(const GstPoscomStereoMeta *meta,
                                       GstClockTime pts) {
+  return gst_poscom_stereo_meta_to_json_at(meta, pts, -1);
+}
+
+gchar *gst_poscom_stereo_meta_to_json_at(const GstPoscomStereoMeta *meta,
+                                         GstClockTime pts,
+                                         gint64 capture_utc_ns) {
   g_return_val_if_fail(meta != nullptr, nullptr);
-  gchar *left =
-      gst_poscom_view_detections_to_json(&meta->views[0], meta->frame, pts);
-  gchar *right =
-      gst_poscom_view_detections_to_json(&meta->views[1], meta->frame, pts);
+  gchar *left = gst_poscom_view_detections_to_json_at(
+      &meta->views[0], meta->frame, pts, capture_utc_ns);
+  gchar *right = gst_poscom_view_detections_to_json_at(
+      &meta->views[1], meta->frame, pts, capture_utc_ns);
   gchar *both = g_strconcat(left, "\n", right, nullptr);
   g_free(left);
   g_free(right);

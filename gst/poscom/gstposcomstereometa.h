@@ -53,6 +53,10 @@ gst_buffer_get_poscom_stereo_meta(GstBuffer *buffer);
 GST_POSCOM_API gchar *
 gst_poscom_stereo_meta_to_json(const GstPoscomStereoMeta *meta,
                                GstClockTime pts);
+/** The same with "capture_utc" (ns since 1970-01-01 UTC, or -1: null). */
+GST_POSCOM_API gchar *
+gst_poscom_stereo_meta_to_json_at(const GstPoscomStereoMeta *meta,
+                                  GstClockTime pts, gint64 capture_utc_ns);
 
 /** "poscom-stereo": frame, left and right ("poscom-detections"), pts-left,
  * pts-right, running-time-delta, side-by-side, pairs (array of [l, r]). */

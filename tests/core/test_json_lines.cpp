@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 using namespace poscom;
 using nlohmann::json;
@@ -53,4 +54,61 @@ TEST(JsonLines, PoseLineHasRotationRowMajor) {
   EXPECT_EQ(o["vertices_mm"].size(), 8u);
   EXPECT_EQ(o["angle_deg"], 90.0);
   EXPECT_FALSE(j.contains("world_from_left"));
+}
+
+// The header every line starts with, in this order: schema_version, frame,
+// pts_ns, capture_utc, source.
+std::vector<std::string> first_keys(const std::string &line, size_t n) {
+  const auto j = nlohmann::ordered_json::parse(line);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end() && keys.size() < n; ++it)
+    keys.push_back(it.key());
+  return keys;
+}
+
+const std::vector<std::string> kHeader = {"schema_version", "frame", "pts_ns",
+                                          "capture_utc", "source"};
+
+TEST(JsonLines, HeaderFirstWithSchemaVersionCaptureTimeAndSource) {
+  LineStamp s;
+  s.frame = 7;
+  s.pts_ns = 700000000;
+  // 2026-12-16T15:04:05.123456789Z
+  s.capture_utc_ns = 1797433445123456789LL;
+  s.source = {"left_0007.png"};
+  const std::string d = detections_json_line(s, "left", {});
+  EXPECT_EQ(first_keys(d, 5), kHeader);
+  const json jd = json::parse(d);
+  EXPECT_EQ(jd["schema_version"], 1);
+  EXPECT_EQ(jd["frame"], 7);
+  EXPECT_EQ(jd["pts_ns"], 700000000);
+  EXPECT_EQ(jd["capture_utc"], "2026-12-16T15:04:05.123Z"); // truncated
+  EXPECT_EQ(jd["source"], "left_0007.png");
+  EXPECT_EQ(jd["view"], "left");
+
+  s.source = {"l.png", "r.png"};
+  FramePoses p;
+  p.reference = "left-camera";
+  const std::string pl = poses_json_line(s, p);
+  EXPECT_EQ(first_keys(pl, 5), kHeader);
+  const json jp = json::parse(pl);
+  EXPECT_EQ(jp["schema_version"], 1);
+  EXPECT_EQ(jp["source"], json({{"left", "l.png"}, {"right", "r.png"}}));
+  EXPECT_EQ(jp["reference"], "left-camera");
+
+  // Unknown: null, never left out.
+  const json jn = json::parse(poses_json_line(3, -1, p));
+  EXPECT_EQ(first_keys(poses_json_line(3, -1, p), 5), kHeader);
+  EXPECT_TRUE(jn["pts_ns"].is_null());
+  EXPECT_TRUE(jn["capture_utc"].is_null());
+  EXPECT_TRUE(jn["source"].is_null());
+}
+
+TEST(JsonLines, UtcIso8601WithMilliseconds) {
+  EXPECT_EQ(utc_iso8601_ms(0), "1970-01-01T00:00:00.000Z");
+  EXPECT_EQ(utc_iso8601_ms(999999), "1970-01-01T00:00:00.000Z");
+  EXPECT_EQ(utc_iso8601_ms(1000000), "1970-01-01T00:00:00.001Z");
+  // A leap day and the last millisecond of a year.
+  EXPECT_EQ(utc_iso8601_ms(951782400000000000LL), "2000-02-29T00:00:00.000Z");
+  EXPECT_EQ(utc_iso8601_ms(1798761599999000000LL), "2026-12-31T23:59:59.999Z");
 }

@@ -1,8 +1,8 @@
 // False targets: none on real photographs without targets (Debian's
 // opencv-doc examples) and none on the renderer's clutter backgrounds.
 #include "detect_scenes.h"
+#include "image_io.h"
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
 #include "test_env.h"
 
 #include <gtest/gtest.h>

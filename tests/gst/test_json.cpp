@@ -2,6 +2,9 @@
 // timestamps carried over, `what`, skipped buffers.
 #include "gst_fixture.h"
 
+#include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -125,4 +128,78 @@ TEST(Json, BuffersWithoutMetaAreSkippedAndCounted) {
   gst_buffer_unref(out);
   gst_harness_teardown(h);
   gst_object_unref(e);
+}
+
+namespace {
+
+// ns since 1970 of "YYYY-MM-DDTHH:MM:SS.mmmZ", or -1 when it is not that.
+int64_t parse_utc(const json &v) {
+  if (!v.is_string())
+    return -1;
+  const std::string s = v.get<std::string>();
+  std::tm tm{};
+  int ms = -1;
+  if (s.size() != 24 || s[23] != 'Z' ||
+      std::sscanf(s.c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3d", &tm.tm_year,
+                  &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec,
+                  &ms) != 7)
+    return -1;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return int64_t(timegm(&tm)) * 1000000000 + int64_t(ms) * 1000000;
+}
+
+} // namespace
+
+// Every line starts with schema_version 1; "source" is null in a pipeline.
+// capture_utc comes from a timestamp/x-unix reference timestamp when the
+// buffer has one (exact to the millisecond) ...
+TEST(Json, CaptureUtcFromTheReferenceTimestamp) {
+  GstHarness *h = json_harness("all");
+  GstBuffer *buf = buffer_with(true, true, 40 * GST_MSECOND);
+  GstCaps *unix_caps = gst_caps_new_empty_simple("timestamp/x-unix");
+  // 2026-12-16T15:04:05.123456789Z
+  gst_buffer_add_reference_timestamp_meta(
+      buf, unix_caps, 1797433445123456789ULL, GST_CLOCK_TIME_NONE);
+  gst_caps_unref(unix_caps);
+  ASSERT_EQ(gst_harness_push(h, buf), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  const auto lines = lines_of(out);
+  ASSERT_EQ(lines.size(), 3u); // left, right, poses
+  for (const std::string &line : lines) {
+    const auto o = nlohmann::ordered_json::parse(line);
+    EXPECT_EQ(o.begin().key(), "schema_version") << line;
+    const json j = json::parse(line);
+    EXPECT_EQ(j["schema_version"], 1);
+    EXPECT_EQ(j["pts_ns"], 40000000);
+    EXPECT_EQ(j["capture_utc"], "2026-12-16T15:04:05.123Z");
+    EXPECT_TRUE(j.contains("source") && j["source"].is_null());
+  }
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+}
+
+// ... else from the pipeline clock: base time + running time of the pts
+// in wall-clock time, so two buffers 1 s apart in pts are 1 s apart in
+// capture_utc, and the first lies near now.
+TEST(Json, CaptureUtcFromThePipelineClock) {
+  GstHarness *h = json_harness("poses");
+  const int64_t now_ns = g_get_real_time() * 1000;
+  ASSERT_EQ(gst_harness_push(h, buffer_with(false, true, 0)), GST_FLOW_OK);
+  ASSERT_EQ(gst_harness_push(h, buffer_with(false, true, GST_SECOND)),
+            GST_FLOW_OK);
+  int64_t utc[2];
+  for (int k = 0; k < 2; ++k) {
+    GstBuffer *out = gst_harness_pull(h);
+    const auto lines = lines_of(out);
+    ASSERT_EQ(lines.size(), 1u);
+    utc[k] = parse_utc(json::parse(lines[0])["capture_utc"]);
+    ASSERT_GE(utc[k], 0) << lines[0];
+    gst_buffer_unref(out);
+  }
+  EXPECT_NEAR(double(utc[1] - utc[0]), 1e9, 1.5e6); // ms resolution
+  // The harness's clock starts with the element: within a minute of now
+  // even on a loaded machine.
+  EXPECT_LT(std::abs(double(utc[0] - now_ns)), 60e9);
+  gst_harness_teardown(h);
 }

@@ -161,8 +161,11 @@ TEST(Meta, JsonFollowsTheContract) {
       gst_buffer_get_poscom_detection_meta(buf), 5 * GST_MSECOND);
   const json d = json::parse(line);
   g_free(line);
+  EXPECT_EQ(d["schema_version"], 1);
   EXPECT_EQ(d["frame"], 7);
   EXPECT_EQ(d["pts_ns"], 5000000);
+  EXPECT_TRUE(d.contains("capture_utc") && d["capture_utc"].is_null());
+  EXPECT_TRUE(d.contains("source") && d["source"].is_null());
   EXPECT_EQ(d["view"], "left");
   ASSERT_EQ(d["targets"].size(), 2u);
   EXPECT_EQ(d["targets"][0]["id"], 4);
@@ -173,7 +176,9 @@ TEST(Meta, JsonFollowsTheContract) {
                                            GST_CLOCK_TIME_NONE);
   const json p = json::parse(pl);
   g_free(pl);
+  EXPECT_EQ(p["schema_version"], 1);
   EXPECT_TRUE(p["pts_ns"].is_null());
+  EXPECT_TRUE(p.contains("capture_utc") && p["capture_utc"].is_null());
   EXPECT_EQ(p["reference"], "world");
   ASSERT_EQ(p["targets"].size(), 1u);
   EXPECT_EQ(p["targets"][0]["rotation"].size(), 9u);
@@ -185,6 +190,27 @@ TEST(Meta, JsonFollowsTheContract) {
   gchar **lines = g_strsplit(sl, "\n", -1);
   ASSERT_EQ(g_strv_length(lines), 2u);
   EXPECT_EQ(json::parse(lines[1])["view"], "right");
+  g_strfreev(lines);
+  g_free(sl);
+  // With a capture time (ns since 1970 UTC; 2026-12-16T15:04:05.123456789Z).
+  const gint64 utc_ns = 1797433445123456789LL;
+  gchar *dl = gst_poscom_detection_meta_to_json_at(
+      gst_buffer_get_poscom_detection_meta(buf), 0, utc_ns);
+  EXPECT_EQ(json::parse(dl)["capture_utc"], "2026-12-16T15:04:05.123Z");
+  g_free(dl);
+  pl = gst_poscom_pose_meta_to_json_at(gst_buffer_get_poscom_pose_meta(buf), 0,
+                                       utc_ns);
+  // "reasons" is added after the header, which stays first.
+  const auto po = nlohmann::ordered_json::parse(pl);
+  EXPECT_EQ(po.begin().key(), "schema_version");
+  EXPECT_EQ(po["capture_utc"], "2026-12-16T15:04:05.123Z");
+  EXPECT_EQ(po["reasons"]["rms"], 3);
+  g_free(pl);
+  sl = gst_poscom_stereo_meta_to_json_at(gst_buffer_get_poscom_stereo_meta(buf),
+                                         0, utc_ns);
+  lines = g_strsplit(sl, "\n", -1);
+  ASSERT_EQ(g_strv_length(lines), 2u);
+  EXPECT_EQ(json::parse(lines[1])["capture_utc"], "2026-12-16T15:04:05.123Z");
   g_strfreev(lines);
   g_free(sl);
   gst_buffer_unref(buf);

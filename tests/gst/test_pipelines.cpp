@@ -4,10 +4,11 @@
 #include "gst_fixture.h"
 
 #include "poscom/core/catalog.h"
-#include "poscom/core/image_io.h"
 #include "poscom/detect/detector.h"
 #include "poscom/stereo/locator.h"
 
+#include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +19,18 @@ using namespace poscom::test;
 using nlohmann::json;
 
 namespace {
+
+// Milliseconds since 1970 of "YYYY-MM-DDTHH:MM:SS.mmmZ".
+double utc_ms(const json &v) {
+  std::tm tm{};
+  int ms = 0;
+  std::sscanf(v.get<std::string>().c_str(), "%4d-%2d-%2dT%2d:%2d:%2d.%3d",
+              &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min,
+              &tm.tm_sec, &ms);
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return double(timegm(&tm)) * 1000 + ms;
+}
 
 constexpr int kFrames = 3;
 
@@ -120,8 +133,18 @@ TEST(Pipelines, IssueLineEqualsLibrary) {
     const cv::Mat r = cv::imread(dir + name, cv::IMREAD_GRAYSCALE);
     const poscom::FramePoses lib = loc.locate(det.detect(l), det.detect(r));
     const json &p = poses[f];
+    EXPECT_EQ(p["schema_version"], 1);
     EXPECT_EQ(p["frame"], f);
     EXPECT_EQ(p["pts_ns"], int64_t(f) * 100000000);
+    EXPECT_TRUE(p["source"].is_null());
+    // From the pipeline clock: wall-clock time, 100 ms per frame apart.
+    ASSERT_TRUE(p["capture_utc"].is_string()) << p.dump();
+    EXPECT_EQ(p["capture_utc"].get<std::string>().size(), 24u);
+    if (f > 0) {
+      EXPECT_NEAR(utc_ms(p["capture_utc"]) -
+                      utc_ms(poses[f - 1]["capture_utc"]),
+                  100, 1);
+    }
     ASSERT_EQ(p["targets"].size(), lib.targets.size());
     ASSERT_GE(lib.targets.size(), 5u);
     for (size_t k = 0; k < lib.targets.size(); ++k) {

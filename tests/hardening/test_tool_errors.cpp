@@ -1,7 +1,7 @@
 // Every non-detector tool on a missing file, an unreadable file (a folder, a
 // file of garbage) and a bad option: one clear message naming the problem
 // on the first line of stderr, no crash (no signal, no uncaught exception),
-// and the tools' exit code (poscom/core/cli_args.h): 1 for a file that cannot
+// and the tools' exit code (tools/common/cli_args.h): 1 for a file that cannot
 // be used, 2 for a usage error. Options are checked before any file is read,
 // so a bad option next to a bad file gives 2 and names the option.
 #include "test_env.h"
@@ -189,15 +189,5 @@ const Case kCases[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Tools, ToolErrors, ::testing::ValuesIn(kCases));
-
-// The orders poscom-table51 accepts are the ones its --help states.
-TEST_F(ToolErrors, Table51HelpStatesTheOrders) {
-  const ToolRun r = run_tool("poscom-table51", "--help");
-  EXPECT_EQ(r.status, 0);
-  EXPECT_NE(r.err.find("--order 3|5"), std::string::npos) << r.err;
-  EXPECT_EQ(
-      run_tool("poscom-table51", "--order 5 --thesis-csv missing.csv").status,
-      kFile);
-}
 
 } // namespace

@@ -6,7 +6,6 @@ stereo_test_deps = {
   'test_calibration' : [poscom_stereo_dep],
   'test_locator' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
-  'test_table51' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps
   if fs.exists(t + '.cpp')

@@ -1,18 +1,33 @@
 #include "poscom/core/json_lines.h"
 
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 
 namespace poscom {
 
-using nlohmann::json;
+// Ordered: the header fields come first, in the documented order.
+using json = nlohmann::ordered_json;
 
 namespace {
 
-json header(int64_t frame, int64_t pts_ns) {
+json source_field(const std::vector<std::string> &source) {
+  if (source.empty())
+    return nullptr;
+  if (source.size() == 1)
+    return source[0];
+  return json{{"left", source[0]}, {"right", source[1]}};
+}
+
+json header(const LineStamp &s) {
   json j;
-  j["frame"] = frame;
-  j["pts_ns"] = pts_ns >= 0 ? json(pts_ns) : json(nullptr);
+  j["schema_version"] = kJsonLinesSchemaVersion;
+  j["frame"] = s.frame;
+  j["pts_ns"] = s.pts_ns >= 0 ? json(s.pts_ns) : json(nullptr);
+  j["capture_utc"] =
+      s.capture_utc_ns >= 0 ? json(utc_iso8601_ms(s.capture_utc_ns)) : json();
+  j["source"] = source_field(s.source);
   return j;
 }
 
@@ -38,10 +53,39 @@ json isometry(const Eigen::Isometry3d &T) {
 
 } // namespace
 
+std::string utc_iso8601_ms(int64_t utc_ns) {
+  const int64_t ms = utc_ns / 1000000;
+  const std::time_t seconds = std::time_t(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
+                tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
+                tm.tm_min, tm.tm_sec, int(ms % 1000));
+  return buf;
+}
+
 std::string detections_json_line(int64_t frame, int64_t pts_ns,
                                  const std::string &view,
                                  const ViewDetections &dets) {
-  json j = header(frame, pts_ns);
+  LineStamp s;
+  s.frame = frame;
+  s.pts_ns = pts_ns;
+  return detections_json_line(s, view, dets);
+}
+
+std::string poses_json_line(int64_t frame, int64_t pts_ns,
+                            const FramePoses &poses) {
+  LineStamp s;
+  s.frame = frame;
+  s.pts_ns = pts_ns;
+  return poses_json_line(s, poses);
+}
+
+std::string detections_json_line(const LineStamp &stamp,
+                                 const std::string &view,
+                                 const ViewDetections &dets) {
+  json j = header(stamp);
   j["view"] = view;
   json targets = json::array();
   for (const auto &t : dets.targets) {
@@ -58,9 +102,8 @@ std::string detections_json_line(int64_t frame, int64_t pts_ns,
   return j.dump();
 }
 
-std::string poses_json_line(int64_t frame, int64_t pts_ns,
-                            const FramePoses &poses) {
-  json j = header(frame, pts_ns);
+std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
+  json j = header(stamp);
   j["reference"] = poses.reference;
   json targets = json::array();
   for (const auto &t : poses.targets) {

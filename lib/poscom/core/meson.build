@@ -1,7 +1,6 @@
 poscom_core_sources = files(
   'catalog.cpp',
-  'cli_args.cpp',
-  'image_io.cpp',
+  'gray_image.cpp',
   'json_lines.cpp',
   'pinhole.cpp',
   'target.cpp',

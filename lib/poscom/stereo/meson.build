@@ -16,11 +16,9 @@ poscom_stereo_sources = files(
   'rig_placement.cpp',
   'stereo_match.cpp',
   'stereo_model.cpp',
-  'table51.cpp',
   'world_map.cpp',
 )
-# render + detect: only the table 5.1 simulation uses them.
-poscom_stereo_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
+poscom_stereo_deps = [poscom_core_dep]
 if poscom_stereo_sources.length() > 0
   poscom_stereo_dep = declare_dependency(
     link_with : static_library('poscom_stereo', poscom_stereo_sources,

@@ -1,7 +1,7 @@
 #include "poscom/train/brightness_probe.h"
 
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
+#include "poscom/core/gray_image.h"
 #include "poscom/detect/camera_response.h"
 
 #include <algorithm>

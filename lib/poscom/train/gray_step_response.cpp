@@ -1,7 +1,7 @@
 #include "poscom/train/gray_step_response.h"
 
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
+#include "poscom/core/gray_image.h"
 
 #include <cmath>
 #include <limits>

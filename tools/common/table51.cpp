@@ -1,4 +1,4 @@
-#include "poscom/stereo/table51.h"
+#include "table51.h"
 
 #include "poscom/core/error.h"
 #include "poscom/detect/detector.h"
@@ -126,8 +126,11 @@ std::vector<Correspondence> collect(const Table51Options &o,
     place_target(s, T);
     s.conditions.seed = o.seed * 1000 + uint64_t(k);
     TargetDetection d[2];
-    if (!view_vertices(s, 0, o, rng, d[0]) ||
-        !view_vertices(s, 1, o, rng, d[1]))
+    const bool seen =
+        view_vertices(s, 0, o, rng, d[0]) && view_vertices(s, 1, o, rng, d[1]);
+    if (o.progress)
+      o.progress(k + 1, o.calibration_poses);
+    if (!seen)
       continue;
     ++res.calibration_poses_used;
     for (int corner : TargetGeometry::kExternalCorners) {

@@ -1,7 +1,7 @@
 // Thesis table 5.1 reproduced in simulation: calibration from the 4 external
 // corners detected in rendered 768x494 frames at CMM-known poses, then the
 // six positions of the table.
-#include "poscom/stereo/table51.h"
+#include "table51.h"
 #include "test_env.h"
 
 #include <cstdio>

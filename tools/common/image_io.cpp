@@ -1,4 +1,4 @@
-#include "poscom/core/image_io.h"
+#include "image_io.h"
 
 #include "poscom/core/error.h"
 
@@ -7,16 +7,6 @@
 #include <opencv2/imgproc.hpp>
 
 namespace poscom {
-
-void check_gray_image(const cv::Mat &image, const std::string &what) {
-  if (image.empty())
-    throw Error(what + ": image is empty");
-  if (image.channels() != 1)
-    throw Error(what + ": expected one channel, got " +
-                std::to_string(image.channels()));
-  if (image.depth() != CV_8U && image.depth() != CV_16U)
-    throw Error(what + ": unsupported pixel depth (use 8-bit or 16-bit)");
-}
 
 cv::Mat load_gray_image(const std::string &path) {
   if (!std::ifstream(path))

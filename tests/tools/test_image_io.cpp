@@ -1,5 +1,5 @@
+#include "image_io.h"
 #include "poscom/core/error.h"
-#include "poscom/core/image_io.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

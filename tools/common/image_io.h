@@ -1,6 +1,8 @@
 // Reading images for the tools with errors a user can act on.
 #pragma once
 
+#include "poscom/core/gray_image.h"
+
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -10,9 +12,5 @@ namespace poscom {
 /// gray). Throws poscom::Error naming the file when it is missing, not an
 /// image, empty, or of a depth the detector does not take.
 cv::Mat load_gray_image(const std::string &path);
-
-/// Throws poscom::Error(`what`: problem) unless `image` is a non-empty
-/// single-channel CV_8U or CV_16U image.
-void check_gray_image(const cv::Mat &image, const std::string &what);
 
 } // namespace poscom

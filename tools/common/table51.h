@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <string>
 #include <vector>
@@ -42,6 +43,9 @@ struct Table51Options {
   /// DLT lens polynomial order (3 = thesis).
   int lens_order = 3;
   uint64_t seed = 1;
+  /// Called after each calibration pose (done, calibration_poses); the tool
+  /// draws its progress line with it.
+  std::function<void(int, int)> progress;
 };
 
 struct Table51Row {
