@@ -137,10 +137,16 @@ TEST(Pipelines, IssueLineEqualsLibrary) {
     EXPECT_EQ(p["frame"], f);
     EXPECT_EQ(p["pts_ns"], int64_t(f) * 100000000);
     EXPECT_TRUE(p["source"].is_null());
-    // From the pipeline clock: wall-clock time, 100 ms per frame apart.
-    ASSERT_TRUE(p["capture_utc"].is_string()) << p.dump();
-    EXPECT_EQ(p["capture_utc"].get<std::string>().size(), 24u);
-    if (f > 0) {
+    // From the pipeline clock: wall-clock time, 100 ms of pts apart. The
+    // first frame passes while the pipeline prerolls, before it has a
+    // clock and a base time: null then.
+    if (f == 0) {
+      EXPECT_TRUE(p["capture_utc"].is_null() || p["capture_utc"].is_string());
+    } else {
+      ASSERT_TRUE(p["capture_utc"].is_string()) << "frame " << f;
+      EXPECT_EQ(p["capture_utc"].get<std::string>().size(), 24u);
+    }
+    if (f > 1) {
       EXPECT_NEAR(utc_ms(p["capture_utc"]) -
                       utc_ms(poses[f - 1]["capture_utc"]),
                   100, 1);
