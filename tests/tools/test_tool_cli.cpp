@@ -9,10 +9,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <nlohmann/json.hpp>
 #include <pty.h>
 #include <regex>
 #include <set>
@@ -213,6 +215,57 @@ TEST(ToolCli, BenchHelpIsImmediate) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--frames: 1 is out of range"), std::string::npos)
       << r.err;
+}
+
+// poscom-render -> poscom-locate: a pose line with the header of the
+// contract ("source" names both images, no capture time in a tool) and the
+// rendered targets where the truth has them.
+TEST(ToolCli, LocatePoseLineHeaderAndPositions) {
+  const std::string dir = tmp_dir() + "/locate";
+  ToolRun r = run("poscom-render", "--out " + dir + " --size 640x512");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string left = dir + "/left_0000.png",
+                    right = dir + "/right_0000.png";
+  r = run("poscom-locate", "--calibration " + dir +
+                               "/calib.yml --reference "
+                               "left-camera --frame 5 " +
+                               left + " " + right);
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+  const auto line = nlohmann::ordered_json::parse(r.out);
+  std::vector<std::string> keys;
+  for (auto it = line.begin(); it != line.end() && keys.size() < 5; ++it)
+    keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"schema_version", "frame", "pts_ns",
+                                            "capture_utc", "source"}));
+  EXPECT_EQ(line["schema_version"], 1);
+  EXPECT_EQ(line["frame"], 5);
+  EXPECT_TRUE(line["pts_ns"].is_null());
+  EXPECT_TRUE(line["capture_utc"].is_null());
+  EXPECT_EQ(line["source"],
+            nlohmann::ordered_json({{"left", left}, {"right", right}}));
+  EXPECT_EQ(line["reference"], "left-camera");
+  const auto truth = nlohmann::json::parse(read_all(dir + "/truth.json"));
+  double worst_mm = 0;
+  int located = 0;
+  for (const auto &t : line["targets"])
+    for (const auto &tt : truth["frames"][0]["targets"])
+      if (tt["id"].get<int>() == t["id"].get<int>()) {
+        double e2 = 0;
+        for (int k = 0; k < 3; ++k)
+          e2 += std::pow(t["position_mm"][k].get<double>() -
+                             tt["center_left_mm"][k].get<double>(),
+                         2);
+        worst_mm = std::max(worst_mm, std::sqrt(e2));
+        ++located;
+      }
+  std::printf("poscom-locate at 640x512: %d targets, worst position error "
+              "%.3f mm\n",
+              located, worst_mm);
+  // At half size (640x512) six of the seven cards are located (measured:
+  // worst 0.09 mm); at full size all seven are.
+  EXPECT_GE(located, 6);
+  EXPECT_LT(worst_mm, 0.5);
 }
 
 // Runs `argv` with stderr on a pseudo-terminal; returns what it wrote there.
