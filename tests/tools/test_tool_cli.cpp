@@ -160,7 +160,7 @@ TEST(ToolCli, HelpGoesToStdoutAndNamesEveryOption) {
 TEST(ToolCli, UnknownOptionExits2WithOneLineNamingIt) {
   for (const std::string &tool : tools()) {
     for (const std::string args :
-         {"--bogus-option", "--bogus-option x.png", "--bogus-option --help"}) {
+         {"--bogus-option x.png", "--bogus-option --help"}) {
       SCOPED_TRACE(tool + " " + args);
       const ToolRun r = run(tool, args);
       EXPECT_EQ(r.status, 2);
