@@ -38,6 +38,7 @@ const ToolInfo kInfo = {
 struct Args {
   std::string catalog, calibration, view = "left";
   DetectorOptions options;
+  int calibrated_width = 0, calibrated_height = 0; // 0: no calibration
   std::vector<std::string> images;
 };
 
@@ -55,7 +56,7 @@ std::vector<Option> options(Args &a) {
            throw UsageError("--view: '" + a.view + "' is not left or right");
        }},
       {"--calibration", "FILE",
-       "pinhole stereo calibration (docs/calibration-files.md); the --view "
+       "stereo calibration, pinhole or dlt (docs/calibration-files.md); the --view "
        "camera's intrinsics undistort the edges, as poscomdetect's "
        "calibration property does, and the images must have the calibrated "
        "size (default: none, edges in raw pixels)",
@@ -90,21 +91,24 @@ int64_t frame_of_name(const std::string &path) {
 
 void use_calibration(Args &a) {
   const auto model = load_stereo_calibration(a.calibration);
-  const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
-  if (!pin)
-    throw Error(a.calibration +
-                ": model: edge undistortion needs a pinhole calibration, not " +
-                model->model_name());
-  a.options.camera = pin->camera(a.view == "right" ? 1 : 0);
+  const int view = a.view == "right" ? 1 : 0;
+  // Pinhole: the detector's inline distortion; any other model (the thesis
+  // DLT) through its lens correction.
+  if (const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get()))
+    a.options.camera = pin->camera(view);
+  else
+    a.options.lens = edge_lens(model, view);
+  a.calibrated_width = model->image_width();
+  a.calibrated_height = model->image_height();
 }
 
 void check_size(const cv::Mat &img, const std::string &path, const Args &a) {
-  const auto &cam = a.options.camera;
-  if (cam && (img.cols != cam->width || img.rows != cam->height))
+  if (a.calibrated_width > 0 &&
+      (img.cols != a.calibrated_width || img.rows != a.calibrated_height))
     throw Error(path + ": image size " + std::to_string(img.cols) + "x" +
                 std::to_string(img.rows) + " differs from " + a.calibration +
-                "'s " + std::to_string(cam->width) + "x" +
-                std::to_string(cam->height));
+                "'s " + std::to_string(a.calibrated_width) + "x" +
+                std::to_string(a.calibrated_height));
 }
 
 int run(int argc, char **argv) {

@@ -113,8 +113,12 @@ int run(int argc, char **argv) {
                     std::to_string(model->image_height()));
       DetectorOptions o;
       o.response.gamma = a.gamma;
-      if (pin) // edges are straight only in undistorted coordinates
+      // Edges are straight only in undistorted coordinates: pinhole inline,
+      // any other model (the thesis DLT) through its lens correction.
+      if (pin)
         o.camera = pin->camera(v);
+      else
+        o.lens = edge_lens(model, v);
       det[v] = Detector(catalog, o).detect(img);
     }
     LocatorOptions lo;
