@@ -4,6 +4,9 @@
 #include "gstposcomlocate.h"
 #include "gstposcomoverlay.h"
 #include "gstposcomstereo.h"
+#ifdef POSCOM_HAVE_MOSQUITTO
+#include "gstposcompublish.h"
+#endif
 
 #ifndef PACKAGE
 #define PACKAGE "poscom"
@@ -16,6 +19,9 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ok |= GST_ELEMENT_REGISTER(poscomlocate, plugin);
   ok |= GST_ELEMENT_REGISTER(poscomoverlay, plugin);
   ok |= GST_ELEMENT_REGISTER(poscomjson, plugin);
+#ifdef POSCOM_HAVE_MOSQUITTO
+  ok |= GST_ELEMENT_REGISTER(poscompublish, plugin);
+#endif
   return ok;
 }
 

@@ -8,7 +8,7 @@ gst_system_plugins = gst_dep.get_variable(pkgconfig : 'pluginsdir')
 gst_used_plugins = [
   'coreelements', 'coretracers', 'app', 'videoconvertscale', 'videorate',
   'videotestsrc', 'png', 'multifile', 'vpx', 'matroska', 'playback',
-  'typefindfunctions', 'udp', 'rtp', 'tcp',
+  'typefindfunctions', 'udp', 'rtp', 'tcp', 'rtsp', 'rtpmanager', 'jpeg',
 ]
 gst_test_plugin_dir = meson.current_build_dir() / 'plugins'
 gst_test_plugins = custom_target('gst-test-plugins',
@@ -62,6 +62,27 @@ if fs.exists('bench_pipeline.cpp')
       include_directories : [test_common_inc, gstposcom_inc]),
     env : gst_test_env, suite : 'gst', timeout : 600,
     depends : [gstposcom_plugin, gst_test_plugins])
+endif
+
+# poscompublish and poscom-serve against a real broker (mosquitto) and an
+# RTSP client; built with the element (libmosquitto found).
+if is_variable('mosquitto_dep') and mosquitto_dep.found() and fs.exists('test_publish.cpp')
+  publish_depends = [gstposcom_plugin, gst_test_plugins]
+  if is_variable('poscom_serve_exe')
+    publish_depends += poscom_serve_exe
+  endif
+  test('test_publish', executable('test_publish', 'test_publish.cpp',
+                       dependencies : gst_test_deps + [mosquitto_dep],
+                       include_directories : [test_common_inc, gstposcom_inc]),
+    env : gst_test_env, suite : 'gst', timeout : 300,
+    depends : publish_depends, is_parallel : false)
+  if fs.exists('bench_publish.cpp')
+    benchmark('bench_publish', executable('bench_publish', 'bench_publish.cpp',
+        dependencies : gst_test_deps + [mosquitto_dep],
+        include_directories : [test_common_inc, gstposcom_inc]),
+      env : gst_test_env, suite : 'gst', timeout : 600,
+      depends : [gstposcom_plugin, gst_test_plugins])
+  endif
 endif
 
 # The public headers are C: compile one test as C99.
