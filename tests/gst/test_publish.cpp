@@ -6,7 +6,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <climits>
+#include <fcntl.h>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 using namespace poscom::test;
@@ -325,4 +329,159 @@ TEST_F(Publish, RefusedCredentialsAreAnError) {
     gst_element_set_state(p, GST_STATE_NULL);
     gst_object_unref(p);
   }
+}
+
+// ---- poscom-serve ---------------------------------------------------------
+
+namespace {
+
+std::string serve_exe() {
+  return std::string(std::getenv("POSCOM_BUILD_DIR")) + "/tools/poscom-serve";
+}
+
+/// poscom-serve as a child process (stderr to `log`), stopped with SIGTERM.
+class ServeProcess {
+public:
+  ServeProcess(const std::vector<std::string> &args, const std::string &log) {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, 2);
+      std::vector<char *> argv;
+      const std::string exe = serve_exe();
+      argv.push_back(const_cast<char *>(exe.c_str()));
+      for (const auto &a : args)
+        argv.push_back(const_cast<char *>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(exe.c_str(), argv.data());
+      _exit(127);
+    }
+  }
+  /// SIGTERM, then the exit code (-1: killed by a signal).
+  int stop() {
+    if (pid_ <= 0)
+      return -1;
+    kill(pid_, SIGTERM);
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  ~ServeProcess() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+
+private:
+  pid_t pid_ = -1;
+};
+
+int exit_code(const std::string &cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Pixels clearly not gray: the overlay's colours on the gray render.
+int coloured_pixels(const GstMapInfo &map, int w, int h) {
+  int n = 0;
+  for (int i = 0; i < w * h; ++i) {
+    const guint8 *p = map.data + 4 * i;
+    const int lo = std::min({p[0], p[1], p[2]}),
+              hi = std::max({p[0], p[1], p[2]});
+    n += hi - lo > 60;
+  }
+  return n;
+}
+
+} // namespace
+
+TEST(Serve, HelpAndUsageErrors) {
+  const std::string exe = serve_exe();
+  const std::string dir = temp_dir("serve-usage");
+  EXPECT_EQ(exit_code(exe + " --help > " + dir + "/help.txt"), 0);
+  std::ifstream in(dir + "/help.txt");
+  const std::string help((std::istreambuf_iterator<char>(in)), {});
+  for (const char *opt : {"--rig", "--port", "--mqtt-host", "--mqtt-port",
+                          "--qos", "--codec", "--duration", "Exit codes"})
+    EXPECT_NE(help.find(opt), std::string::npos) << opt;
+  EXPECT_EQ(exit_code(exe + " --bogus x 2> /dev/null"), 2);
+  EXPECT_EQ(exit_code(exe + " --port 0 x 2> /dev/null"), 2);
+  EXPECT_EQ(exit_code(exe + " 2> /dev/null"), 2); // no LAUNCH
+  EXPECT_EQ(exit_code(exe + " 'nosuchelement ! fakesink' 2> /dev/null"), 1);
+}
+
+// poscom-serve runs the chain on a looped rendered pair: an rtspsrc client
+// on localhost decodes annotated side-by-side frames while the poses of the
+// same process arrive at the broker.
+TEST(Serve, RtspClientGetsAnnotatedFramesWhilePosesGoToMqtt) {
+  gst_setup();
+  const std::string dir = temp_dir("serve-rtsp");
+  const auto &pair = default_pair();
+  cv::imwrite(dir + "/left.png", pair.left.image);
+  cv::imwrite(dir + "/right.png", pair.right.image);
+  Broker broker(dir, free_port());
+  Subscriber sub(broker.port(), "poscom/servetest/poses");
+  ASSERT_TRUE(sub.wait_subscribed(3s));
+  const int rtsp_port = free_port();
+  const std::string src = " caps=image/png,framerate=10/1 ! pngdec ! ";
+  const std::string launch =
+      "multifilesrc location=" + dir + "/left.png" + src +
+      "poscomdetect ! queue ! s.sink_0 multifilesrc location=" + dir +
+      "/right.png" + src +
+      "poscomdetect view=right ! queue ! s.sink_1 poscomstereo name=s "
+      "mode=side-by-side ! poscomlocate calibration=" +
+      default_calibration();
+  ServeProcess serve({"--rig", "servetest", "--port", std::to_string(rtsp_port),
+                      "--address", "127.0.0.1", "--mqtt-host", "127.0.0.1",
+                      "--mqtt-port", std::to_string(broker.port()),
+                      "--calibration", default_calibration(), "--duration",
+                      "60", launch},
+                     dir + "/serve.log");
+  for (int i = 0; i < 500 && !port_open(rtsp_port); ++i)
+    std::this_thread::sleep_for(20ms);
+  ASSERT_TRUE(port_open(rtsp_port)) << "see " << dir << "/serve.log";
+
+  const std::string client =
+      "rtspsrc location=rtsp://127.0.0.1:" + std::to_string(rtsp_port) +
+      "/servetest protocols=tcp latency=0 ! rtpjpegdepay ! jpegdec ! "
+      "videoconvert ! video/x-raw,format=BGRx ! appsink name=out sync=false";
+  GstElement *p = gst_parse_launch(client.c_str(), nullptr);
+  ASSERT_NE(p, nullptr);
+  GstElement *out = gst_bin_get_by_name(GST_BIN(p), "out");
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  int frames = 0, min_coloured = INT_MAX, w = 0, h = 0;
+  for (int i = 0; i < 5; ++i) {
+    GstSample *s = nullptr;
+    g_signal_emit_by_name(out, "try-pull-sample", 10 * GST_SECOND, &s);
+    if (!s)
+      break;
+    GstVideoInfo info;
+    gst_video_info_from_caps(&info, gst_sample_get_caps(s));
+    w = GST_VIDEO_INFO_WIDTH(&info);
+    h = GST_VIDEO_INFO_HEIGHT(&info);
+    GstMapInfo map;
+    gst_buffer_map(gst_sample_get_buffer(s), &map, GST_MAP_READ);
+    min_coloured = std::min(min_coloured, coloured_pixels(map, w, h));
+    gst_buffer_unmap(gst_sample_get_buffer(s), &map);
+    gst_sample_unref(s);
+    ++frames;
+  }
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(out);
+  gst_object_unref(p);
+  const size_t lines = sub.wait_count("poscom/servetest/poses", 5, 5s);
+  EXPECT_EQ(serve.stop(), 0);
+  std::printf("rtsp: %d frames %dx%d, fewest coloured pixels %d; %zu pose "
+              "lines\n",
+              frames, w, h, min_coloured, lines);
+  ASSERT_EQ(frames, 5) << "see " << dir << "/serve.log";
+  EXPECT_EQ(w, 2 * pair.left.image.cols);
+  EXPECT_EQ(h, pair.left.image.rows);
+  // The render is gray: colour comes only from the overlay.
+  EXPECT_GT(min_coloured, 1000);
+  EXPECT_GE(lines, 5u);
+  for (const auto &m : sub.messages())
+    EXPECT_GE(nlohmann::json::parse(m.second).at("targets").size(), 2u);
 }
