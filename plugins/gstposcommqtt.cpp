@@ -93,6 +93,7 @@ void MqttPublisher::configure() {
   mosquitto_connect_callback_set(mosq_, &MqttPublisher::on_connect);
   mosquitto_disconnect_callback_set(mosq_, &MqttPublisher::on_disconnect);
   mosquitto_publish_callback_set(mosq_, &MqttPublisher::on_publish);
+  mosquitto_log_callback_set(mosq_, &MqttPublisher::on_log);
   mosquitto_reconnect_delay_set(mosq_, 1, unsigned(opt_.reconnect_delay_max_s),
                                 true);
   mosquitto_max_inflight_messages_set(mosq_, kMaxInFlight);
@@ -244,6 +245,25 @@ void MqttPublisher::on_publish(mosquitto *, void *user, int) {
     ++self->stats_.published;
   }
   self->cv_.notify_all();
+}
+
+} // namespace poscom::gstelement
+
+namespace poscom::gstelement {
+
+// A failed TLS handshake ends libmosquitto's loop without a callback; its
+// log line is the only sign of it.
+void MqttPublisher::on_log(mosquitto *, void *user, int level,
+                           const char *text) {
+  auto *self = static_cast<MqttPublisher *>(user);
+  if (level != MOSQ_LOG_ERR || !text || !self->on_event_)
+    return;
+  const std::string t = text;
+  if (t.find("OpenSSL") != std::string::npos ||
+      t.find("certificate") != std::string::npos)
+    self->on_event_({MqttEvent::kRefused, MOSQ_ERR_TLS,
+                     where(self->opt_) + ": TLS handshake failed (" + t +
+                         "); check tls-ca-file, tls-cert-file, tls-key-file"});
 }
 
 } // namespace poscom::gstelement

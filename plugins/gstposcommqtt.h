@@ -46,8 +46,9 @@ struct MqttStats {
 
 /// What the connection did; delivered on libmosquitto's thread.
 struct MqttEvent {
-  /// kRefused: the broker refused the client (credentials, id) or the
-  /// host could not be resolved; retrying will not help.
+  /// kRefused: the broker refused the client (credentials, id), the host
+  /// could not be resolved or the TLS handshake failed (libmosquitto then
+  /// stops retrying); retrying will not help.
   enum Kind { kConnected, kDisconnected, kRefused } kind = kConnected;
   int code = 0;            ///< CONNACK or libmosquitto return code
   std::string text;        ///< readable reason
@@ -91,6 +92,7 @@ private:
   static void on_connect(mosquitto *, void *self, int rc);
   static void on_disconnect(mosquitto *, void *self, int rc);
   static void on_publish(mosquitto *, void *self, int mid);
+  static void on_log(mosquitto *, void *self, int level, const char *text);
   void configure();
   void send_loop();
   bool can_send() const;

@@ -17,10 +17,12 @@
  *
  * Element messages on the bus: `poscompublish-connected` (host, port,
  * reconnects) and `poscompublish-disconnected` (host, port, code, reason).
- * An unresolvable host, refused credentials, an unreadable TLS file or a
- * bad topic is an error, or a warning with the element retrying, as
- * #GstPoscomPublish:on-config-error says. A broker that is down is neither:
- * the element retries and says so with the messages above.
+ * An unresolvable host, refused credentials, an unreadable TLS file, a
+ * failed TLS handshake (an untrusted certificate) or a bad topic is an
+ * error, or a warning with the element retrying, as
+ * #GstPoscomPublish:on-config-error says (after a failed TLS handshake
+ * libmosquitto does not retry). A broker that is down is neither: the
+ * element retries and says so with the messages above.
  *
  * ## Example launch line
  * |[

@@ -29,7 +29,8 @@ public:
     gst_bus_set_sync_handler(bus_, nullptr, nullptr, nullptr);
     gst_object_unref(bus_);
   }
-  /// Names of element messages, "warning: TEXT" and "error: TEXT".
+  /// Element messages (their structure as text), "warning: TEXT" and
+  /// "error: TEXT".
   std::vector<std::string> entries() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return entries_;
@@ -54,9 +55,12 @@ private:
     GError *err = nullptr;
     gchar *dbg = nullptr;
     switch (GST_MESSAGE_TYPE(m)) {
-    case GST_MESSAGE_ELEMENT:
-      entry = gst_structure_get_name(gst_message_get_structure(m));
+    case GST_MESSAGE_ELEMENT: {
+      gchar *text = gst_structure_to_string(gst_message_get_structure(m));
+      entry = text;
+      g_free(text);
       break;
+    }
     case GST_MESSAGE_WARNING:
       gst_message_parse_warning(m, &err, &dbg);
       entry = std::string("warning: ") + err->message;
@@ -243,8 +247,10 @@ TEST_F(Publish, BrokerCrashNeverStallsTheVideo) {
   EXPECT_EQ(counter(p, "published") + counter(p, "dropped"), guint64(n));
   EXPECT_TRUE(log.has_prefix("poscompublish-disconnected"));
   const auto entries = log.entries();
-  EXPECT_GE(std::count(entries.begin(), entries.end(),
-                       std::string("poscompublish-connected")),
+  EXPECT_GE(std::count_if(entries.begin(), entries.end(),
+                          [](const std::string &e) {
+                            return e.rfind("poscompublish-connected", 0) == 0;
+                          }),
             2);
   // The subscriber reconnects too and sees the last frames.
   sub.wait_count("poscom/testrig/poses", 1, 3s);
@@ -484,4 +490,75 @@ TEST(Serve, RtspClientGetsAnnotatedFramesWhilePosesGoToMqtt) {
   EXPECT_GE(lines, 5u);
   for (const auto &m : sub.messages())
     EXPECT_GE(nlohmann::json::parse(m.second).at("targets").size(), 2u);
+}
+
+// TLS: a broker with a certificate from a CA made here; tls-ca-file set,
+// the element connects and every line is acknowledged. An unreadable TLS
+// file is an error that names it.
+TEST_F(Publish, TlsWithTheBrokersCa) {
+  const std::string dir = temp_dir("publish-tls");
+  const std::string openssl = find_program("openssl");
+  ASSERT_FALSE(openssl.empty()) << "openssl not installed";
+  std::ofstream(dir + "/san.ext") << "subjectAltName=IP:127.0.0.1\n";
+  const std::string key = " -newkey ec -pkeyopt ec_paramgen_curve:prime256v1 "
+                          "-nodes -days 1";
+  const std::string cmd =
+      "cd " + dir + " && " + openssl + " req -x509" + key +
+      " -keyout ca.key -out ca.crt -subj /CN=poscom-test-ca && " + openssl +
+      " req" + key + " -keyout server.key -out server.csr -subj /CN=127.0.0.1" +
+      " && " + openssl +
+      " x509 -req -in server.csr -CA ca.crt -CAkey ca.key -CAcreateserial "
+      "-days 1 -extfile san.ext -out server.crt && chmod 644 server.key && " +
+      openssl + " req -x509" + key +
+      " -keyout other.key -out other.crt -subj /CN=another-ca";
+  // (mosquitto started as root reads its files as user mosquitto)
+  ASSERT_EQ(std::system((cmd + " > openssl.log 2>&1").c_str()), 0) << cmd;
+  Broker broker(dir, free_port(),
+                "allow_anonymous true\ncafile " + dir + "/ca.crt\ncertfile " +
+                    dir + "/server.crt\nkeyfile " + dir + "/server.key\n");
+  GstElement *p = gst_parse_launch(
+      appsrc_chain(publish_tail(broker.port(), "retain-targets=false "
+                                               "tls-ca-file=" +
+                                                   dir + "/ca.crt"))
+          .c_str(),
+      nullptr);
+  BusLog log(p);
+  push_pairs(p, 10, 10 * GST_MSECOND);
+  EXPECT_EQ(run_to_eos(p), "");
+  ASSERT_TRUE(wait_drained(p, 5s));
+  EXPECT_EQ(counter(p, "published"), 10u);
+  EXPECT_TRUE(log.has_prefix("poscompublish-connected"));
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(p);
+
+  // A CA that did not sign the broker's certificate: the handshake fails.
+  GstElement *untrusted = gst_parse_launch(
+      appsrc_chain(
+          publish_tail(broker.port(), "tls-ca-file=" + dir + "/other.crt"))
+          .c_str(),
+      nullptr);
+  BusLog untrusted_log(untrusted);
+  push_pairs(untrusted, 10, 10 * GST_MSECOND);
+  const std::string untrusted_err = run_to_eos(untrusted);
+  for (int i = 0; i < 300 && !untrusted_log.has_prefix("error: "); ++i)
+    std::this_thread::sleep_for(10ms);
+  const std::string te = untrusted_log.first("error: ");
+  std::printf("untrusted CA: %s\n", te.c_str());
+  EXPECT_NE(te.find("TLS handshake failed"), std::string::npos)
+      << te << " | " << untrusted_err;
+  gst_element_set_state(untrusted, GST_STATE_NULL);
+  gst_object_unref(untrusted);
+
+  GstElement *bad = gst_parse_launch(
+      appsrc_chain(
+          publish_tail(broker.port(), "tls-ca-file=" + dir + "/no-such-ca.crt"))
+          .c_str(),
+      nullptr);
+  BusLog bad_log(bad);
+  EXPECT_EQ(gst_element_set_state(bad, GST_STATE_PAUSED),
+            GST_STATE_CHANGE_FAILURE);
+  const std::string e = bad_log.first("error: ");
+  EXPECT_NE(e.find("no-such-ca.crt"), std::string::npos) << e;
+  gst_element_set_state(bad, GST_STATE_NULL);
+  gst_object_unref(bad);
 }
