@@ -300,7 +300,7 @@ static gboolean gst_poscom_publish_stop(GstBaseTransform *trans) {
 // the frame): every other field of the shared writer stays as it is.
 static std::string target_line(const nlohmann::json &frame, size_t k) {
   nlohmann::json one = frame;
-  one["targets"] = nlohmann::json::array({frame["targets"][k]});
+  one["targets"] = nlohmann::json::array({frame.at("targets").at(k)});
   one.erase("reasons");
   return one.dump();
 }
@@ -308,10 +308,12 @@ static std::string target_line(const nlohmann::json &frame, size_t k) {
 static void publish_targets(GstPoscomPublishState *st,
                             const std::string &line) {
   const nlohmann::json frame = nlohmann::json::parse(line);
-  const nlohmann::json &targets = frame["targets"];
-  for (size_t k = 0; k < targets.size(); ++k)
+  const auto targets = frame.find("targets");
+  if (targets == frame.end() || !targets->is_array())
+    return;
+  for (size_t k = 0; k < targets->size(); ++k)
     st->client->enqueue(st->target_prefix +
-                            std::to_string(targets[k]["id"].get<int>()),
+                            std::to_string((*targets)[k].at("id").get<int>()),
                         target_line(frame, k), true);
 }
 
