@@ -14,6 +14,7 @@
 #include <netinet/in.h>
 #include <stdexcept>
 #include <string>
+#include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <thread>
@@ -87,6 +88,7 @@ public:
                                "it)");
     pid_ = fork();
     if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL); // no orphan if the test dies
       execl(exe.c_str(), exe.c_str(), "-c", conf_.c_str(),
             static_cast<char *>(nullptr));
       _exit(127);

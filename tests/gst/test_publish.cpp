@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <sys/prctl.h>
 
 using namespace poscom::test;
 using namespace std::chrono_literals;
@@ -209,14 +210,14 @@ TEST_F(Publish, BrokerCrashNeverStallsTheVideo) {
   gst_object_unref(pad);
   push_pairs(p, n, period);
 
-  std::thread crash([&] {
-    std::this_thread::sleep_for(1500ms);
-    broker.kill();
-    std::this_thread::sleep_for(3s);
-    broker.start();
-  });
+  // The crash from this thread: a broker forked by a thread that ends
+  // would die with it (PR_SET_PDEATHSIG).
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  std::this_thread::sleep_for(1500ms);
+  broker.kill();
+  std::this_thread::sleep_for(3s);
+  broker.start();
   const std::string err = run_to_eos(p);
-  crash.join();
   ASSERT_EQ(err, "");
   ASSERT_TRUE(wait_drained(p, 5s));
 
@@ -351,6 +352,7 @@ public:
   ServeProcess(const std::vector<std::string> &args, const std::string &log) {
     pid_ = fork();
     if (pid_ == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGKILL); // no orphan if the test dies
       const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(fd, 2);
       std::vector<char *> argv;
