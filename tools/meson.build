@@ -37,7 +37,7 @@ endforeach
 # and its RTSP server library (libgstrtspserver-1.0-dev).
 rtspserver_dep = dependency('gstreamer-rtsp-server-1.0', version : '>= 1.22',
                             required : false)
-if fs.exists('poscom-serve.cpp') and gst_dep.found() and rtspserver_dep.found()
+if gst_dep.found() and rtspserver_dep.found()
   poscom_serve_exe = executable('poscom-serve', 'poscom-serve.cpp',
-    dependencies : [poscom_dep, gst_dep, rtspserver_dep], install : true)
+    dependencies : [poscom_tools_dep, gst_dep, rtspserver_dep], install : true)
 endif

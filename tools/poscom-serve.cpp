@@ -3,9 +3,10 @@
 // (poscompublish). The chain runs whether or not anyone watches; each RTSP
 // client's encoder is fed from the chain's last frames (appsink -> appsrc),
 // so a slow or vanished viewer never holds up the poses.
-#include "poscom/core/cli_args.h"
+#include "cli_args.h"
 #include "poscom/core/error.h"
 
+#include <climits>
 #include <csignal>
 #include <cstdio>
 #include <glib-unix.h>
@@ -20,51 +21,28 @@ using namespace poscom;
 
 namespace {
 
-const char *kUsage =
-    R"(usage: poscom-serve [options] LAUNCH
-
-Runs LAUNCH, a gst-launch-1.0 description of the live chain whose output
-carries the poses (it ends after poscomlocate), then
-  ! poscompublish (poses to MQTT) ! poscomoverlay ! RTSP server
-and serves the annotated video at rtsp://ADDRESS:PORT/RIG.
-
-  --rig NAME           rig name: RTSP path /NAME, MQTT topics
-                       poscom/NAME/poses and poscom/NAME/targets/<id>
-                       (default: rig1)
-  --port N             RTSP TCP port, 1-65535 (default: 8554)
-  --address ADDR       address the RTSP server listens on (default: 0.0.0.0)
-  --codec C            jpeg (RTP/JPEG, default) or vp8 (RTP/VP8)
-  --calibration FILE   stereo calibration for the overlay's 3D axes
-                       (default: none, axes from the detections)
-  --mqtt-host HOST     MQTT broker (default: localhost)
-  --mqtt-port N        MQTT broker TCP port, 1-65535 (default: 1883)
-  --qos N              MQTT quality of service 0, 1 or 2 (default: 1)
-  --username NAME      MQTT user name (default: anonymous)
-  --password TEXT      MQTT password (default: none)
-  --tls-ca-file FILE   CA of the broker's certificate; set, MQTT uses TLS
-  --tls-cert-file FILE client certificate, PEM (with --tls-key-file)
-  --tls-key-file FILE  client private key, PEM
-  --max-queue N        MQTT messages kept while the broker is slow or gone,
-                       oldest dropped first, 1-1000000 (default: 100)
-  --no-mqtt            serve the video only
-  --duration S         stop after S seconds, 0 = at end of stream or
-                       Ctrl-C (default: 0)
-  -h, --help           this text
-
-Example (a rendered sequence from poscom-render, looped):
-  poscom-serve --rig cell3 --mqtt-host broker.local --calibration seq/calib.yml \
-    'multifilesrc location=seq/left_%04d.png loop=true caps=image/png,framerate=10/1 !
-     pngdec ! poscomdetect ! queue ! s.sink_0
-     multifilesrc location=seq/right_%04d.png loop=true caps=image/png,framerate=10/1 !
-     pngdec ! poscomdetect view=right ! queue ! s.sink_1
-     poscomstereo name=s mode=side-by-side ! poscomlocate calibration=seq/calib.yml'
-then: gst-launch-1.0 rtspsrc location=rtsp://HOST:8554/cell3 ! decodebin ! autovideosink
-and:  mosquitto_sub -h broker.local -t 'poscom/cell3/#'
-
-Exit codes: 0 end of stream, --duration reached or Ctrl-C; 1 the chain
-failed (bad LAUNCH, an element error, a refused MQTT setup, the port in
-use); 2 a usage error.
-)";
+const ToolInfo kInfo = {
+    "poscom-serve", "[options] LAUNCH",
+    "Runs LAUNCH, a gst-launch-1.0 description of the live chain whose "
+    "output carries the poses (it ends after poscomlocate), then "
+    "poscompublish (poses to MQTT), poscomoverlay and an RTSP server, and "
+    "serves the annotated video at rtsp://ADDRESS:PORT/RIG.",
+    "poscom-serve --rig cell3 --mqtt-host broker.local --calibration "
+    "seq/calib.yml \\\n"
+    "  'multifilesrc location=seq/left_%04d.png loop=true "
+    "caps=image/png,framerate=10/1 !\n"
+    "   pngdec ! poscomdetect ! queue ! s.sink_0\n"
+    "   multifilesrc location=seq/right_%04d.png loop=true "
+    "caps=image/png,framerate=10/1 !\n"
+    "   pngdec ! poscomdetect view=right ! queue ! s.sink_1\n"
+    "   poscomstereo name=s mode=side-by-side ! poscomlocate "
+    "calibration=seq/calib.yml'\n"
+    "then: gst-launch-1.0 rtspsrc location=rtsp://HOST:8554/cell3 ! "
+    "decodebin ! autovideosink\n"
+    "and:  mosquitto_sub -h broker.local -t 'poscom/cell3/#'",
+    "0 end of stream, --duration reached or Ctrl-C; 1 the chain failed (bad "
+    "LAUNCH, an element error, a refused MQTT setup, the port in use); 2 a "
+    "usage error."};
 
 struct Options {
   std::string launch, rig = "rig1", address = "0.0.0.0", codec = "jpeg";
@@ -129,62 +107,78 @@ std::string media_description(const Options &o) {
          enc + " )";
 }
 
-Options parse(int argc, char **argv, bool &help) {
-  Options o;
-  ArgReader args(argc, argv);
-  while (args.next()) {
-    if (args.is_help()) {
-      help = true;
-      return o;
-    } else if (args.is("--rig")) {
-      o.rig = args.value();
-      if (o.rig.empty() || o.rig.find_first_of("/+# ") != std::string::npos)
-        throw UsageError("--rig: '" + o.rig +
-                         "' must be a name without '/', '+', '#' or spaces");
-    } else if (args.is("--port")) {
-      o.port = args.integer(1, 65535);
-    } else if (args.is("--address")) {
-      o.address = args.value();
-    } else if (args.is("--codec")) {
-      o.codec = args.value();
-      if (o.codec != "jpeg" && o.codec != "vp8")
-        throw UsageError("--codec: '" + o.codec + "' is not jpeg or vp8");
-    } else if (args.is("--calibration")) {
-      o.calibration = args.value();
-    } else if (args.is("--mqtt-host")) {
-      o.mqtt_host = args.value();
-    } else if (args.is("--mqtt-port")) {
-      o.mqtt_port = args.integer(1, 65535);
-    } else if (args.is("--qos")) {
-      o.qos = args.integer(0, 2);
-    } else if (args.is("--username")) {
-      o.username = args.value();
-    } else if (args.is("--password")) {
-      o.password = args.value();
-    } else if (args.is("--tls-ca-file")) {
-      o.tls_ca = args.value();
-    } else if (args.is("--tls-cert-file")) {
-      o.tls_cert = args.value();
-    } else if (args.is("--tls-key-file")) {
-      o.tls_key = args.value();
-    } else if (args.is("--max-queue")) {
-      o.max_queue = args.integer(1, 1000000);
-    } else if (args.is("--no-mqtt")) {
-      o.mqtt = false;
-    } else if (args.is("--duration")) {
-      o.duration_s = args.integer(0, INT_MAX);
-    } else if (args.is_option()) {
-      args.unknown();
-    } else if (o.launch.empty()) {
-      o.launch = args.arg();
-    } else {
-      throw UsageError(args.arg() + ": one LAUNCH description only (quote "
-                                    "it)");
-    }
-  }
+std::vector<Option> options(Options &o) {
+  return {
+      {"--rig", "NAME",
+       "rig name: RTSP path /NAME, MQTT topics poscom/NAME/poses and "
+       "poscom/NAME/targets/<id>; no '/', '+', '#' or spaces (default: rig1)",
+       [&](ArgReader &r) {
+         o.rig = r.value();
+         if (o.rig.empty() || o.rig.find_first_of("/+# ") != std::string::npos)
+           throw UsageError("--rig: '" + o.rig +
+                            "' must be a name without '/', '+', '#' or "
+                            "spaces");
+       }},
+      {"--port", "N", "RTSP TCP port, 1-65535 (default: 8554)",
+       [&](ArgReader &r) { o.port = r.integer(1, 65535); }},
+      {"--address", "ADDR",
+       "address the RTSP server listens on (default: 0.0.0.0)",
+       [&](ArgReader &r) { o.address = r.value(); }},
+      {"--codec", "jpeg|vp8", "RTP/JPEG or RTP/VP8 (default: jpeg)",
+       [&](ArgReader &r) {
+         o.codec = r.value();
+         if (o.codec != "jpeg" && o.codec != "vp8")
+           throw UsageError("--codec: '" + o.codec + "' is not jpeg or vp8");
+       }},
+      {"--calibration", "FILE",
+       "stereo calibration for the overlay's 3D axes (default: none, axes "
+       "from the detections)",
+       [&](ArgReader &r) { o.calibration = r.value(); }},
+      {"--mqtt-host", "HOST", "MQTT broker (default: localhost)",
+       [&](ArgReader &r) { o.mqtt_host = r.value(); }},
+      {"--mqtt-port", "N", "MQTT broker TCP port, 1-65535 (default: 1883)",
+       [&](ArgReader &r) { o.mqtt_port = r.integer(1, 65535); }},
+      {"--qos", "N", "MQTT quality of service 0, 1 or 2 (default: 1)",
+       [&](ArgReader &r) { o.qos = r.integer(0, 2); }},
+      {"--username", "NAME", "MQTT user name (default: anonymous)",
+       [&](ArgReader &r) { o.username = r.value(); }},
+      {"--password", "TEXT", "MQTT password (default: none)",
+       [&](ArgReader &r) { o.password = r.value(); }},
+      {"--tls-ca-file", "FILE",
+       "CA of the broker's certificate, PEM; when set, MQTT uses TLS "
+       "(default: none)",
+       [&](ArgReader &r) { o.tls_ca = r.value(); }},
+      {"--tls-cert-file", "FILE",
+       "client certificate, PEM, with --tls-key-file (default: none)",
+       [&](ArgReader &r) { o.tls_cert = r.value(); }},
+      {"--tls-key-file", "FILE", "client private key, PEM (default: none)",
+       [&](ArgReader &r) { o.tls_key = r.value(); }},
+      {"--max-queue", "N",
+       "MQTT messages kept while the broker is slow or gone, oldest dropped "
+       "first, 1-1000000 (default: 100)",
+       [&](ArgReader &r) { o.max_queue = r.integer(1, 1000000); }},
+      {"--no-mqtt", "", "serve the video only (default: publish to MQTT)",
+       [&](ArgReader &) { o.mqtt = false; }},
+      {"--duration", "S",
+       "stop after S seconds; 0 = at end of stream or Ctrl-C (default: 0)",
+       [&](ArgReader &r) { o.duration_s = r.integer(0, INT_MAX); }},
+  };
+}
+
+// false after --help.
+bool parse(int argc, char **argv, Options &o) {
+  if (!parse_command_line(argc, argv, kInfo, options(o),
+                          [&](const std::string &arg) {
+                            if (!o.launch.empty())
+                              throw UsageError(arg + ": one LAUNCH "
+                                                     "description only "
+                                                     "(quote it)");
+                            o.launch = arg;
+                          }))
+    return false;
   if (o.launch.empty())
     throw UsageError("missing LAUNCH, the description of the live chain");
-  return o;
+  return true;
 }
 
 // ---- the frames: appsink of the chain -> appsrc of each RTSP client ------
@@ -394,17 +388,11 @@ int serve(const Options &o) {
 } // namespace
 
 int main(int argc, char **argv) {
-  return run_tool(
-      "poscom-serve",
-      [&] {
-        bool help = false;
-        const Options o = parse(argc, argv, help);
-        if (help) {
-          std::cout << kUsage;
-          return 0;
-        }
-        gst_init(nullptr, nullptr);
-        return serve(o);
-      },
-      kUsage);
+  return run_tool("poscom-serve", [&] {
+    Options o;
+    if (!parse(argc, argv, o))
+      return 0;
+    gst_init(nullptr, nullptr);
+    return serve(o);
+  });
 }
