@@ -10,6 +10,8 @@ subdir('poscom/render') # poscom_render_dep
 subdir('poscom/detect') # poscom_detect_dep
 subdir('poscom/stereo') # poscom_stereo_dep
 subdir('poscom/train')  # poscom_train_dep
+subdir('poscom/cell')   # poscom_cell_dep
 
 poscom_dep = declare_dependency(dependencies : [poscom_core_dep,
-  poscom_render_dep, poscom_detect_dep, poscom_stereo_dep, poscom_train_dep])
+  poscom_render_dep, poscom_detect_dep, poscom_stereo_dep, poscom_train_dep,
+  poscom_cell_dep])

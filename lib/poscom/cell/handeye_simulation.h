@@ -1,0 +1,52 @@
+// A simulated workcell for hand-eye tests and benches: a UR5 places a
+// target on its flange in view of a fixed stereo rig (eye-to-hand) or
+// carries the rig over a fixed target (eye-in-hand). The rig sees the target
+// from about 1 m, tilted up to tilt_max_deg from face-on, at any yaw; the
+// robot reports its flange with repeatability noise and the rig reports the
+// target with stereo pose noise, some stations in the other labelling of the
+// half-turn symmetry.
+#pragma once
+
+#include "poscom/cell/handeye_model.h"
+#include "poscom/cell/robot_arm.h"
+#include "poscom/cell/station_files.h"
+
+#include <vector>
+
+namespace poscom {
+
+struct HandEyeSimOptions {
+  HandEyeSetup setup = HandEyeSetup::EyeToHand;
+  int stations = 20;
+  unsigned seed = 1;
+  double distance_mm = 1000; ///< rig to the middle of the stations
+  /// Target positions +- these across and along the view: the common view
+  /// of the project's default rig (1280x1024, f = 1500 px, 300 mm baseline)
+  /// at 1 m is about 800 x 680 mm; stations keep 50 mm inside it, and
+  /// 750-1250 mm away.
+  double lateral_x_mm = 300, lateral_y_mm = 250;
+  double depth_mm = 250;
+  double tilt_max_deg = 35; ///< from face-on, about any in-plane axis
+  /// Noise as the rms magnitude of the 3-D error, as accuracies are quoted
+  /// (0.03 mm: each axis 0.03 / sqrt(3)); HandEyeOptions uses the same.
+  double robot_sigma_mm = 0.03, robot_sigma_deg = 0.005;
+  double target_sigma_mm = 0.03, target_sigma_deg = 0.03;
+  /// Rig position noise along the viewing ray / across it (rig_noise.h).
+  double target_depth_ratio = 3;
+  int half_turn_stations = 8; ///< reported in the other labelling
+  int outlier_stations = 0;   ///< robot position off by outlier_mm
+  double outlier_mm = 5;
+  /// Degenerate motion: every station only yaws about the target normal.
+  bool single_axis = false;
+};
+
+struct HandEyeSim {
+  std::vector<Station> stations;
+  std::vector<JointAngles> joints;
+  Eigen::Isometry3d X_true, Y_true; ///< see handeye_model.h
+  std::vector<bool> half_turn, outlier;
+};
+
+HandEyeSim simulate_handeye(const HandEyeSimOptions &o);
+
+} // namespace poscom

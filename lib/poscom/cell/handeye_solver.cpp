@@ -1,0 +1,319 @@
+#include "poscom/cell/handeye_solver.h"
+
+#include "poscom/cell/closed_form.h"
+#include "poscom/cell/half_turn.h"
+#include "poscom/cell/rig_noise.h"
+#include "poscom/cell/rotation.h"
+#include "poscom/core/error.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace poscom {
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+
+struct Unknowns {
+  Eigen::Isometry3d X, Y;
+};
+
+// Translation added in the parent frame, rotation as a right increment.
+Eigen::Isometry3d moved(const Eigen::Isometry3d &T,
+                        const Eigen::Ref<const Eigen::Vector3d> &dt,
+                        const Eigen::Ref<const Eigen::Vector3d> &dw) {
+  Eigen::Isometry3d r = T;
+  r.translation() += dt;
+  r.linear() = T.linear() * rotation_exp(dw);
+  return r;
+}
+
+Unknowns moved(const Unknowns &u, const Vec12 &d) {
+  return {moved(u.X, d.segment<3>(0), d.segment<3>(3)),
+          moved(u.Y, d.segment<3>(6), d.segment<3>(9))};
+}
+
+// Per station: its labelling and the Cholesky factor of its error
+// covariance, fixed during one LM run.
+struct StationModel {
+  bool flip = false;
+  Eigen::LLT<Mat6> llt;
+};
+
+Mat6 station_covariance(const HandEyeOptions &o, const Eigen::Isometry3d &A,
+                        const Unknowns &u) {
+  const double axis2 = 1.0 / 3; // magnitude -> per-axis variance
+  Mat6 S = Mat6::Zero();
+  S.topLeftCorner<3, 3>() = rig_position_covariance(
+      predict_rig_target(o.setup, A, u.X, u.Y).translation(), o.target_sigma_mm,
+      o.target_depth_ratio);
+  S.diagonal().tail<3>().setConstant(std::pow(o.target_sigma_deg * kDeg, 2) *
+                                     axis2);
+  // Robot noise carried to the rig frame by a numerical Jacobian (the
+  // geometry differs per station and set-up; 6 central differences).
+  const double sm = o.robot_sigma_mm * std::sqrt(axis2);
+  const double sr = o.robot_sigma_deg * kDeg * std::sqrt(axis2);
+  const double sig[6] = {sm, sm, sm, sr, sr, sr};
+  Mat6 J;
+  for (int k = 0; k < 6; ++k) {
+    Vec6 d = Vec6::Zero();
+    const double h = k < 3 ? 1e-3 : 1e-6;
+    d[k] = h;
+    const auto p = predict_rig_target(
+        o.setup, moved(A, d.head<3>(), d.tail<3>()), u.X, u.Y);
+    d[k] = -h;
+    const auto m = predict_rig_target(
+        o.setup, moved(A, d.head<3>(), d.tail<3>()), u.X, u.Y);
+    J.col(k) = pose_error(p, m) / (2 * h) * sig[k];
+  }
+  return S + J * J.transpose();
+}
+
+Vec6 whitened(const HandEyeOptions &o, const Station &s, const StationModel &m,
+              const Unknowns &u) {
+  const Vec6 e =
+      pose_error(labelled(s, m.flip),
+                 predict_rig_target(o.setup, s.T_base_flange, u.X, u.Y));
+  return m.llt.matrixL().solve(e);
+}
+
+double huber(double r, double k) {
+  return r <= k ? 0.5 * r * r : k * r - 0.5 * k * k;
+}
+
+struct Problem {
+  const std::vector<Station> &st;
+  const HandEyeOptions &o;
+  std::vector<StationModel> model;
+  std::vector<bool> used;
+
+  // Labelling and covariance per station at the estimate u: the labelling
+  // is the one closer to the prediction, so the solve itself keeps every
+  // station consistent with the others.
+  void update_models(const Unknowns &u) {
+    for (size_t i = 0; i < st.size(); ++i) {
+      model[i].llt.compute(station_covariance(o, st[i].T_base_flange, u));
+      double c[2];
+      for (int f = 0; f < 2; ++f) {
+        model[i].flip = f == 1;
+        c[f] = whitened(o, st[i], model[i], u).squaredNorm();
+      }
+      model[i].flip = c[1] < c[0];
+    }
+  }
+
+  double cost(const Unknowns &u, bool robust) const {
+    double c = 0;
+    for (size_t i = 0; i < st.size(); ++i)
+      if (used[i]) {
+        const double r = whitened(o, st[i], model[i], u).norm();
+        c += robust ? huber(r, o.huber_k) : 0.5 * r * r;
+      }
+    return c;
+  }
+
+  // Normal equations (Huber weights when robust) at u.
+  void normal_equations(const Unknowns &u, bool robust, Mat12 &H,
+                        Vec12 &g) const {
+    H.setZero();
+    g.setZero();
+    for (size_t i = 0; i < st.size(); ++i) {
+      if (!used[i])
+        continue;
+      const Vec6 r = whitened(o, st[i], model[i], u);
+      Eigen::Matrix<double, 6, 12> J;
+      for (int k = 0; k < 12; ++k) {
+        Vec12 d = Vec12::Zero();
+        const double h = (k % 6) < 3 ? 1e-4 : 1e-7;
+        d[k] = h;
+        const Vec6 p = whitened(o, st[i], model[i], moved(u, d));
+        d[k] = -h;
+        const Vec6 m = whitened(o, st[i], model[i], moved(u, d));
+        J.col(k) = (p - m) / (2 * h);
+      }
+      const double n = r.norm();
+      const double w = robust && n > o.huber_k ? o.huber_k / n : 1.0;
+      H += w * J.transpose() * J;
+      g += w * J.transpose() * r;
+    }
+  }
+
+  // Levenberg-Marquardt; returns the iterations taken.
+  int refine(Unknowns &u, bool robust) {
+    update_models(u);
+    double lambda = 1e-3, c = cost(u, robust);
+    int it = 0;
+    for (; it < o.max_iterations; ++it) {
+      Mat12 H;
+      Vec12 g;
+      normal_equations(u, robust, H, g);
+      Mat12 Hd = H;
+      Hd.diagonal() *= 1 + lambda;
+      const Vec12 d = Hd.ldlt().solve(-g);
+      if (!d.allFinite())
+        throw Error("hand-eye: the normal equations are singular (is the "
+                    "motion diverse enough?)");
+      const Unknowns v = moved(u, d);
+      const double cv = cost(v, robust);
+      if (cv < c) {
+        const bool done = c - cv < 1e-12 * (1 + c);
+        u = v;
+        c = cv;
+        lambda = std::max(lambda / 10, 1e-9);
+        update_models(u);
+        c = cost(u, robust);
+        if (done || d.cwiseAbs().maxCoeff() < 1e-11)
+          break;
+      } else {
+        lambda *= 10;
+        if (lambda > 1e8)
+          break;
+      }
+    }
+    return it;
+  }
+};
+
+double median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+void check_finite(const std::vector<Station> &st) {
+  for (const auto &s : st)
+    if (!s.T_base_flange.matrix().allFinite() ||
+        !s.T_rig_target.matrix().allFinite())
+      throw Error("hand-eye: station " + s.label + " is not finite");
+}
+
+// Report the target in the labelling most input stations use (the closed
+// form `cf` along with the solution).
+void majority_labelling(HandEyeSetup setup, Unknowns &u, Unknowns &cf,
+                        std::vector<StationModel> &model, Mat12 &C) {
+  size_t flipped = 0;
+  for (const auto &m : model)
+    flipped += m.flip;
+  if (2 * flipped <= model.size())
+    return;
+  const Eigen::Isometry3d Hz = half_turn_z();
+  // eye-to-hand: M H = Y^-1 A (X H); eye-in-hand: M H = X^-1 A^-1 (Y H).
+  Mat12 P = Mat12::Identity();
+  if (setup == HandEyeSetup::EyeToHand) {
+    u.X = u.X * Hz;
+    cf.X = cf.X * Hz;
+    P.block<3, 3>(3, 3) = Hz.linear();
+  } else {
+    u.Y = u.Y * Hz;
+    cf.Y = cf.Y * Hz;
+    P.block<3, 3>(9, 9) = Hz.linear();
+  }
+  C = P * C * P.transpose();
+  for (auto &m : model)
+    m.flip = !m.flip;
+}
+
+} // namespace
+
+HandEyeResult solve_handeye(const std::vector<Station> &st,
+                            const HandEyeOptions &o) {
+  check_finite(st);
+  const std::string problem = motion_problem(st, o.motion);
+  if (!problem.empty())
+    throw Error("hand-eye: " + problem);
+  const size_t n = st.size();
+
+  // Closed-form start on one consistent labelling.
+  const std::vector<bool> flip0 = initial_half_turns(o.setup, st);
+  std::vector<Eigen::Isometry3d> A, B;
+  for (size_t i = 0; i < n; ++i) {
+    A.push_back(st[i].T_base_flange);
+    B.push_back(b_of(o.setup, labelled(st[i], flip0[i])));
+  }
+  const ClosedFormResult cf = closed_form_axyb(A, B);
+  Unknowns u{cf.X, cf.Y};
+
+  Problem p{st, o, std::vector<StationModel>(n), std::vector<bool>(n, true)};
+  for (size_t i = 0; i < n; ++i)
+    p.model[i].flip = flip0[i];
+  HandEyeResult r;
+  r.setup = o.setup;
+
+  // Robust solve, flag, re-solve without the flagged, until stable.
+  std::vector<double> chi2(n);
+  double var_factor = 1;
+  for (int round = 0; round < 5; ++round) {
+    r.iterations += p.refine(u, true);
+    std::vector<double> used_chi2;
+    for (size_t i = 0; i < n; ++i) {
+      chi2[i] = whitened(o, st[i], p.model[i], u).squaredNorm();
+      if (p.used[i])
+        used_chi2.push_back(chi2[i]);
+    }
+    // 5.35: median of chi-square with 6 dof.
+    var_factor = std::max(1.0, median(used_chi2) / 5.35);
+    std::vector<bool> next(n);
+    size_t kept = 0;
+    for (size_t i = 0; i < n; ++i)
+      kept += next[i] = chi2[i] <= o.outlier_chi2 * var_factor;
+    if (kept < size_t(o.motion.min_stations) || 2 * kept < n)
+      throw Error("hand-eye: the stations disagree (" +
+                  std::to_string(n - kept) + " of " + std::to_string(n) +
+                  " would be outliers): check the pairing of robot rows and "
+                  "pose lines, the --rotation format and --setup");
+    if (next == p.used)
+      break;
+    p.used = next;
+  }
+
+  Mat12 H;
+  Vec12 g;
+  p.update_models(u);
+  p.normal_equations(u, false, H, g);
+  Mat12 C = H.ldlt().solve(Mat12::Identity()) * var_factor;
+  Unknowns start{cf.X, cf.Y};
+  majority_labelling(o.setup, u, start, p.model, C);
+  r.X_closed_form = start.X;
+  r.Y_closed_form = start.Y;
+  r.X = u.X;
+  r.Y = u.Y;
+  r.covariance = C;
+  const Vec12 sd = C.diagonal().cwiseMax(0).cwiseSqrt();
+  r.X_sigma_mm = sd.segment<3>(0);
+  r.X_sigma_deg = sd.segment<3>(3) / kDeg;
+  r.Y_sigma_mm = sd.segment<3>(6);
+  r.Y_sigma_deg = sd.segment<3>(9) / kDeg;
+
+  double sp = 0, sr = 0, sc = 0;
+  for (size_t i = 0; i < n; ++i) {
+    StationResidual s;
+    s.label = st[i].label;
+    s.used = p.used[i];
+    s.half_turn = p.model[i].flip;
+    const Vec6 e =
+        pose_error(labelled(st[i], s.half_turn),
+                   predict_rig_target(o.setup, st[i].T_base_flange, u.X, u.Y));
+    s.position_mm = e.head<3>().norm();
+    s.rotation_deg = e.tail<3>().norm() / kDeg;
+    s.chi2 = whitened(o, st[i], p.model[i], u).squaredNorm();
+    if (s.used) {
+      ++r.used;
+      sp += s.position_mm * s.position_mm;
+      sr += s.rotation_deg * s.rotation_deg;
+      sc += s.chi2;
+    }
+    r.stations.push_back(s);
+  }
+  r.flagged = int(n) - r.used;
+  r.rms_position_mm = std::sqrt(sp / r.used);
+  r.rms_rotation_deg = std::sqrt(sr / r.used);
+  r.chi2_per_dof = sc / std::max(1, 6 * r.used - 12);
+  return r;
+}
+
+} // namespace poscom

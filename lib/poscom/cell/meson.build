@@ -1,0 +1,19 @@
+# Workcell calibration: hand-eye and robot-world solves on stations of robot
+# flange poses and rig target poses, and a simulated robot cell.
+poscom_cell_sources = files(
+  'closed_form.cpp',
+  'half_turn.cpp',
+  'handeye_model.cpp',
+  'handeye_simulation.cpp',
+  'handeye_solver.cpp',
+  'motion_check.cpp',
+  'robot_arm.cpp',
+  'rig_noise.cpp',
+  'rotation.cpp',
+  'station_files.cpp',
+)
+poscom_cell_deps = [poscom_core_dep]
+poscom_cell_dep = declare_dependency(
+  link_with : static_library('poscom_cell', poscom_cell_sources,
+    include_directories : poscom_inc, dependencies : poscom_cell_deps, pic : true),
+  include_directories : poscom_inc, dependencies : poscom_cell_deps)

@@ -1,0 +1,191 @@
+// Bench: the project's hand-eye solve against OpenCV's seven methods
+// (calibrateHandEye: Tsai, Park, Horaud, Andreff, Daniilidis;
+// calibrateRobotWorldHandEye: Shah, Li) on the same simulated stations.
+// OpenCV gets the poses with the half turn already made consistent (from
+// the simulation's truth), ours gets them as the rig reports them. For the
+// hand-eye methods the second transform is the average of the stations'
+// A_i X B_i^-1, as users do. Prints rms errors over the trials.
+//   bench_handeye [TRIALS]   (default 20)
+#include "poscom/cell/closed_form.h"
+#include "poscom/cell/handeye_simulation.h"
+#include "poscom/cell/handeye_solver.h"
+#include "poscom/cell/rotation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <string>
+#include <vector>
+
+using namespace poscom;
+
+namespace {
+
+struct Errors {
+  double x_mm = 0, x_deg = 0, y_mm = 0, y_deg = 0;
+};
+
+Errors errors(const HandEyeSim &sim, const Eigen::Isometry3d &X,
+              const Eigen::Isometry3d &Y) {
+  auto deg = [](const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
+    return rotation_angle(a * b.transpose()) * 180 / M_PI;
+  };
+  return {(X.translation() - sim.X_true.translation()).norm(),
+          deg(X.linear(), sim.X_true.linear()),
+          (Y.translation() - sim.Y_true.translation()).norm(),
+          deg(Y.linear(), sim.Y_true.linear())};
+}
+
+void split(const Eigen::Isometry3d &T, std::vector<cv::Mat> &R,
+           std::vector<cv::Mat> &t) {
+  cv::Mat r, v;
+  cv::eigen2cv(Eigen::Matrix3d(T.linear()), r);
+  cv::eigen2cv(Eigen::Vector3d(T.translation()), v);
+  R.push_back(r);
+  t.push_back(v);
+}
+
+Eigen::Isometry3d join(const cv::Mat &R, const cv::Mat &t) {
+  Eigen::Matrix3d r;
+  Eigen::Vector3d v;
+  cv::cv2eigen(R, r);
+  cv::cv2eigen(t, v);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = nearest_rotation(r);
+  T.translation() = v;
+  return T;
+}
+
+// OpenCV's seven results (X, Y) on stations A_i, M_i (consistent labels).
+std::map<std::string, std::pair<Eigen::Isometry3d, Eigen::Isometry3d>>
+opencv_results(HandEyeSetup setup, const std::vector<Eigen::Isometry3d> &A,
+               const std::vector<Eigen::Isometry3d> &M) {
+  std::map<std::string, std::pair<Eigen::Isometry3d, Eigen::Isometry3d>> out;
+  const bool e2h = setup == HandEyeSetup::EyeToHand;
+  std::vector<Eigen::Isometry3d> B;
+  for (const auto &m : M)
+    B.push_back(b_of(setup, m));
+  std::vector<cv::Mat> Rg, tg, Rc, tc;
+  for (size_t i = 0; i < A.size(); ++i) {
+    split(e2h ? A[i].inverse() : A[i], Rg, tg);
+    split(M[i], Rc, tc);
+  }
+  const std::pair<const char *, cv::HandEyeCalibrationMethod> he[] = {
+      {"Tsai", cv::CALIB_HAND_EYE_TSAI},
+      {"Park", cv::CALIB_HAND_EYE_PARK},
+      {"Horaud", cv::CALIB_HAND_EYE_HORAUD},
+      {"Andreff", cv::CALIB_HAND_EYE_ANDREFF},
+      {"Daniilidis", cv::CALIB_HAND_EYE_DANIILIDIS}};
+  for (const auto &[name, m] : he) {
+    cv::Mat R, t;
+    cv::calibrateHandEye(Rg, tg, Rc, tc, R, t, m);
+    const Eigen::Isometry3d S = join(R, t);
+    if (e2h) { // S = T_base_rig = Y; X = mean of A^-1 Y M
+      std::vector<Eigen::Isometry3d> Ai, Mi;
+      for (size_t i = 0; i < A.size(); ++i) {
+        Ai.push_back(A[i].inverse());
+        Mi.push_back(M[i].inverse());
+      }
+      out[name] = {average_y(Ai, Mi, S), S};
+    } else { // S = T_flange_rig = X; Y = mean of A X M
+      out[name] = {S, average_y(A, B, S)};
+    }
+  }
+  // T_c_w = T_c_g T_g_b T_b_w: eye-in-hand c = rig, w = target;
+  // eye-to-hand c = target, w = rig.
+  std::vector<cv::Mat> Rw, tw, Rb, tb;
+  for (size_t i = 0; i < A.size(); ++i) {
+    split(e2h ? M[i].inverse() : M[i], Rw, tw);
+    split(A[i].inverse(), Rb, tb);
+  }
+  const std::pair<const char *, cv::RobotWorldHandEyeCalibrationMethod> rw[] = {
+      {"Shah", cv::CALIB_ROBOT_WORLD_HAND_EYE_SHAH},
+      {"Li", cv::CALIB_ROBOT_WORLD_HAND_EYE_LI}};
+  for (const auto &[name, m] : rw) {
+    cv::Mat Rbw, tbw, Rgc, tgc;
+    cv::calibrateRobotWorldHandEye(Rw, tw, Rb, tb, Rbw, tbw, Rgc, tgc, m);
+    out[name] = {join(Rgc, tgc).inverse(), join(Rbw, tbw).inverse()};
+  }
+  return out;
+}
+
+void bench(HandEyeSetup setup, int outliers, int trials) {
+  std::map<std::string, Errors> sum;
+  std::vector<std::string> order = {"poscom", "poscom closed form"};
+  int flagged_right = 0, flagged_wrong = 0;
+  Errors predicted; // the solver's own standard deviations (norms), squared
+
+  for (int k = 0; k < trials; ++k) {
+    HandEyeSimOptions so;
+    so.setup = setup;
+    so.seed = 1000 + k;
+    so.outlier_stations = outliers;
+    const HandEyeSim sim = simulate_handeye(so);
+    HandEyeOptions o;
+    o.setup = setup;
+    const HandEyeResult r = solve_handeye(sim.stations, o);
+    predicted.x_mm += r.X_sigma_mm.squaredNorm();
+    predicted.x_deg += r.X_sigma_deg.squaredNorm();
+    predicted.y_mm += r.Y_sigma_mm.squaredNorm();
+    predicted.y_deg += r.Y_sigma_deg.squaredNorm();
+    for (size_t i = 0; i < sim.stations.size(); ++i)
+      (r.stations[i].used == !sim.outlier[i] ? flagged_right : flagged_wrong) +=
+          1;
+    std::vector<std::pair<std::string, Errors>> all = {
+        {"poscom", errors(sim, r.X, r.Y)},
+        {"poscom closed form", errors(sim, r.X_closed_form, r.Y_closed_form)}};
+    std::vector<Eigen::Isometry3d> A, M;
+    for (size_t i = 0; i < sim.stations.size(); ++i) {
+      A.push_back(sim.stations[i].T_base_flange);
+      M.push_back(sim.half_turn[i]
+                      ? sim.stations[i].T_rig_target * half_turn_z()
+                      : sim.stations[i].T_rig_target);
+    }
+    for (const auto &[name, xy] : opencv_results(setup, A, M)) {
+      all.push_back({"OpenCV " + name, errors(sim, xy.first, xy.second)});
+      if (k == 0)
+        order.push_back("OpenCV " + name);
+    }
+    for (const auto &[name, e] : all) {
+      Errors &s = sum[name];
+      s.x_mm += e.x_mm * e.x_mm;
+      s.x_deg += e.x_deg * e.x_deg;
+      s.y_mm += e.y_mm * e.y_mm;
+      s.y_deg += e.y_deg * e.y_deg;
+    }
+  }
+  const bool e2h = setup == HandEyeSetup::EyeToHand;
+  std::printf("\n%s, %d stations, %d with the robot %.0f mm off, %d trials "
+              "(rms errors)\n",
+              handeye_setup_name(setup), 20, outliers, 5.0, trials);
+  std::printf("%-22s %12s %12s %12s %12s\n", "method",
+              e2h ? "rig mm" : "rig mm", "rig deg",
+              e2h ? "target mm" : "target mm", "target deg");
+  sum["poscom predicted sigma"] = predicted;
+  order.insert(order.begin() + 1, "poscom predicted sigma");
+  for (const auto &name : order) {
+    const Errors &s = sum[name];
+    // rig = base<-rig (eye-to-hand, Y) or flange<-rig (eye-in-hand, X).
+    const double rig_mm = std::sqrt((e2h ? s.y_mm : s.x_mm) / trials);
+    const double rig_deg = std::sqrt((e2h ? s.y_deg : s.x_deg) / trials);
+    const double tg_mm = std::sqrt((e2h ? s.x_mm : s.y_mm) / trials);
+    const double tg_deg = std::sqrt((e2h ? s.x_deg : s.y_deg) / trials);
+    std::printf("%-22s %12.4f %12.5f %12.4f %12.5f\n", name.c_str(), rig_mm,
+                rig_deg, tg_mm, tg_deg);
+  }
+  std::printf("stations classified right %d, wrong %d\n", flagged_right,
+              flagged_wrong);
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  const int trials = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
+  for (auto s : {HandEyeSetup::EyeToHand, HandEyeSetup::EyeInHand})
+    for (int outliers : {0, 3})
+      bench(s, outliers, trials);
+  return 0;
+}
