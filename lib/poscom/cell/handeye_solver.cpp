@@ -271,6 +271,13 @@ HandEyeResult solve_handeye(const std::vector<Station> &st,
     p.used = next;
   }
 
+  // 100: residuals ten times the stated noise are not noise.
+  if (var_factor > 100)
+    throw Error("hand-eye: the stations do not fit the model (residuals " +
+                std::to_string(std::sqrt(var_factor)).substr(0, 5) +
+                " times the stated noise): check --setup, the pairing of "
+                "robot rows and pose lines, the --rotation format, or raise "
+                "the sigma options if the noise is really that large");
   Mat12 H;
   Vec12 g;
   p.update_models(u);
