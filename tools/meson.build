@@ -3,6 +3,7 @@ tool_names = [
   'poscom-render', 'poscom-detect', 'poscom-bench', 'poscom-demo',
   'poscom-calibrate', 'poscom-locate', 'poscom-collect', 'poscom-table51',
   'poscom-target', 'poscom-train', 'poscom-choose',
+  'poscom-handeye',
 ]
 # poscom-table51 carries the thesis's table 5.1 in its binary.
 table51_conf = configuration_data()

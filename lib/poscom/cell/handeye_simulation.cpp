@@ -81,9 +81,9 @@ void cell_geometry(HandEyeSetup s, Eigen::Isometry3d &X, Eigen::Isometry3d &Y) {
     Y.translation() = Eigen::Vector3d(30, -1420, 420);
   } else {
     // Rig 50 mm below the flange looking along flange z; target on a table
-    // 400 mm below the robot base, face up.
+    // 650 mm below the robot base, face up.
     X = make({60, -40, 50}, {0.03, 0.02, 1.2});
-    Y = make({20, -480, -400}, {0.02, -0.01, 0.3});
+    Y = make({20, -350, -650}, {0.02, -0.01, 0.3});
   }
 }
 
@@ -115,6 +115,9 @@ std::vector<bool> pick(int count, int n, std::mt19937 &rng) {
 
 HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
   std::mt19937 rng(o.seed);
+  // The inverse kinematics draws its own numbers, so that the stations do
+  // not depend on how many restarts it needed.
+  std::mt19937 ik_rng(o.seed ^ 0x9e3779b9u);
   const RobotArm arm = RobotArm::ur5();
   HandEyeSim sim;
   cell_geometry(o.setup, sim.X_true, sim.Y_true);
@@ -130,7 +133,9 @@ HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
     const Eigen::Isometry3d A_want = o.setup == HandEyeSetup::EyeToHand
                                          ? Y * M * X.inverse()
                                          : Y * M.inverse() * X.inverse();
-    const auto q = arm.inverse(A_want, rng);
+    // From the last station's joints first: neighbours are reached fast.
+    const auto q = arm.inverse(
+        A_want, ik_rng, 8, sim.joints.empty() ? nullptr : &sim.joints.back());
     if (!q)
       continue;
     const size_t i = sim.stations.size();

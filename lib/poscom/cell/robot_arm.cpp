@@ -65,8 +65,11 @@ std::optional<JointAngles> RobotArm::descend(const Eigen::Isometry3d &T,
 }
 
 std::optional<JointAngles> RobotArm::inverse(const Eigen::Isometry3d &T,
-                                             std::mt19937 &rng,
-                                             int attempts) const {
+                                             std::mt19937 &rng, int attempts,
+                                             const JointAngles *start) const {
+  if (start)
+    if (auto r = descend(T, *start))
+      return r;
   std::uniform_real_distribution<double> u(-M_PI, M_PI);
   for (int a = 0; a < attempts; ++a) {
     JointAngles q;

@@ -24,9 +24,11 @@ public:
   /// T_base_flange = prod Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i).
   Eigen::Isometry3d forward(const JointAngles &q) const;
   /// Joint angles reaching T_base_flange to 1e-6 mm / 1e-8 rad, tried from
-  /// `attempts` random starts; nullopt when out of reach.
+  /// `start` (when given) and then `attempts` random starts; nullopt when
+  /// out of reach.
   std::optional<JointAngles> inverse(const Eigen::Isometry3d &T_base_flange,
-                                     std::mt19937 &rng, int attempts = 8) const;
+                                     std::mt19937 &rng, int attempts = 8,
+                                     const JointAngles *start = nullptr) const;
 
 private:
   std::optional<JointAngles> descend(const Eigen::Isometry3d &T,

@@ -1,0 +1,217 @@
+// poscom-handeye: workcell calibration from robot flange poses and the rig's
+// target poses: where the rig is in the robot base and the target on the
+// flange (eye-to-hand), or the rig on the flange and the target in the base
+// (eye-in-hand). Writes RESULT.json (lib/poscom/cell/handeye_result.h); a
+// summary goes to stdout.
+#include "poscom/cell/handeye_result.h"
+#include "poscom/cell/handeye_solver.h"
+#include "poscom/cell/residual_plot.h"
+#include "poscom/cell/station_files.h"
+#include "poscom/core/cli_args.h"
+#include "poscom/core/error.h"
+
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+using namespace poscom;
+
+namespace {
+
+const char *kUsage =
+    "usage: poscom-handeye --setup eye-to-hand|eye-in-hand --robot ROBOT.csv "
+    "--poses POSES.jsonl [--target-id N] [--rotation quat|rotvec|kuka|fanuc] "
+    "[options] --out RESULT.json [--plot FILE.png]\n";
+
+const char *kHelp =
+    "Workcell calibration (hand-eye / robot-world) from stations: one robot\n"
+    "flange pose and one rig pose of the target per station.\n"
+    "  eye-to-hand: rig fixed, target on the flange -> T_base_rig, "
+    "T_flange_target\n"
+    "  eye-in-hand: rig on the flange, target fixed -> T_flange_rig, "
+    "T_base_target\n"
+    "\n"
+    "  --setup eye-to-hand|eye-in-hand   required\n"
+    "  --robot FILE        ROBOT.csv, flange in base, mm, one row per "
+    "station; header\n"
+    "                      frame,x_mm,y_mm,z_mm,<rotation> (or time_s "
+    "instead of frame)\n"
+    "  --poses FILE        pose JSON lines (poscom-locate, poscomjson), one "
+    "per station\n"
+    "                      in order, or paired by frame / time\n"
+    "  --target-id N       the target to use (default: the line's only "
+    "target)\n"
+    "  --rotation F        robot rotation columns (default quat):\n"
+    "                      quat qw,qx,qy,qz | rotvec rx,ry,rz (rad, UR) |\n"
+    "                      kuka a_deg,b_deg,c_deg (Rz Ry Rx) | fanuc "
+    "w_deg,p_deg,r_deg (Rz(r) Ry(p) Rx(w))\n"
+    "  --time-tolerance-s S   pairing by time_s: largest gap (s, default "
+    "0.02)\n"
+    "  --robot-sigma-mm S  robot repeatability, rms 3-D (mm, default 0.03)\n"
+    "  --robot-sigma-deg S robot orientation noise (deg, default 0.005)\n"
+    "  --rig-sigma-mm S    rig target position noise, rms 3-D (mm, default "
+    "0.03)\n"
+    "  --rig-sigma-deg S   rig target orientation noise (deg, default 0.03)\n"
+    "  --rig-depth-ratio R rig noise along the view / across it (default 3)\n"
+    "  --huber K           robust loss threshold (sigmas, default 3)\n"
+    "  --outlier-chi2 C    flag a station above this chi-square, 6 dof "
+    "(default 22.46)\n"
+    "  --min-rotation-deg D  least rms rotation about a second axis "
+    "(deg, default 3)\n"
+    "  --out FILE          RESULT.json: 4x4 row-major matrices (mm), their "
+    "sigmas,\n"
+    "                      per-station residuals, stations used and flagged\n"
+    "  --plot FILE.png     per-station residual bars\n"
+    "\n"
+    "The target's half-turn symmetry is resolved per station inside the "
+    "solve;\n"
+    "the result uses the labelling most stations have.\n"
+    "\n"
+    "example:\n"
+    "  poscom-handeye --setup eye-to-hand --robot robot.csv --poses "
+    "poses.jsonl \\\n"
+    "                 --target-id 3 --rotation rotvec --out handeye.json\n"
+    "\n"
+    "exit codes: 0 done, 1 a file or its data (bad rows, too little motion,\n"
+    "stations that do not fit), 2 the command line\n";
+
+struct Args {
+  std::string robot, poses, out, plot;
+  int target_id = -1;
+  RotationFormat rotation = RotationFormat::Quaternion;
+  double time_tolerance_s = 0.02;
+  HandEyeOptions o;
+  bool setup_given = false, help = false;
+};
+
+double positive(ArgReader &args) {
+  const double v = args.number();
+  if (!(v > 0))
+    throw UsageError(args.arg() + ": must be > 0");
+  return v;
+}
+
+Args parse(int argc, char **argv) {
+  Args a;
+  ArgReader args(argc, argv);
+  while (args.next()) {
+    if (args.is_help()) {
+      a.help = true;
+      return a;
+    } else if (args.is("--setup")) {
+      const std::string v = args.value();
+      try {
+        a.o.setup = parse_handeye_setup(v);
+      } catch (const Error &e) {
+        throw UsageError(std::string("--setup: ") + e.what());
+      }
+      a.setup_given = true;
+    } else if (args.is("--robot")) {
+      a.robot = args.value();
+    } else if (args.is("--poses")) {
+      a.poses = args.value();
+    } else if (args.is("--target-id")) {
+      a.target_id = args.integer(0, 1000000);
+    } else if (args.is("--rotation")) {
+      const std::string v = args.value();
+      try {
+        a.rotation = parse_rotation_format(v);
+      } catch (const Error &e) {
+        throw UsageError(std::string("--rotation: ") + e.what());
+      }
+    } else if (args.is("--time-tolerance-s")) {
+      a.time_tolerance_s = positive(args);
+    } else if (args.is("--robot-sigma-mm")) {
+      a.o.robot_sigma_mm = positive(args);
+    } else if (args.is("--robot-sigma-deg")) {
+      a.o.robot_sigma_deg = positive(args);
+    } else if (args.is("--rig-sigma-mm")) {
+      a.o.target_sigma_mm = positive(args);
+    } else if (args.is("--rig-sigma-deg")) {
+      a.o.target_sigma_deg = positive(args);
+    } else if (args.is("--rig-depth-ratio")) {
+      a.o.target_depth_ratio = positive(args);
+    } else if (args.is("--huber")) {
+      a.o.huber_k = positive(args);
+    } else if (args.is("--outlier-chi2")) {
+      a.o.outlier_chi2 = positive(args);
+    } else if (args.is("--min-rotation-deg")) {
+      a.o.motion.min_second_axis_deg = positive(args);
+    } else if (args.is("--out")) {
+      a.out = args.value();
+    } else if (args.is("--plot")) {
+      a.plot = args.value();
+    } else if (args.is_option()) {
+      args.unknown();
+    } else {
+      throw UsageError(args.arg() + ": unexpected argument (see --help)");
+    }
+  }
+  if (!a.setup_given || a.robot.empty() || a.poses.empty() || a.out.empty())
+    throw UsageError("need --setup, --robot, --poses and --out");
+  return a;
+}
+
+void print_summary(const HandEyeResult &r) {
+  auto show = [](const char *name, const Eigen::Isometry3d &T,
+                 const Eigen::Vector3d &s_mm, const Eigen::Vector3d &s_deg) {
+    const Eigen::Vector3d t = T.translation();
+    std::printf("%s: position %.4f %.4f %.4f mm (sigma %.4f %.4f %.4f mm, "
+                "%.5f %.5f %.5f deg)\n",
+                name, t.x(), t.y(), t.z(), s_mm.x(), s_mm.y(), s_mm.z(),
+                s_deg.x(), s_deg.y(), s_deg.z());
+  };
+  show(y_name(r.setup), r.Y, r.Y_sigma_mm, r.Y_sigma_deg);
+  show(x_name(r.setup), r.X, r.X_sigma_mm, r.X_sigma_deg);
+  int half = 0;
+  for (const auto &s : r.stations)
+    half += s.half_turn;
+  std::printf("stations: %d used, %d flagged, %d in the other half-turn "
+              "labelling; rms %.4f mm %.5f deg, chi2/dof %.3f\n",
+              r.used, r.flagged, half, r.rms_position_mm, r.rms_rotation_deg,
+              r.chi2_per_dof);
+  for (const auto &s : r.stations)
+    if (!s.used)
+      std::printf("flagged %s: %.3f mm %.4f deg off (chi2 %.1f)\n",
+                  s.label.c_str(), s.position_mm, s.rotation_deg, s.chi2);
+}
+
+int run(int argc, char **argv) {
+  const Args a = parse(argc, argv);
+  if (a.help) {
+    std::fputs(kUsage, stdout);
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  const auto robot = load_robot_csv(a.robot, a.rotation);
+  int skipped = 0;
+  const auto obs = load_target_poses(a.poses, a.target_id, &skipped);
+  if (skipped)
+    std::fprintf(stderr, "poscom-handeye: %d pose lines without the target\n",
+                 skipped);
+  if (obs.empty())
+    throw Error(a.poses + ": no pose line has the target");
+  for (const auto &ob : obs)
+    if (ob.reference != obs[0].reference)
+      throw Error(a.poses + ":" + std::to_string(ob.line) + ": reference '" +
+                  ob.reference + "' differs from '" + obs[0].reference +
+                  "' of the first line");
+  const auto stations = pair_stations(robot, obs, a.time_tolerance_s);
+  const HandEyeResult r = solve_handeye(stations, a.o);
+  std::ofstream out(a.out);
+  out << handeye_result_json(r, a.o, obs[0].reference) << "\n";
+  if (!out)
+    throw Error(a.out + ": cannot write");
+  if (!a.plot.empty() && !cv::imwrite(a.plot, plot_station_residuals(r)))
+    throw Error(a.plot + ": cannot write the plot");
+  print_summary(r);
+  return 0;
+}
+
+} // namespace
+
+int main(int argc, char **argv) {
+  return run_tool(
+      "poscom-handeye", [&] { return run(argc, argv); }, kUsage);
+}
