@@ -1,9 +1,11 @@
-// poscom-locate: one stereo pair of images -> one pose JSON line (docs/json-lines.md,
-// "Poses").
+// poscom-locate: one stereo pair of images -> one pose JSON line
+// (docs/json-lines.md, "Poses").
 //   poscom-locate --calibration FILE [--catalog FILE] [--world-map FILE]
-//                 [--reference left-camera|world|model|target:ID] [--gamma G]
+//                 [--reference left-camera|world|model|target:ID|base]
+//                 [--handeye RESULT.json] [--gamma G]
 //                 [--frame N] LEFT RIGHT
 // Counted rejection reasons go to stderr.
+#include "poscom/cell/handeye_result.h"
 #include "poscom/core/catalog.h"
 #include "poscom/core/cli_args.h"
 #include "poscom/core/error.h"
@@ -25,11 +27,12 @@ namespace {
 
 const char *kUsage =
     "usage: poscom-locate --calibration FILE [--catalog FILE] "
-    "[--world-map FILE] [--reference left-camera|world|model|target:ID] "
+    "[--world-map FILE] [--reference left-camera|world|model|target:ID|base] "
+    "[--handeye RESULT.json (eye-to-hand, for --reference base)] "
     "[--gamma G] [--frame N] LEFT RIGHT\n";
 
 struct Args {
-  std::string calibration, catalog, world_map, reference;
+  std::string calibration, catalog, world_map, reference, handeye;
   double gamma = 1.0;
   long frame = 0;
   bool help = false;
@@ -54,9 +57,13 @@ Args parse(int argc, char **argv) {
       const std::string &r = a.reference;
       if (r.rfind("target:", 0) == 0)
         parse_int_arg("--reference", r.substr(7), 0, 1000000);
-      else if (r != "left-camera" && r != "world" && r != "model")
+      else if (r != "left-camera" && r != "world" && r != "model" &&
+               r != "base")
         throw UsageError("--reference: '" + r +
-                         "' is not left-camera, world, model or target:ID");
+                         "' is not left-camera, world, model, target:ID or "
+                         "base");
+    } else if (args.is("--handeye")) {
+      a.handeye = args.value();
     } else if (args.is("--gamma")) {
       a.gamma = args.number();
       if (!(a.gamma > 0))
@@ -71,6 +78,8 @@ Args parse(int argc, char **argv) {
   }
   if (a.calibration.empty() || a.images.size() != 2)
     throw UsageError("need --calibration FILE and two images LEFT RIGHT");
+  if ((a.reference == "base") != !a.handeye.empty())
+    throw UsageError("--reference base and --handeye RESULT.json go together");
   return a;
 }
 
@@ -102,11 +111,17 @@ int run(int argc, char **argv) {
     }
     LocatorOptions lo;
     lo.reference = a.reference;
+    HandEyeCalibration handeye;
+    if (!a.handeye.empty()) { // located in the rig frame poscom-handeye had
+      handeye = load_handeye_result(a.handeye);
+      lo.reference = handeye.rig_frame;
+    }
     if (!a.world_map.empty())
       lo.world_map = load_world_map(a.world_map);
     LocateStats st;
-    const FramePoses poses =
-        Locator(model, catalog, lo).locate(det[0], det[1], &st);
+    FramePoses poses = Locator(model, catalog, lo).locate(det[0], det[1], &st);
+    if (!a.handeye.empty())
+      poses = poses_in_base(poses, handeye);
     std::cout << poses_json_line(a.frame, -1, poses) << "\n";
     std::fprintf(stderr,
                  "poscom-locate: %zu/%zu targets left/right, %d pairs, %d "

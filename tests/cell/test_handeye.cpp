@@ -3,6 +3,7 @@
 // from the rig, robot noise 0.03 mm / 0.005 deg, rig noise 0.03 mm /
 // 0.03 deg, 8 of 20 stations in the other half-turn labelling. Errors are
 // rms over 20 seeds; the solver's own standard deviations predict them.
+#include "poscom/cell/handeye_result.h"
 #include "poscom/cell/handeye_simulation.h"
 #include "poscom/cell/handeye_solver.h"
 #include "poscom/cell/rotation.h"
@@ -206,4 +207,29 @@ TEST(RobotArm, InverseReachesTheForward) {
   Eigen::Isometry3d far = T;
   far.translation() = Eigen::Vector3d(2000, 0, 0);
   EXPECT_FALSE(arm.inverse(far, rng, 2));
+}
+
+TEST(HandEye, PosesInBase) {
+  HandEyeCalibration c;
+  c.Y = Eigen::Translation3d(10, 20, 30) *
+        Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  FramePoses p;
+  TargetPose t;
+  t.id = 3;
+  t.T_ref_target.translation() = Eigen::Vector3d(1, 0, 1000);
+  t.vertices_mm[0] = Eigen::Vector3d(1, 0, 1000);
+  p.targets.push_back(t);
+  const FramePoses b = poses_in_base(p, c);
+  EXPECT_EQ(b.reference, "base");
+  EXPECT_LT((b.targets[0].position_mm() - Eigen::Vector3d(10, 21, 1030)).norm(),
+            1e-12);
+  EXPECT_LT(
+      (b.targets[0].vertices_mm[0] - Eigen::Vector3d(10, 21, 1030)).norm(),
+      1e-12);
+  EXPECT_NEAR(b.targets[0].angle_deg, 90, 1e-9); // target x now along base y
+  p.reference = "world";
+  EXPECT_THROW(poses_in_base(p, c), Error); // result is for left-camera
+  p.reference = "left-camera";
+  c.setup = HandEyeSetup::EyeInHand;
+  EXPECT_THROW(poses_in_base(p, c), Error);
 }

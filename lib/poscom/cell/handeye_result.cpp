@@ -122,9 +122,33 @@ HandEyeCalibration load_handeye_result(const std::string &path) {
   for (const char *name : {x_name(c.setup), y_name(c.setup)})
     if (!j.contains(name))
       throw Error(path + ": no \"" + std::string(name) + "\"");
+  if (j.contains("rig_frame") && j["rig_frame"].is_string())
+    c.rig_frame = j["rig_frame"].get<std::string>();
   c.X = parse_matrix(j[x_name(c.setup)], path + ": " + x_name(c.setup));
   c.Y = parse_matrix(j[y_name(c.setup)], path + ": " + y_name(c.setup));
   return c;
+}
+
+FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c) {
+  if (c.setup != HandEyeSetup::EyeToHand)
+    throw Error("--reference base needs an eye-to-hand result: an "
+                "eye-in-hand rig moves with the flange");
+  if (poses.reference != c.rig_frame)
+    throw Error("--reference base: the hand-eye result is for rig frame '" +
+                c.rig_frame + "', the poses are in '" + poses.reference + "'");
+  FramePoses out = poses;
+  out.reference = "base";
+  const Eigen::Isometry3d &T_base_rig = c.Y;
+  for (auto &t : out.targets) {
+    t.T_ref_target = T_base_rig * t.T_ref_target;
+    for (auto &v : t.vertices_mm)
+      v = T_base_rig * v;
+    // The in-plane angle (P1 -> P2, the model's v0 -> v5: the target's x
+    // axis) is measured in the reference's x-y plane.
+    const Eigen::Vector3d d = t.T_ref_target.linear().col(0);
+    t.angle_deg = std::atan2(d.y(), d.x()) * 180 / M_PI;
+  }
+  return out;
 }
 
 } // namespace poscom

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "poscom/cell/handeye_solver.h"
+#include "poscom/core/pose.h"
 
 #include <Eigen/Geometry>
 #include <string>
@@ -17,11 +18,18 @@ std::string handeye_result_json(const HandEyeResult &r, const HandEyeOptions &o,
 
 struct HandEyeCalibration {
   HandEyeSetup setup = HandEyeSetup::EyeToHand;
+  std::string rig_frame = "left-camera"; ///< the pose lines' reference
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d Y = Eigen::Isometry3d::Identity();
 };
 
 /// Throws Error naming the file and field.
 HandEyeCalibration load_handeye_result(const std::string &path);
+
+/// Poses of the rig's frame (`poses.reference` == c.rig_frame) moved into
+/// the robot base: reference "base". Eye-to-hand only (an eye-in-hand rig
+/// moves with the flange: its base pose needs the robot's pose of the
+/// frame); throws Error otherwise.
+FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c);
 
 } // namespace poscom
