@@ -220,6 +220,76 @@ void majority_labelling(HandEyeSetup setup, Unknowns &u, Unknowns &cf,
 
 } // namespace
 
+namespace {
+
+// Robust solve, flag, re-solve without the flagged, until the flagged set
+// is stable. Returns the data's variance factor (>= 1).
+double solve_flagging(Problem &p, Unknowns &u, int &iterations) {
+  const size_t n = p.st.size();
+  double var_factor = 1;
+  for (int round = 0; round < 5; ++round) {
+    iterations += p.refine(u, true);
+    std::vector<double> chi2(n), used_chi2;
+    for (size_t i = 0; i < n; ++i) {
+      chi2[i] = whitened(p.o, p.st[i], p.model[i], u).squaredNorm();
+      if (p.used[i])
+        used_chi2.push_back(chi2[i]);
+    }
+    // 5.35: median of chi-square with 6 dof.
+    var_factor = std::max(1.0, median(used_chi2) / 5.35);
+    std::vector<bool> next(n);
+    size_t kept = 0;
+    for (size_t i = 0; i < n; ++i)
+      kept += next[i] = chi2[i] <= p.o.outlier_chi2 * var_factor;
+    if (kept < size_t(p.o.motion.min_stations) || 2 * kept < n)
+      throw Error("hand-eye: the stations disagree (" +
+                  std::to_string(n - kept) + " of " + std::to_string(n) +
+                  " would be outliers): check the pairing of robot rows and "
+                  "pose lines, the --rotation format and --setup");
+    if (next == p.used)
+      break;
+    p.used = next;
+  }
+  // 100: residuals ten times the stated noise are not noise.
+  if (var_factor > 100)
+    throw Error("hand-eye: the stations do not fit the model (residuals " +
+                std::to_string(std::sqrt(var_factor)).substr(0, 5) +
+                " times the stated noise): check --setup, the pairing of "
+                "robot rows and pose lines, the --rotation format, or raise "
+                "the sigma options if the noise is really that large");
+  return var_factor;
+}
+
+void fill_residuals(const Problem &p, const Unknowns &u, HandEyeResult &r) {
+  double sp = 0, sr = 0, sc = 0;
+  for (size_t i = 0; i < p.st.size(); ++i) {
+    const Station &st = p.st[i];
+    StationResidual s;
+    s.label = st.label;
+    s.used = p.used[i];
+    s.half_turn = p.model[i].flip;
+    const Vec6 e =
+        pose_error(labelled(st, s.half_turn),
+                   predict_rig_target(p.o.setup, st.T_base_flange, u.X, u.Y));
+    s.position_mm = e.head<3>().norm();
+    s.rotation_deg = e.tail<3>().norm() / kDeg;
+    s.chi2 = whitened(p.o, st, p.model[i], u).squaredNorm();
+    if (s.used) {
+      ++r.used;
+      sp += s.position_mm * s.position_mm;
+      sr += s.rotation_deg * s.rotation_deg;
+      sc += s.chi2;
+    }
+    r.stations.push_back(s);
+  }
+  r.flagged = int(p.st.size()) - r.used;
+  r.rms_position_mm = std::sqrt(sp / r.used);
+  r.rms_rotation_deg = std::sqrt(sr / r.used);
+  r.chi2_per_dof = sc / std::max(1, 6 * r.used - 12);
+}
+
+} // namespace
+
 HandEyeResult solve_handeye(const std::vector<Station> &st,
                             const HandEyeOptions &o) {
   check_finite(st);
@@ -237,47 +307,13 @@ HandEyeResult solve_handeye(const std::vector<Station> &st,
   }
   const ClosedFormResult cf = closed_form_axyb(A, B);
   Unknowns u{cf.X, cf.Y};
-
   Problem p{st, o, std::vector<StationModel>(n), std::vector<bool>(n, true)};
   for (size_t i = 0; i < n; ++i)
     p.model[i].flip = flip0[i];
+
   HandEyeResult r;
   r.setup = o.setup;
-
-  // Robust solve, flag, re-solve without the flagged, until stable.
-  std::vector<double> chi2(n);
-  double var_factor = 1;
-  for (int round = 0; round < 5; ++round) {
-    r.iterations += p.refine(u, true);
-    std::vector<double> used_chi2;
-    for (size_t i = 0; i < n; ++i) {
-      chi2[i] = whitened(o, st[i], p.model[i], u).squaredNorm();
-      if (p.used[i])
-        used_chi2.push_back(chi2[i]);
-    }
-    // 5.35: median of chi-square with 6 dof.
-    var_factor = std::max(1.0, median(used_chi2) / 5.35);
-    std::vector<bool> next(n);
-    size_t kept = 0;
-    for (size_t i = 0; i < n; ++i)
-      kept += next[i] = chi2[i] <= o.outlier_chi2 * var_factor;
-    if (kept < size_t(o.motion.min_stations) || 2 * kept < n)
-      throw Error("hand-eye: the stations disagree (" +
-                  std::to_string(n - kept) + " of " + std::to_string(n) +
-                  " would be outliers): check the pairing of robot rows and "
-                  "pose lines, the --rotation format and --setup");
-    if (next == p.used)
-      break;
-    p.used = next;
-  }
-
-  // 100: residuals ten times the stated noise are not noise.
-  if (var_factor > 100)
-    throw Error("hand-eye: the stations do not fit the model (residuals " +
-                std::to_string(std::sqrt(var_factor)).substr(0, 5) +
-                " times the stated noise): check --setup, the pairing of "
-                "robot rows and pose lines, the --rotation format, or raise "
-                "the sigma options if the noise is really that large");
+  const double var_factor = solve_flagging(p, u, r.iterations);
   Mat12 H;
   Vec12 g;
   p.update_models(u);
@@ -295,31 +331,7 @@ HandEyeResult solve_handeye(const std::vector<Station> &st,
   r.X_sigma_deg = sd.segment<3>(3) / kDeg;
   r.Y_sigma_mm = sd.segment<3>(6);
   r.Y_sigma_deg = sd.segment<3>(9) / kDeg;
-
-  double sp = 0, sr = 0, sc = 0;
-  for (size_t i = 0; i < n; ++i) {
-    StationResidual s;
-    s.label = st[i].label;
-    s.used = p.used[i];
-    s.half_turn = p.model[i].flip;
-    const Vec6 e =
-        pose_error(labelled(st[i], s.half_turn),
-                   predict_rig_target(o.setup, st[i].T_base_flange, u.X, u.Y));
-    s.position_mm = e.head<3>().norm();
-    s.rotation_deg = e.tail<3>().norm() / kDeg;
-    s.chi2 = whitened(o, st[i], p.model[i], u).squaredNorm();
-    if (s.used) {
-      ++r.used;
-      sp += s.position_mm * s.position_mm;
-      sr += s.rotation_deg * s.rotation_deg;
-      sc += s.chi2;
-    }
-    r.stations.push_back(s);
-  }
-  r.flagged = int(n) - r.used;
-  r.rms_position_mm = std::sqrt(sp / r.used);
-  r.rms_rotation_deg = std::sqrt(sr / r.used);
-  r.chi2_per_dof = sc / std::max(1, 6 * r.used - 12);
+  fill_residuals(p, u, r);
   return r;
 }
 

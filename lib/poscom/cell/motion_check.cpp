@@ -34,8 +34,8 @@ std::string motion_problem(const std::vector<Station> &st,
   char msg[512];
   if (int(st.size()) < o.min_stations) {
     std::snprintf(msg, sizeof msg,
-                  "too few stations: %zu, at least %d needed (20 with "
-                  "tilts of 20-35 deg about different axes give 0.03 mm)",
+                  "too few stations: %zu, at least %d needed (better 20, "
+                  "tilted 20-35 deg about different axes)",
                   st.size(), o.min_stations);
     return msg;
   }
