@@ -3,6 +3,7 @@
 // options() below (poscom-locate --help).
 #include "cli_args.h"
 #include "image_io.h"
+#include "poscom/cell/handeye_result.h"
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/core/json_lines.h"
@@ -33,7 +34,7 @@ const ToolInfo kInfo = {
     ""};
 
 struct Args {
-  std::string calibration, catalog, world_map, reference;
+  std::string calibration, catalog, world_map, reference, handeye;
   double gamma = 1.0;
   long frame = 0;
   std::vector<std::string> images;
@@ -42,9 +43,9 @@ struct Args {
 void check_reference(const std::string &r) {
   if (r.rfind("target:", 0) == 0)
     parse_int_arg("--reference", r.substr(7), 0, 1000000);
-  else if (r != "left-camera" && r != "world" && r != "model")
+  else if (r != "left-camera" && r != "world" && r != "model" && r != "base")
     throw UsageError("--reference: '" + r +
-                     "' is not left-camera, world, model or target:ID");
+                     "' is not left-camera, world, model, target:ID or base");
 }
 
 std::vector<Option> options(Args &a) {
@@ -61,14 +62,19 @@ std::vector<Option> options(Args &a) {
        "fixed targets of the cell (JSON); when one is visible the rig is "
        "placed in the cell's world frame (default: none)",
        [&](ArgReader &r) { a.world_map = r.value(); }},
-      {"--reference", "left-camera|world|model|target:ID",
-       "frame the poses are given in; target:ID is relative to that target "
+      {"--reference", "left-camera|world|model|target:ID|base",
+       "frame the poses are given in; target:ID is relative to that target, "
+       "base is the robot base frame of --handeye "
        "(default: world when the world map placed the rig or the "
        "calibration has world_from_left, else the model's frame)",
        [&](ArgReader &r) {
          a.reference = r.value();
          check_reference(a.reference);
        }},
+      {"--handeye", "RESULT.json",
+       "eye-to-hand result of poscom-handeye; with --reference base the "
+       "poses come out in the robot base frame (default: none)",
+       [&](ArgReader &r) { a.handeye = r.value(); }},
       {"--gamma", "G",
        "camera gamma of both images: 0.45 for a camera in video mode "
        "(default: 1, linear)",
@@ -89,6 +95,8 @@ Args parse(int argc, char **argv, bool &help) {
   if (!help && (a.calibration.empty() || a.images.size() != 2))
     throw UsageError("need --calibration FILE and two images LEFT RIGHT "
                      "(see --help)");
+  if (!help && (a.reference == "base") != !a.handeye.empty())
+    throw UsageError("--reference base and --handeye RESULT.json go together");
   return a;
 }
 
@@ -123,11 +131,17 @@ int run(int argc, char **argv) {
     }
     LocatorOptions lo;
     lo.reference = a.reference;
+    HandEyeCalibration handeye;
+    if (!a.handeye.empty()) { // located in the rig frame poscom-handeye had
+      handeye = load_handeye_result(a.handeye);
+      lo.reference = handeye.rig_frame;
+    }
     if (!a.world_map.empty())
       lo.world_map = load_world_map(a.world_map);
     LocateStats st;
-    const FramePoses poses =
-        Locator(model, catalog, lo).locate(det[0], det[1], &st);
+    FramePoses poses = Locator(model, catalog, lo).locate(det[0], det[1], &st);
+    if (!a.handeye.empty())
+      poses = poses_in_base(poses, handeye);
     LineStamp stamp;
     stamp.frame = a.frame;
     stamp.source = {a.images[0], a.images[1]};
