@@ -46,4 +46,26 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
   GST_OBJECT_UNLOCK(obj);
 }
 
+bool answer_latency_query(GstBaseTransform *trans, GstPadDirection direction,
+                          GstQuery *query, GstClockTime budget_ns,
+                          gboolean *result) {
+  if (direction != GST_PAD_SRC || GST_QUERY_TYPE(query) != GST_QUERY_LATENCY)
+    return false;
+  *result = gst_pad_peer_query(GST_BASE_TRANSFORM_SINK_PAD(trans), query);
+  if (!*result)
+    return true;
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(query, &live, &min, &max);
+  min += budget_ns;
+  if (GST_CLOCK_TIME_IS_VALID(max))
+    max += budget_ns;
+  gst_query_set_latency(query, live, min, max);
+  GST_DEBUG_OBJECT(trans,
+                   "latency: live %d, min %" GST_TIME_FORMAT
+                   " (budget %" GST_TIME_FORMAT ")",
+                   live, GST_TIME_ARGS(min), GST_TIME_ARGS(budget_ns));
+  return true;
+}
+
 } // namespace poscom::gstelement

@@ -2,6 +2,7 @@
 // user-facing errors, and the C++-exception boundary.
 #pragma once
 
+#include <gst/base/gstbasetransform.h>
 #include <gst/gst.h>
 #include <gst/poscom/poscom.h>
 
@@ -58,6 +59,14 @@ void rebuild_if_running(GstElement *el, std::mutex &rebuild,
                         ("%s", e.what()));
   }
 }
+
+/// Answers a LATENCY query on the src pad of a transform that holds each
+/// frame for up to `budget_ns`: upstream's latency plus the budget, so live
+/// aggregators and synchronised sinks wait long enough. False when the
+/// query is not one it answers (the caller chains up then).
+bool answer_latency_query(GstBaseTransform *trans, GstPadDirection direction,
+                          GstQuery *query, GstClockTime budget_ns,
+                          gboolean *result);
 
 } // namespace poscom::gstelement
 

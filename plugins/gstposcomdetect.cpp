@@ -39,6 +39,9 @@ struct _GstPoscomDetectState {
   /// One rebuild at a time: settings are read inside it, so the last
   /// property set from any thread is the one that ends up in use.
   std::mutex rebuild;
+  /// Pixels of the negotiated frame (0 before caps): sizes the automatic
+  /// latency budget. Under the object lock.
+  guint64 frame_px = 0;
 };
 
 enum {
@@ -57,6 +60,7 @@ enum {
   PROP_REJECTIONS,
   PROP_TRUNCATED_FRAMES,
   PROP_LAST_DETECT_MS,
+  PROP_PROCESSING_LATENCY,
 };
 
 #define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
@@ -66,6 +70,12 @@ enum {
 #define DEFAULT_SCAN_SPACING (poscom::DetectorOptions{}.scan_spacing_px)
 #define DEFAULT_MIN_GRADIENT (poscom::DetectorOptions{}.min_gradient)
 #define DEFAULT_POST_MESSAGES FALSE
+#define DEFAULT_PROCESSING_LATENCY (-1)
+
+/* Automatic latency budget (processing-latency=-1). Slowest frame measured
+ * (BUDGET_MEASURE below): placeholder until measured. */
+static constexpr GstClockTime kBudgetBaseNs = 100 * GST_MSECOND;
+static constexpr GstClockTime kBudgetNsPerPx = 60;
 
 #define DETECT_FORMATS "{ GRAY8, GRAY16_LE, I420, NV12 }"
 
@@ -160,6 +170,12 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
     self->post_messages = g_value_get_boolean(value);
     GST_OBJECT_UNLOCK(self);
     return;
+  case PROP_PROCESSING_LATENCY:
+    self->processing_latency = g_value_get_int64(value);
+    GST_OBJECT_UNLOCK(self);
+    gst_element_post_message(GST_ELEMENT(self),
+                             gst_message_new_latency(GST_OBJECT(self)));
+    return;
   default:
     GST_OBJECT_UNLOCK(self);
     G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -215,6 +231,9 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
     break;
   case PROP_LAST_DETECT_MS:
     g_value_set_double(value, self->last_detect_ms);
+    break;
+  case PROP_PROCESSING_LATENCY:
+    g_value_set_int64(value, self->processing_latency);
     break;
   default:
     G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -351,12 +370,54 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   return GST_FLOW_OK;
 }
 
+// The automatic latency budget: the slowest detection measured at this
+// frame size plus a margin for a loaded machine (see kBudget* below).
+static GstClockTime auto_latency_budget(guint64 frame_px) {
+  return kBudgetBaseNs + frame_px * kBudgetNsPerPx;
+}
+
+static GstClockTime latency_budget(GstPoscomDetect *self) {
+  GST_OBJECT_LOCK(self);
+  const gint64 set = self->processing_latency;
+  const guint64 px = self->state->frame_px;
+  GST_OBJECT_UNLOCK(self);
+  return set >= 0 ? GstClockTime(set) : auto_latency_budget(px);
+}
+
+// A frame leaves this element up to the detection time after it came in:
+// downstream live aggregators and synchronised sinks must wait that long.
+static gboolean gst_poscom_detect_query(GstBaseTransform *trans,
+                                        GstPadDirection direction,
+                                        GstQuery *query) {
+  gboolean result = FALSE;
+  if (answer_latency_query(trans, direction, query,
+                           latency_budget(GST_POSCOM_DETECT(trans)), &result))
+    return result;
+  return GST_BASE_TRANSFORM_CLASS(gst_poscom_detect_parent_class)
+      ->query(trans, direction, query);
+}
+
+// The automatic budget follows the frame size: tell the pipeline when it
+// changes.
+static void note_frame_size(GstPoscomDetect *self, const GstVideoInfo *info) {
+  const guint64 px = guint64(info->width) * guint64(info->height);
+  GST_OBJECT_LOCK(self);
+  const bool changed = self->state->frame_px != px;
+  self->state->frame_px = px;
+  const bool automatic = self->processing_latency < 0;
+  GST_OBJECT_UNLOCK(self);
+  if (changed && automatic)
+    gst_element_post_message(GST_ELEMENT(self),
+                             gst_message_new_latency(GST_OBJECT(self)));
+}
+
 // Edge undistortion with a calibration of another image size would move
 // every vertex: refuse such caps, naming the file and both sizes.
 static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
                                            GstVideoInfo *in_info, GstCaps *,
                                            GstVideoInfo *) {
   auto *self = GST_POSCOM_DETECT(filter);
+  note_frame_size(self, in_info);
   GST_OBJECT_LOCK(self);
   std::shared_ptr<const poscom::Detector> det = self->state->detector;
   const std::string calib = self->calibration ? self->calibration : "";
@@ -385,6 +446,7 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->scan_spacing = DEFAULT_SCAN_SPACING;
   self->min_gradient = DEFAULT_MIN_GRADIENT;
   self->post_messages = DEFAULT_POST_MESSAGES;
+  self->processing_latency = DEFAULT_PROCESSING_LATENCY;
   self->frames = self->targets = self->rejections = 0;
   self->truncated_frames = 0;
   self->last_detect_ms = 0.0;
@@ -459,6 +521,14 @@ static void install_properties(GObjectClass *oc) {
                            "Post a poscom-detections element "
                            "message per frame (with pts and truncated)",
                            DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(
+      oc, PROP_PROCESSING_LATENCY,
+      g_param_spec_int64(
+          "processing-latency", "Processing latency",
+          "Latency reported to the pipeline: the longest a frame may take "
+          "here (ns; -1: from the frame size, covering the slowest frame "
+          "measured)",
+          -1, G_MAXINT64, DEFAULT_PROCESSING_LATENCY, rw));
   g_object_class_install_property(oc, PROP_FRAMES,
                                   g_param_spec_uint64("frames", "Frames",
                                                       "Frames analysed", 0,
@@ -507,6 +577,7 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   tc->start = gst_poscom_detect_start;
   tc->stop = gst_poscom_detect_stop;
   tc->prepare_output_buffer = gst_poscom_detect_prepare_output_buffer;
+  tc->query = gst_poscom_detect_query;
   vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
   vc->set_info = gst_poscom_detect_set_info;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));

@@ -25,6 +25,7 @@ struct _GstPoscomDetect {
   gint scan_spacing;
   gdouble min_gradient;
   gboolean post_messages;
+  gint64 processing_latency; /* ns; -1: from the frame size */
 
   /* statistics, under the object lock */
   guint64 frames;

@@ -61,12 +61,15 @@ enum {
   PROP_REJECTED,
   PROP_UNMATCHED,
   PROP_LAST_RMS_MM,
+  PROP_PROCESSING_LATENCY,
 };
 
 #define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
 #define DEFAULT_MAX_REPROJECTION_PX                                            \
   (poscom::LocatorOptions{}.max_reprojection_px)
 #define DEFAULT_POST_MESSAGES TRUE
+/* Slowest pose frame measured (7 targets, BUDGET_MEASURE): placeholder. */
+#define DEFAULT_PROCESSING_LATENCY (10 * GST_MSECOND)
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw(ANY)"));
@@ -154,6 +157,13 @@ static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
     self->post_messages = g_value_get_boolean(value);
     GST_OBJECT_UNLOCK(self);
     return;
+  case PROP_PROCESSING_LATENCY:
+    GST_OBJECT_LOCK(self);
+    self->processing_latency = g_value_get_uint64(value);
+    GST_OBJECT_UNLOCK(self);
+    gst_element_post_message(GST_ELEMENT(self),
+                             gst_message_new_latency(GST_OBJECT(self)));
+    return;
   default:
     G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
     return;
@@ -186,6 +196,9 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
     break;
   case PROP_POST_MESSAGES:
     g_value_set_boolean(value, self->post_messages);
+    break;
+  case PROP_PROCESSING_LATENCY:
+    g_value_set_uint64(value, self->processing_latency);
     break;
   case PROP_FRAMES:
     g_value_set_uint64(value, self->frames);
@@ -358,6 +371,7 @@ static void gst_poscom_locate_init(GstPoscomLocate *self) {
   self->max_rms_mm = DEFAULT_MAX_RMS_MM;
   self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
   self->post_messages = DEFAULT_POST_MESSAGES;
+  self->processing_latency = DEFAULT_PROCESSING_LATENCY;
   self->frames = self->located = self->rejected = self->unmatched = 0;
   self->last_rms_mm = 0.0;
   self->state = new GstPoscomLocateState();
@@ -422,6 +436,15 @@ static void install_properties(GObjectClass *oc) {
                            "Post a poscom-pose element message "
                            "per frame",
                            DEFAULT_POST_MESSAGES, rw));
+  g_object_class_install_property(
+      oc, PROP_PROCESSING_LATENCY,
+      g_param_spec_uint64("processing-latency", "Processing latency",
+                          "Latency reported to the pipeline: the longest a "
+                          "pair may take here (ns)",
+                          0, G_MAXUINT64, DEFAULT_PROCESSING_LATENCY,
+                          GParamFlags(G_PARAM_READWRITE |
+                                      G_PARAM_STATIC_STRINGS |
+                                      GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(oc, PROP_FRAMES,
                                   g_param_spec_uint64("frames", "Frames",
                                                       "Stereo frames processed",
@@ -450,6 +473,22 @@ static void install_properties(GObjectClass *oc) {
                           0.0, G_MAXDOUBLE, 0.0, ro));
 }
 
+// A pair leaves this element up to the pose time after it came in.
+static gboolean gst_poscom_locate_query(GstBaseTransform *trans,
+                                        GstPadDirection direction,
+                                        GstQuery *query) {
+  auto *self = GST_POSCOM_LOCATE(trans);
+  GST_OBJECT_LOCK(self);
+  const GstClockTime budget = self->processing_latency;
+  GST_OBJECT_UNLOCK(self);
+  gboolean result = FALSE;
+  if (poscom::gstelement::answer_latency_query(trans, direction, query, budget,
+                                               &result))
+    return result;
+  return GST_BASE_TRANSFORM_CLASS(gst_poscom_locate_parent_class)
+      ->query(trans, direction, query);
+}
+
 static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
   auto *oc = G_OBJECT_CLASS(klass);
   auto *ec = GST_ELEMENT_CLASS(klass);
@@ -468,4 +507,5 @@ static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
   tc->stop = gst_poscom_locate_stop;
   tc->prepare_output_buffer = gst_poscom_locate_prepare_output_buffer;
   tc->transform_ip = gst_poscom_locate_transform_ip;
+  tc->query = gst_poscom_locate_query;
 }

@@ -23,6 +23,7 @@ struct _GstPoscomLocate {
   gdouble max_rms_mm;
   gdouble max_reprojection_px;
   gboolean post_messages;
+  guint64 processing_latency; /* ns */
 
   /* statistics, under the object lock */
   guint64 frames;

@@ -43,11 +43,13 @@ if sanitize.contains('address')
   gst_test_env.prepend('PATH', meson.project_source_root() / 'tests' / 'sanitizer')
 endif
 
+gstapp_dep = dependency('gstreamer-app-1.0', version : '>= 1.22')
 gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep, gstbase_dep,
-                 poscom_dep, gtest_dep, json_dep]
+                 gstapp_dep, poscom_dep, gtest_dep, json_dep]
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines',
-             'test_stream_faults', 'test_hardening', 'test_plugin_isolation']
+             'test_stream_faults', 'test_hardening', 'test_plugin_isolation',
+             'test_live']
   if fs.exists(t + '.cpp')
     test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
                        include_directories : [test_common_inc, gstposcom_inc]),
@@ -75,7 +77,6 @@ endif
 # Soak: 10^5 stereo frames by hand (`soak --frames 100000`); a short run as a
 # test that fails when resident memory grows.
 if fs.exists('soak.cpp')
-  gstapp_dep = dependency('gstreamer-app-1.0', version : '>= 1.22')
   soak_exe = executable('soak', 'soak.cpp',
       dependencies : gst_test_deps + [gstapp_dep],
       include_directories : [test_common_inc, gstposcom_inc])

@@ -1,0 +1,488 @@
+// Live cameras: two appsrc is-live=true push rendered frames at their
+// capture time (60 fps, pts = capture running time) through poscomdetect x2
+// -> poscomstereo -> poscomlocate -> poscomjson -> a synchronised sink, with
+// no latency set by hand. Faults: frames lost (GAP events, identity
+// drop-probability), timestamp jitter, a camera stalling, a camera ending.
+// The counters must account for every frame exactly.
+#include "gst_fixture.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <gst/app/gstappsrc.h>
+#include <mutex>
+#include <random>
+#include <set>
+#include <thread>
+#include <vector>
+
+using namespace poscom;
+using namespace poscom::test;
+
+namespace {
+
+constexpr int kFps = 60;
+constexpr GstClockTime kPeriod = GST_SECOND / kFps;
+
+/// The default cell seen by half-size cameras (640x512): the targets are
+/// found, detection is fast enough for two views at 60 fps on a shared CPU.
+struct SmallCell {
+  Scene scene;
+  cv::Mat view[2];
+  std::string calibration;
+};
+
+const SmallCell &small_cell() {
+  static const SmallCell c = [] {
+    SmallCell s;
+    s.scene = make_default_cell();
+    for (auto &cam : s.scene.cameras) {
+      cam.intrinsics.width /= 2;
+      cam.intrinsics.height /= 2;
+      cam.intrinsics.K.topRows<2>() *= 0.5;
+    }
+    s.view[0] = render_view(s.scene, 0).image;
+    s.view[1] = render_view(s.scene, 1).image;
+    s.calibration = temp_dir("live") + "/calib.yml";
+    save_calibration(s.scene, s.calibration);
+    return s;
+  }();
+  return c;
+}
+
+/// What one camera does to frame i: deliver it (with a capture-time
+/// offset), lose it (GAP event or silently), or end before it.
+struct CameraScript {
+  std::function<bool(int)> lost = [](int) { return false; };
+  bool gap_events = false; ///< lost frames announced by a GAP event
+  std::function<GstClockTimeDiff(int)> jitter = [](int) { return 0; };
+  int end_before = -1; ///< EOS instead of frame end_before (-1: after all)
+};
+
+struct LiveRun {
+  int frames = 0;
+  std::string stereo_props, left_chain, right_chain;
+  CameraScript camera[2];
+};
+
+struct LiveResult {
+  guint64 pairs = 0, dropped[2] = {}, missing[2] = {}, missing_reason = 0,
+          late_reason = 0, ended_reason = 0, single = 0;
+  guint64 rendered = 0, late_at_sink = 0;
+  std::set<GstClockTime> present[2]; ///< pts that reached each poscomdetect
+  std::vector<GstClockTime> paired;  ///< left pts of each output pair
+  std::vector<double> capture_to_pose_ms;
+  std::vector<std::string> warnings;
+  std::string error;
+  double cpu_s = 0;
+};
+
+guint64 u64(GstElement *e, const char *name) {
+  guint64 v = 0;
+  g_object_get(e, name, &v, nullptr);
+  return v;
+}
+
+GstPadProbeReturn record_present(GstPad *, GstPadProbeInfo *info,
+                                 gpointer data) {
+  auto *set =
+      static_cast<std::pair<std::mutex, std::set<GstClockTime>> *>(data);
+  std::lock_guard<std::mutex> lock(set->first);
+  set->second.insert(GST_BUFFER_PTS(GST_PAD_PROBE_INFO_BUFFER(info)));
+  return GST_PAD_PROBE_OK;
+}
+
+struct SinkProbe {
+  GstElement *pipeline = nullptr;
+  std::mutex m;
+  std::vector<double> ms;
+};
+
+// Capture to pose: the sink renders a pose line at its running time plus
+// the pipeline latency; what counts is when the line is ready, so measure
+// at the sink's input against the capture running time.
+GstPadProbeReturn record_latency(GstPad *pad, GstPadProbeInfo *info,
+                                 gpointer data) {
+  auto *p = static_cast<SinkProbe *>(data);
+  GstBuffer *b = GST_PAD_PROBE_INFO_BUFFER(info);
+  GstClock *clock = gst_element_get_clock(p->pipeline);
+  if (!clock)
+    return GST_PAD_PROBE_OK;
+  const GstClockTime now = gst_clock_get_time(clock);
+  gst_object_unref(clock);
+  const GstClockTime base = gst_element_get_base_time(p->pipeline);
+  GstSegment *seg = nullptr;
+  (void)pad;
+  std::lock_guard<std::mutex> lock(p->m);
+  (void)seg;
+  p->ms.push_back(double(GST_CLOCK_DIFF(base + GST_BUFFER_PTS(b), now)) / 1e6);
+  return GST_PAD_PROBE_OK;
+}
+
+GstPadProbeReturn record_pair(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *p =
+      static_cast<std::pair<std::mutex, std::vector<GstClockTime>> *>(data);
+  if (auto *m =
+          gst_buffer_get_poscom_stereo_meta(GST_PAD_PROBE_INFO_BUFFER(info)))
+    if (GST_CLOCK_TIME_IS_VALID(m->pts[0]) &&
+        GST_CLOCK_TIME_IS_VALID(m->pts[1])) {
+      std::lock_guard<std::mutex> lock(p->first);
+      p->second.push_back(m->pts[0]);
+    }
+  return GST_PAD_PROBE_OK;
+}
+
+// One camera: waits for each frame's capture time on the pipeline clock,
+// then pushes it with that pts.
+void camera_thread(GstElement *pipeline, GstAppSrc *src, const cv::Mat &img,
+                   const CameraScript &script, int frames) {
+  GstBuffer *proto = buffer_from_mat(img, 0, kPeriod);
+  GstClock *clock = gst_pipeline_get_clock(GST_PIPELINE(pipeline));
+  const GstClockTime base = gst_element_get_base_time(pipeline);
+  for (int i = 0; i < frames; ++i) {
+    if (i == script.end_before)
+      break;
+    const GstClockTime pts =
+        GstClockTime(GstClockTimeDiff(i * kPeriod) + script.jitter(i)) +
+        kPeriod; // the first frame at one period: jitter stays >= 0
+    GstClockID id = gst_clock_new_single_shot_id(clock, base + pts);
+    gst_clock_id_wait(id, nullptr);
+    gst_clock_id_unref(id);
+    if (script.lost(i)) {
+      if (script.gap_events)
+        gst_element_send_event(GST_ELEMENT(src),
+                               gst_event_new_gap(pts, kPeriod));
+      continue;
+    }
+    GstBuffer *b = gst_buffer_copy(proto);
+    GST_BUFFER_PTS(b) = pts;
+    if (gst_app_src_push_buffer(src, b) != GST_FLOW_OK)
+      break;
+  }
+  gst_app_src_end_of_stream(src);
+  gst_object_unref(clock);
+  gst_buffer_unref(proto);
+}
+
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+LiveResult run_live(const LiveRun &run) {
+  gst_setup();
+  const SmallCell &cell = small_cell();
+  const std::string caps =
+      gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8", "60/1");
+  auto src = [&](const char *name, const std::string &chain) {
+    return std::string("appsrc name=") + name +
+           " is-live=true format=time min-latency=0 max-bytes=0 caps=\"" +
+           caps + "\" ! " + chain + " ";
+  };
+  const std::string calib = "calibration=" + cell.calibration;
+  const std::string desc =
+      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib) +
+      "! queue ! s.sink_0 " +
+      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib) +
+      "! queue ! s.sink_1 poscomstereo name=s " + run.stereo_props +
+      " ! queue ! poscomlocate " + calib +
+      " ! poscomjson ! fakesink name=out sync=true qos=true "
+      "max-lateness=20000000";
+  GError *err = nullptr;
+  GstElement *pipeline = gst_parse_launch(desc.c_str(), &err);
+  EXPECT_EQ(err, nullptr) << (err ? err->message : "") << "\n" << desc;
+  LiveResult res;
+  if (!pipeline)
+    return res;
+  GstElement *stereo = gst_bin_get_by_name(GST_BIN(pipeline), "s");
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipeline), "out");
+  std::pair<std::mutex, std::set<GstClockTime>> present[2];
+  std::pair<std::mutex, std::vector<GstClockTime>> paired;
+  SinkProbe sink_probe;
+  sink_probe.pipeline = pipeline;
+  const char *detect_names[2] = {"dl", "dr"};
+  for (int v = 0; v < 2; ++v) {
+    GstElement *d = gst_bin_get_by_name(GST_BIN(pipeline), detect_names[v]);
+    GstPad *pad = gst_element_get_static_pad(d, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, record_present,
+                      &present[v], nullptr);
+    gst_object_unref(pad);
+    gst_object_unref(d);
+  }
+  GstPad *spad = gst_element_get_static_pad(stereo, "src");
+  gst_pad_add_probe(spad, GST_PAD_PROBE_TYPE_BUFFER, record_pair, &paired,
+                    nullptr);
+  gst_object_unref(spad);
+  GstPad *kpad = gst_element_get_static_pad(sink, "sink");
+  gst_pad_add_probe(kpad, GST_PAD_PROBE_TYPE_BUFFER, record_latency,
+                    &sink_probe, nullptr);
+  gst_object_unref(kpad);
+
+  GstBus *bus = gst_element_get_bus(pipeline);
+  // Live: the pipeline plays before any frame (the sink prerolls on the
+  // first one, which only the cameras below can send).
+  EXPECT_NE(gst_element_set_state(pipeline, GST_STATE_PLAYING),
+            GST_STATE_CHANGE_FAILURE);
+  const double cpu0 = process_cpu_s();
+  std::thread cams[2];
+  const char *src_names[2] = {"l", "r"};
+  GstElement *srcs[2];
+  for (int v = 0; v < 2; ++v) {
+    srcs[v] = gst_bin_get_by_name(GST_BIN(pipeline), src_names[v]);
+    cams[v] = std::thread(camera_thread, pipeline, GST_APP_SRC(srcs[v]),
+                          std::cref(cell.view[v]), std::cref(run.camera[v]),
+                          run.frames);
+  }
+  const GstClockTime timeout =
+      GstClockTime(run.frames) * kPeriod + 20 * GST_SECOND;
+  bool done = false;
+  const auto t_end =
+      std::chrono::steady_clock::now() + std::chrono::nanoseconds(timeout);
+  while (!done && std::chrono::steady_clock::now() < t_end) {
+    GstMessage *m = gst_bus_timed_pop_filtered(
+        bus, 100 * GST_MSECOND,
+        GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR |
+                       GST_MESSAGE_WARNING));
+    if (!m)
+      continue;
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS) {
+      done = true;
+    } else {
+      GError *e = nullptr;
+      if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+        gst_message_parse_error(m, &e, nullptr);
+        res.error = e->message;
+        done = true;
+      } else {
+        gst_message_parse_warning(m, &e, nullptr);
+        res.warnings.push_back(e->message);
+      }
+      g_error_free(e);
+    }
+    gst_message_unref(m);
+  }
+  EXPECT_TRUE(done) << "no EOS within the run time";
+  res.cpu_s = process_cpu_s() - cpu0;
+  res.pairs = u64(stereo, "pairs");
+  res.dropped[0] = u64(stereo, "dropped-left");
+  res.dropped[1] = u64(stereo, "dropped-right");
+  res.missing[0] = u64(stereo, "missing-left");
+  res.missing[1] = u64(stereo, "missing-right");
+  res.missing_reason = u64(stereo, "dropped-partner-missing");
+  res.late_reason = u64(stereo, "dropped-partner-late");
+  res.ended_reason = u64(stereo, "dropped-partner-ended");
+  res.single = u64(stereo, "single-frames");
+  GstStructure *stats = nullptr;
+  g_object_get(sink, "stats", &stats, nullptr);
+  gst_structure_get_uint64(stats, "rendered", &res.rendered);
+  gst_structure_get_uint64(stats, "dropped", &res.late_at_sink);
+  gst_structure_free(stats);
+  res.cpu_s = process_cpu_s() - cpu0;
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  for (int v = 0; v < 2; ++v) {
+    cams[v].join();
+    gst_object_unref(srcs[v]);
+  }
+  for (int v = 0; v < 2; ++v)
+    res.present[v] = present[v].second;
+  res.paired = paired.second;
+  res.capture_to_pose_ms = sink_probe.ms;
+  gst_object_unref(bus);
+  gst_object_unref(sink);
+  gst_object_unref(stereo);
+  gst_object_unref(pipeline);
+  return res;
+}
+
+/// Frames present in both views (same capture pts: no jitter).
+size_t both_present(const LiveResult &r) {
+  size_t n = 0;
+  for (GstClockTime t : r.present[0])
+    n += r.present[1].count(t);
+  return n;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty())
+    return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(q * double(v.size())))];
+}
+
+void print_figures(const char *name, const LiveResult &r) {
+  std::printf(
+      "[ figures  ] %s: pairs %llu, dropped %llu/%llu (partner "
+      "missing %llu, late %llu, ended %llu), missing %llu/%llu, "
+      "rendered %llu, late at sink %llu, capture-to-pose p50 %.1f ms "
+      "p99 %.1f ms, CPU %.2f ms per pair\n",
+      name, (unsigned long long)r.pairs, (unsigned long long)r.dropped[0],
+      (unsigned long long)r.dropped[1], (unsigned long long)r.missing_reason,
+      (unsigned long long)r.late_reason, (unsigned long long)r.ended_reason,
+      (unsigned long long)r.missing[0], (unsigned long long)r.missing[1],
+      (unsigned long long)r.rendered, (unsigned long long)r.late_at_sink,
+      percentile(r.capture_to_pose_ms, 0.5),
+      percentile(r.capture_to_pose_ms, 0.99),
+      r.pairs ? 1e3 * r.cpu_s / double(r.pairs) : 0.0);
+}
+
+/// On this shared 2-core machine a scheduling stall of up to ~0.1 s beyond
+/// the latency budget happens now and then (a parallel build): a pair whose
+/// frame came later than the budget is dropped as late. Those are counted
+/// exactly; at most 5 % of the frames may be lost that way.
+void expect_few_late(const LiveResult &r, int frames) {
+  EXPECT_LE(int(r.late_reason), frames / 20);
+}
+
+/// Every output pair reached the sink in time, and nothing is unaccounted.
+void expect_shown_and_balanced(const LiveResult &r) {
+  EXPECT_EQ(r.error, "");
+  EXPECT_EQ(r.paired.size(), r.pairs);
+  EXPECT_EQ(r.rendered + r.late_at_sink, r.pairs)
+      << "pose lines the synchronised sink showed";
+  EXPECT_LE(r.late_at_sink, r.pairs / 20);
+  for (int v = 0; v < 2; ++v)
+    EXPECT_EQ(r.pairs + r.dropped[v], r.present[v].size()) << "view " << v;
+}
+
+} // namespace
+
+// No fault: every frame pairs, no latency set by hand.
+TEST(Live, EveryPairPairs) {
+  LiveRun run;
+  run.frames = 180;
+  const LiveResult r = run_live(run);
+  print_figures("no faults", r);
+  // A late frame is dropped as late, its partner as late or missing.
+  EXPECT_LE(r.pairs, 180u);
+  EXPECT_GE(r.pairs + r.late_reason, 180u);
+  EXPECT_LE(r.missing_reason, r.late_reason);
+  EXPECT_EQ(r.ended_reason, 0u);
+  expect_few_late(r, run.frames);
+  expect_shown_and_balanced(r);
+}
+
+// Lost frames announced by GAP events, on one view and on both.
+TEST(Live, GapEventsAreMissingFrames) {
+  for (bool both : {false, true}) {
+    LiveRun run;
+    run.frames = 120;
+    run.camera[1].lost = [](int i) { return i % 5 == 2; };
+    run.camera[1].gap_events = true;
+    if (both) {
+      run.camera[0].lost = [](int i) { return i % 7 == 3; };
+      run.camera[0].gap_events = true;
+    }
+    const LiveResult r = run_live(run);
+    print_figures(both ? "gap events, both views" : "gap events, right view",
+                  r);
+    EXPECT_LE(r.pairs, both_present(r));
+    EXPECT_GE(r.pairs + r.late_reason, both_present(r));
+    EXPECT_EQ(r.missing[1], 24u);
+    EXPECT_EQ(r.missing[0], both ? 17u : 0u);
+    expect_few_late(r, run.frames); // a gap is known at once: never late
+    expect_shown_and_balanced(r);
+  }
+}
+
+// identity drop-probability=0.2 (what a flaky USB link does), on one view
+// and on both: no error, pairs = frames present in both views, exactly.
+TEST(Live, RandomDropsOnOneAndBothViews) {
+  for (bool both : {false, true}) {
+    LiveRun run;
+    run.frames = 180;
+    run.right_chain = "identity drop-probability=0.2 ! ";
+    if (both)
+      run.left_chain = "identity drop-probability=0.2 ! ";
+    const LiveResult r = run_live(run);
+    print_figures(
+        both ? "drop-probability 0.2, both" : "drop-probability 0.2, right", r);
+    EXPECT_LT(r.present[1].size(), 170u);
+    // A pair whose frame was late counts one or two drops; no other loss.
+    EXPECT_LE(r.pairs, both_present(r));
+    EXPECT_GE(r.pairs + r.late_reason, both_present(r));
+    expect_few_late(r, run.frames);
+    expect_shown_and_balanced(r);
+  }
+}
+
+// +-5 ms capture jitter on the right view: within the default tolerance,
+// every frame pairs.
+TEST(Live, TimestampJitter) {
+  LiveRun run;
+  run.frames = 180;
+  run.camera[1].jitter = [](int i) {
+    static const std::vector<GstClockTimeDiff> j = [] {
+      std::mt19937 rng(7);
+      std::uniform_int_distribution<int> d(-5000, 5000);
+      std::vector<GstClockTimeDiff> v;
+      for (int k = 0; k < 1000; ++k)
+        v.push_back(GstClockTimeDiff(d(rng)) * GST_USECOND);
+      return v;
+    }();
+    return j[size_t(i) % j.size()];
+  };
+  const LiveResult r = run_live(run);
+  print_figures("+-5 ms jitter", r);
+  EXPECT_GE(r.pairs + r.late_reason, 180u);
+  expect_few_late(r, run.frames);
+  expect_shown_and_balanced(r);
+}
+
+// The right camera stalls 2 s (frames 60..179 never come, no GAP), then
+// resumes: one warning, the left frames of the stall dropped as late,
+// pairing resumes by itself.
+TEST(Live, OneCameraStallsAndResumes) {
+  LiveRun run;
+  run.frames = 300;
+  run.camera[1].lost = [](int i) { return i >= 60 && i < 180; };
+  const LiveResult r = run_live(run);
+  print_figures("right stalls 2 s", r);
+  // Late, or missing when the right frame after the stall came first.
+  EXPECT_GE(r.late_reason, 110u);
+  EXPECT_GE(r.pairs + r.late_reason + r.missing_reason, 300u);
+  EXPECT_GE(r.pairs, 176u);
+  EXPECT_LE(r.pairs, 180u);
+  ASSERT_FALSE(r.paired.empty());
+  EXPECT_EQ(r.paired.back(), 300 * kPeriod);
+  EXPECT_EQ(std::count_if(r.warnings.begin(), r.warnings.end(),
+                          [](const std::string &w) {
+                            return w.find("no frame for") != std::string::npos;
+                          }),
+            1);
+  expect_shown_and_balanced(r);
+}
+
+// The right camera ends half-way: by default the stream stops; with
+// on-view-end=continue the left view goes on alone with a warning.
+TEST(Live, OneCameraEnds) {
+  {
+    LiveRun run;
+    run.frames = 120;
+    run.camera[1].end_before = 60;
+    const LiveResult r = run_live(run);
+    print_figures("right ends, stop", r);
+    EXPECT_EQ(r.pairs, 60u);
+    EXPECT_EQ(r.error, "");
+    EXPECT_EQ(r.single, 0u);
+  }
+  {
+    LiveRun run;
+    run.frames = 120;
+    run.stereo_props = "on-view-end=continue";
+    run.camera[1].end_before = 60;
+    const LiveResult r = run_live(run);
+    print_figures("right ends, continue", r);
+    EXPECT_LE(r.pairs, 60u);
+    EXPECT_GE(r.pairs + r.late_reason, 60u);
+    EXPECT_EQ(r.pairs + r.single + r.dropped[0], 120u);
+    EXPECT_GE(r.single, 55u);
+    EXPECT_EQ(r.error, "");
+    EXPECT_EQ(std::count_if(r.warnings.begin(), r.warnings.end(),
+                            [](const std::string &w) {
+                              return w.find("ended") != std::string::npos;
+                            }),
+              1);
+  }
+}
