@@ -46,6 +46,15 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
   GST_OBJECT_UNLOCK(obj);
 }
 
+void set_detection_box(GstStructure *detection, guint x, guint y, guint w,
+                       guint h, int frame_width, int frame_height) {
+  const double fw = frame_width > 0 ? frame_width : 1;
+  const double fh = frame_height > 0 ? frame_height : 1;
+  gst_structure_set(detection, "x_min", G_TYPE_DOUBLE, x / fw, "y_min",
+                    G_TYPE_DOUBLE, y / fh, "x_max", G_TYPE_DOUBLE, (x + w) / fw,
+                    "y_max", G_TYPE_DOUBLE, (y + h) / fh, nullptr);
+}
+
 bool answer_latency_query(GstBaseTransform *trans, GstPadDirection direction,
                           GstQuery *query, GstClockTime budget_ns,
                           gboolean *result) {

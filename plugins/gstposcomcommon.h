@@ -60,6 +60,12 @@ void rebuild_if_running(GstElement *el, std::mutex &rebuild,
   }
 }
 
+/// Writes the box of a region of interest, normalised to the frame, into a
+/// "detection" parameter structure (x_min, y_min, x_max, y_max in 0..1, as
+/// DL Streamer's readers expect).
+void set_detection_box(GstStructure *detection, guint x, guint y, guint w,
+                       guint h, int frame_width, int frame_height);
+
 /// Answers a LATENCY query on the src pad of a transform that holds each
 /// frame for up to `budget_ns`: upstream's latency plus the budget, so live
 /// aggregators and synchronised sinks wait long enough. False when the

@@ -6,8 +6,18 @@
  * their brightness ratio (thesis 4.3) and attaches a #GstPoscomDetectionMeta
  * plus one #GstVideoRegionOfInterestMeta per target (roi type
  * "poscom-target", param structure "poscom-target"). The frame is passed
- * through untouched and uncopied. GRAY8, GRAY16_LE and the Y plane of
- * I420 / NV12 are analysed.
+ * through untouched and uncopied. The luma is read in place, no
+ * videoconvert needed: GRAY8, GRAY16_LE, the Y plane of I420 / NV12 and the
+ * Y bytes of packed YUY2 / UYVY (a two-byte pixel step). Limited-range caps
+ * (colorimetry range 16-235, the default of YUV caps) are honoured: the
+ * camera response's black and white levels are mapped onto 16-235, so the
+ * ratios equal those of full-range luma. RGB / BGR cameras go through
+ * `videoconvert ! video/x-raw,format=GRAY8`. MJPEG cameras: `jpegdec` gives
+ * I420 (full range), read directly.
+ *
+ * #GstPoscomDetect:processing-latency is reported in the LATENCY query, so
+ * live pipelines (poscomstereo's timeout, synchronised sinks) wait for the
+ * detection without a hand-set latency.
  *
  * ## Example launch line
  * |[
@@ -42,6 +52,9 @@ struct _GstPoscomDetectState {
   /// Pixels of the negotiated frame (0 before caps): sizes the automatic
   /// latency budget. Under the object lock.
   guint64 frame_px = 0;
+  /// The caps say limited-range luma (16-235): the camera response's black
+  /// and white levels are mapped onto that range. Under the object lock.
+  bool limited_range = false;
 };
 
 enum {
@@ -72,12 +85,15 @@ enum {
 #define DEFAULT_POST_MESSAGES FALSE
 #define DEFAULT_PROCESSING_LATENCY (-1)
 
-/* Automatic latency budget (processing-latency=-1). Slowest frame measured
- * (BUDGET_MEASURE below): placeholder until measured. */
+/* Automatic latency budget (processing-latency=-1). poscom-bench at
+ * 1280x1024 on the shared 2-core machine: p99 29 ms plain, 65 ms on photo
+ * texture; with a parallel build the two-view 640x512 pipeline at 60 fps
+ * saw stalls of ~0.1 s more. 100 ms + 60 ns/px: 120 ms at 640x512, 179 ms
+ * at 1280x1024. */
 static constexpr GstClockTime kBudgetBaseNs = 100 * GST_MSECOND;
 static constexpr GstClockTime kBudgetNsPerPx = 60;
 
-#define DETECT_FORMATS "{ GRAY8, GRAY16_LE, I420, NV12 }"
+#define DETECT_FORMATS "{ GRAY8, GRAY16_LE, I420, NV12, YUY2, UYVY }"
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
@@ -94,6 +110,17 @@ G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
 GST_ELEMENT_REGISTER_DEFINE(poscomdetect, "poscomdetect", GST_RANK_NONE,
                             GST_TYPE_POSCOM_DETECT);
 
+// Limited-range 8-bit luma (16 = black, 235 = white, as a camera's YUV
+// output and videoconvert's I420 give it): the response's levels, given in
+// full-range DN, moved onto that scale, so the ratios are those of full
+// range without converting a pixel.
+static poscom::CameraResponse limited_range_response(poscom::CameraResponse r) {
+  const double white = r.white_level_dn > 0 ? r.white_level_dn : 255.0;
+  r.black_level_dn = 16.0 + r.black_level_dn * 219.0 / 255.0;
+  r.white_level_dn = 16.0 + white * 219.0 / 255.0;
+  return r;
+}
+
 // Detector from the current properties; throws poscom::Error naming the
 // file and the problem.
 static std::shared_ptr<const poscom::Detector>
@@ -109,6 +136,8 @@ build_detector(GstPoscomDetect *self) {
   opts.response.white_level_dn = self->white_level;
   opts.scan_spacing_px = self->scan_spacing;
   opts.min_gradient = self->min_gradient;
+  if (self->state->limited_range)
+    opts.response = limited_range_response(opts.response);
   const int view = self->view == GST_POSCOM_VIEW_RIGHT ? 1 : 0;
   GST_OBJECT_UNLOCK(self);
   if (!calib_path.empty()) {
@@ -281,10 +310,26 @@ gst_poscom_detect_prepare_output_buffer(GstBaseTransform *trans,
   return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
 }
 
+// The "detection" parameters GStreamer analytics readers (DL Streamer's
+// gvametaconvert, gvawatermark) take from a region of interest.
+static GstStructure *detection_params(const GstPoscomTarget &t,
+                                      GstPoscomView view) {
+  gchar *label = g_strdup_printf("poscom-%d", t.id);
+  GstStructure *s = gst_structure_new(
+      "detection", "label", G_TYPE_STRING, label, "label_id", G_TYPE_INT, t.id,
+      "confidence", G_TYPE_DOUBLE, t.score, "view", G_TYPE_STRING,
+      view == GST_POSCOM_VIEW_RIGHT ? "right" : "left", nullptr);
+  g_free(label);
+  return s;
+}
+
+// One region of interest per target: id = target id, a "detection"
+// structure (label poscom-<id>, confidence = score, normalised box) and the
+// full "poscom-target" structure.
 static void attach_roi_metas(GstBuffer *buf,
-                             const std::vector<GstPoscomTarget> &targets) {
-  for (size_t k = 0; k < targets.size(); ++k) {
-    const GstPoscomTarget &t = targets[k];
+                             const std::vector<GstPoscomTarget> &targets,
+                             GstPoscomView view, int width, int height) {
+  for (const GstPoscomTarget &t : targets) {
     double x0 = t.vertices_px[0][0], x1 = x0, y0 = t.vertices_px[0][1], y1 = y0;
     for (const auto &v : t.vertices_px) {
       x0 = std::min(x0, v[0]), x1 = std::max(x1, v[0]);
@@ -293,14 +338,38 @@ static void attach_roi_metas(GstBuffer *buf,
     // The box covers the pixels whose centres span the vertices.
     const int bx = std::max(0, int(std::floor(x0 + 0.5)));
     const int by = std::max(0, int(std::floor(y0 + 0.5)));
+    const guint bw = guint(std::ceil(x1 + 0.5)) - bx;
+    const guint bh = guint(std::ceil(y1 + 0.5)) - by;
     auto *roi = gst_buffer_add_video_region_of_interest_meta(
-        buf, "poscom-target", bx, by, guint(std::ceil(x1 + 0.5)) - bx,
-        guint(std::ceil(y1 + 0.5)) - by);
+        buf, "poscom-target", bx, by, bw, bh);
     if (!roi) // a buffer someone else holds a reference to takes no meta
       return;
-    roi->id = gint(k);
+    roi->id = t.id;
+    GstStructure *det = detection_params(t, view);
+    set_detection_box(det, guint(bx), guint(by), bw, bh, width, height);
+    gst_video_region_of_interest_meta_add_param(roi, det);
     gst_video_region_of_interest_meta_add_param(
         roi, gst_poscom_target_to_structure(&t));
+  }
+}
+
+// The gray or luma samples of a frame as the detector reads them, without a
+// copy: plane 0 of gray and planar YUV; for packed 4:2:2 (YUY2, UYVY) a
+// two-byte pixel step from the luma byte (the detector reads channel 0).
+static cv::Mat luma_view(GstVideoFrame *frame) {
+  const int width = GST_VIDEO_FRAME_WIDTH(frame);
+  const int height = GST_VIDEO_FRAME_HEIGHT(frame);
+  auto *data = static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(frame, 0));
+  const size_t stride = size_t(GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0));
+  switch (GST_VIDEO_FRAME_FORMAT(frame)) {
+  case GST_VIDEO_FORMAT_GRAY16_LE:
+    return cv::Mat(height, width, CV_16UC1, data, stride);
+  case GST_VIDEO_FORMAT_YUY2:
+  case GST_VIDEO_FORMAT_UYVY:
+    return cv::Mat(height, width, CV_8UC2,
+                   data + GST_VIDEO_FRAME_COMP_POFFSET(frame, 0), stride);
+  default:
+    return cv::Mat(height, width, CV_8UC1, data, stride);
   }
 }
 
@@ -316,12 +385,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   GST_OBJECT_UNLOCK(self);
   const int width = GST_VIDEO_FRAME_WIDTH(frame);
   const int height = GST_VIDEO_FRAME_HEIGHT(frame);
-  const int type = GST_VIDEO_FRAME_FORMAT(frame) == GST_VIDEO_FORMAT_GRAY16_LE
-                       ? CV_16UC1
-                       : CV_8UC1;
-  // Plane 0 (gray or luma) as is: no copy.
-  const cv::Mat image(height, width, type, GST_VIDEO_FRAME_PLANE_DATA(frame, 0),
-                      size_t(GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0)));
+  const cv::Mat image = luma_view(frame);
   poscom::ViewDetections dets;
   poscom::DetectorStats stats;
   try {
@@ -336,7 +400,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   GstPoscomDetectionMeta *meta = gst_buffer_add_poscom_detection_meta(
       buf, view, width, height, targets.data(), guint(targets.size()),
       frame_no);
-  attach_roi_metas(buf, targets);
+  attach_roi_metas(buf, targets, view, width, height);
   const int rejected =
       std::accumulate(stats.rejections.begin(), stats.rejections.end(), 0);
   const bool truncated = stats.graph_truncated || stats.hypotheses_truncated;
@@ -411,6 +475,19 @@ static void note_frame_size(GstPoscomDetect *self, const GstVideoInfo *info) {
                              gst_message_new_latency(GST_OBJECT(self)));
 }
 
+// Limited-range caps change the response the detector linearises with.
+static void note_colour_range(GstPoscomDetect *self, const GstVideoInfo *info) {
+  const bool limited =
+      GST_VIDEO_INFO_COLORIMETRY(info).range == GST_VIDEO_COLOR_RANGE_16_235 &&
+      GST_VIDEO_INFO_COMP_DEPTH(info, 0) == 8;
+  GST_OBJECT_LOCK(self);
+  const bool changed = self->state->limited_range != limited;
+  self->state->limited_range = limited;
+  GST_OBJECT_UNLOCK(self);
+  if (changed)
+    rebuild_if_running(self);
+}
+
 // Edge undistortion with a calibration of another image size would move
 // every vertex: refuse such caps, naming the file and both sizes.
 static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
@@ -418,6 +495,7 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
                                            GstVideoInfo *) {
   auto *self = GST_POSCOM_DETECT(filter);
   note_frame_size(self, in_info);
+  note_colour_range(self, in_info);
   GST_OBJECT_LOCK(self);
   std::shared_ptr<const poscom::Detector> det = self->state->detector;
   const std::string calib = self->calibration ? self->calibration : "";

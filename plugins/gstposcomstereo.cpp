@@ -25,7 +25,14 @@
  *
  * #GstPoscomStereo:mode picks the picture: `side-by-side` (one frame twice
  * as wide, caps multiview-mode=side-by-side) or `left` (the left buffer
- * itself, not copied).
+ * itself, not copied). Side by side carries both views'
+ * #GstVideoRegionOfInterestMeta (the right view's shifted by the left
+ * width), their "detection" parameters (label poscom-<id>, confidence,
+ * normalised box) refitted to the wide frame and tagged with "view".
+ *
+ * Put a `queue` after poscomstereo when elements downstream synchronise to
+ * the clock in its thread (a sink without a queue): its timeout must not
+ * wait behind them.
  *
  * ## Example launch line
  * |[
@@ -36,6 +43,8 @@
  * ]|
  */
 #include "gstposcomstereo.h"
+
+#include "gstposcomcommon.h"
 
 #include <algorithm>
 #include <cmath>
@@ -373,14 +382,56 @@ static GstBuffer *compose_side_by_side(GstPoscomStereo *self, GstBuffer *lb,
   return ob;
 }
 
+// The regions of interest of one view into the side-by-side frame: boxes
+// shifted by the view's x offset, the normalised "detection" box refitted
+// to the wider frame, each tagged with its view.
+static void copy_rois(GstBuffer *out, GstBuffer *view_buf, guint x_offset,
+                      const char *view, int out_width, int out_height) {
+  gpointer state = nullptr;
+  while (GstMeta *m = gst_buffer_iterate_meta_filtered(
+             view_buf, &state, GST_VIDEO_REGION_OF_INTEREST_META_API_TYPE)) {
+    auto *in = reinterpret_cast<GstVideoRegionOfInterestMeta *>(m);
+    GstVideoRegionOfInterestMeta *roi =
+        gst_buffer_add_video_region_of_interest_meta_id(
+            out, in->roi_type, in->x + x_offset, in->y, in->w, in->h);
+    roi->id = in->id;
+    roi->parent_id = in->parent_id;
+    bool tagged = false;
+    for (GList *l = in->params; l; l = l->next) {
+      GstStructure *p =
+          gst_structure_copy(static_cast<GstStructure *>(l->data));
+      if (gst_structure_has_name(p, "detection")) {
+        poscom::gstelement::set_detection_box(p, roi->x, roi->y, roi->w, roi->h,
+                                              out_width, out_height);
+        gst_structure_set(p, "view", G_TYPE_STRING, view, nullptr);
+        tagged = true;
+      }
+      gst_video_region_of_interest_meta_add_param(roi, p);
+    }
+    if (!tagged)
+      gst_video_region_of_interest_meta_add_param(
+          roi, gst_structure_new("poscom-view", "view", G_TYPE_STRING, view,
+                                 nullptr));
+  }
+}
+
 // The output picture of a pair (either buffer may be nullptr: that view
 // ended): side by side, or the left buffer itself (a shallow copy sharing
 // its GstMemory; the right one while the left view has ended).
 static GstBuffer *output_picture(GstPoscomStereo *self, GstBuffer *lb,
                                  GstBuffer *rb, bool sbs) {
-  if (sbs)
-    return compose_side_by_side(self, lb, rb);
-  return gst_buffer_make_writable(gst_buffer_ref(lb ? lb : rb));
+  if (!sbs)
+    return gst_buffer_make_writable(gst_buffer_ref(lb ? lb : rb));
+  GstBuffer *out = compose_side_by_side(self, lb, rb);
+  GstVideoInfo info;
+  if (!out ||
+      !video_info_of(self, lb ? self->left_pad : self->right_pad, &info))
+    return out;
+  if (lb)
+    copy_rois(out, lb, 0, "left", 2 * info.width, info.height);
+  if (rb)
+    copy_rois(out, rb, guint(info.width), "right", 2 * info.width, info.height);
+  return out;
 }
 
 // Pops the heads of the views that take part (a view that ended has none)

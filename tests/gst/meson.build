@@ -8,7 +8,7 @@ gst_system_plugins = gst_dep.get_variable(pkgconfig : 'pluginsdir')
 gst_used_plugins = [
   'coreelements', 'coretracers', 'app', 'videoconvertscale', 'videorate',
   'videotestsrc', 'png', 'multifile', 'vpx', 'matroska', 'playback',
-  'typefindfunctions', 'udp', 'rtp', 'tcp',
+  'typefindfunctions', 'udp', 'rtp', 'tcp', 'video4linux2',
 ]
 gst_test_plugin_dir = meson.current_build_dir() / 'plugins'
 gst_test_plugins = custom_target('gst-test-plugins',

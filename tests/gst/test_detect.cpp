@@ -119,9 +119,28 @@ TEST(Detect, RegionOfInterestMetas) {
     ASSERT_NE(p, nullptr);
     int id = -1;
     gst_structure_get_int(p, "id", &id);
-    ASSERT_LT(guint(roi->id), m->detections.n_targets);
-    const GstPoscomTarget &t = m->detections.targets[roi->id];
+    // The ROI id is the target id (the thesis ids are unique in a view).
+    const GstPoscomTarget *found = nullptr;
+    for (guint k = 0; k < m->detections.n_targets; ++k)
+      if (m->detections.targets[k].id == roi->id)
+        found = &m->detections.targets[k];
+    ASSERT_NE(found, nullptr) << roi->id;
+    const GstPoscomTarget &t = *found;
     EXPECT_EQ(id, t.id);
+    // What DL Streamer and other analytics readers take.
+    GstStructure *d =
+        gst_video_region_of_interest_meta_get_param(roi, "detection");
+    ASSERT_NE(d, nullptr);
+    EXPECT_EQ(std::string(gst_structure_get_string(d, "label")),
+              "poscom-" + std::to_string(t.id));
+    EXPECT_EQ(std::string(gst_structure_get_string(d, "view")), "left");
+    double conf = -1, x_min = -1, x_max = -1;
+    gst_structure_get_double(d, "confidence", &conf);
+    gst_structure_get_double(d, "x_min", &x_min);
+    gst_structure_get_double(d, "x_max", &x_max);
+    EXPECT_DOUBLE_EQ(conf, t.score);
+    EXPECT_DOUBLE_EQ(x_min, double(roi->x) / width());
+    EXPECT_DOUBLE_EQ(x_max, double(roi->x + roi->w) / width());
     // The box holds every vertex.
     for (const auto &v : t.vertices_px) {
       EXPECT_GE(v[0], roi->x - 0.5);
@@ -181,8 +200,12 @@ TEST(Detect, Gray16AndI420) {
     EXPECT_NEAR(m16->detections.targets[k].vertices_px[0][0],
                 m8->detections.targets[k].vertices_px[0][0], 0.02);
   }
-  // I420: Y plane = the gray image, chroma neutral.
+  // I420: Y plane = the gray image, chroma neutral, full range (the caps
+  // say so: limited range is mapped, test_live checks that).
   GstHarness *hy = detect_harness("", "I420");
+  gst_harness_set_src_caps_str(
+      hy,
+      (gray_caps(width(), height(), "I420") + ",colorimetry=1:4:0:0").c_str());
   GstVideoInfo info;
   gst_video_info_set_format(&info, GST_VIDEO_FORMAT_I420, width(), height());
   GstBuffer *yuv = gst_buffer_new_allocate(nullptr, info.size, nullptr);

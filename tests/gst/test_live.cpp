@@ -486,3 +486,176 @@ TEST(Live, OneCameraEnds) {
               1);
   }
 }
+
+namespace {
+
+/// The GRAY8 frame as a camera would give it in `format`, neutral chroma:
+/// full-range luma (the same values) or limited range (16 + v * 219 / 255,
+/// rounded: 219 levels where GRAY8 has 255).
+GstBuffer *yuv_frame(const cv::Mat &gray, GstVideoFormat format, bool limited,
+                     GstVideoInfo *info) {
+  gst_video_info_set_format(info, format, guint(gray.cols), guint(gray.rows));
+  GST_VIDEO_INFO_COLORIMETRY(info).range =
+      limited ? GST_VIDEO_COLOR_RANGE_16_235 : GST_VIDEO_COLOR_RANGE_0_255;
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, info->size, nullptr);
+  GstVideoFrame f;
+  gst_video_frame_map(&f, info, buf, GST_MAP_WRITE);
+  for (guint p = 0; p < GST_VIDEO_FRAME_N_PLANES(&f); ++p)
+    memset(GST_VIDEO_FRAME_PLANE_DATA(&f, p), 128,
+           size_t(GST_VIDEO_FRAME_PLANE_STRIDE(&f, p)) *
+               GST_VIDEO_FRAME_COMP_HEIGHT(&f, p == 0 ? 0 : 1));
+  const int ps = GST_VIDEO_FRAME_COMP_PSTRIDE(&f, 0);
+  auto *y0 = static_cast<guint8 *>(GST_VIDEO_FRAME_COMP_DATA(&f, 0));
+  for (int y = 0; y < gray.rows; ++y)
+    for (int x = 0; x < gray.cols; ++x) {
+      const int v = gray.at<uchar>(y, x);
+      y0[y * GST_VIDEO_FRAME_COMP_STRIDE(&f, 0) + x * ps] =
+          limited ? guint8(std::lround(16.0 + v * 219.0 / 255.0)) : guint8(v);
+    }
+  gst_video_frame_unmap(&f);
+  GST_BUFFER_PTS(buf) = 0;
+  return buf;
+}
+std::vector<GstPoscomTarget> detect_once(GstBuffer *buf, GstCaps *caps) {
+  GstHarness *h = gst_harness_new("poscomdetect");
+  gst_harness_set_src_caps(h, caps);
+  GstBuffer *out = gst_harness_push_and_pull(h, buf);
+  std::vector<GstPoscomTarget> t;
+  EXPECT_NE(out, nullptr);
+  if (out) {
+    if (auto *m = gst_buffer_get_poscom_detection_meta(out))
+      t.assign(m->detections.targets,
+               m->detections.targets + m->detections.n_targets);
+    gst_buffer_unref(out);
+  }
+  gst_harness_teardown(h);
+  return t;
+}
+
+} // namespace
+
+struct Difference {
+  double vertex_px = 0, ratio = 0;
+};
+
+Difference compare(const std::vector<GstPoscomTarget> &got,
+                   const std::vector<GstPoscomTarget> &ref) {
+  Difference d;
+  EXPECT_EQ(got.size(), ref.size());
+  for (size_t k = 0; k < std::min(got.size(), ref.size()); ++k) {
+    EXPECT_EQ(got[k].id, ref[k].id);
+    d.ratio = std::max(d.ratio, std::abs(got[k].ratio - ref[k].ratio));
+    for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+      for (int c = 0; c < 2; ++c)
+        d.vertex_px = std::max(d.vertex_px, std::abs(got[k].vertices_px[i][c] -
+                                                     ref[k].vertices_px[i][c]));
+  }
+  return d;
+}
+
+// The same frames in a camera's YUV formats, read in place. Full-range
+// luma: exactly the GRAY8 result (same reads). Limited range: the same ids;
+// the vertices and ratios differ only by the requantisation to 219 levels
+// (measured 0.016 px, 0.0023; luma read as full range would shift the
+// ratios by ~0.026 and lose ids).
+TEST(Live, CameraFormatsEqualGray) {
+  gst_setup();
+  const cv::Mat &gray = small_cell().view[0];
+  const auto ref = detect_once(
+      buffer_from_mat(gray, 0),
+      gst_caps_from_string(gray_caps(gray.cols, gray.rows).c_str()));
+  ASSERT_GE(ref.size(), 5u);
+  for (GstVideoFormat fmt : {GST_VIDEO_FORMAT_I420, GST_VIDEO_FORMAT_NV12,
+                             GST_VIDEO_FORMAT_YUY2, GST_VIDEO_FORMAT_UYVY}) {
+    for (bool limited : {false, true}) {
+      GstVideoInfo info;
+      GstBuffer *buf = yuv_frame(gray, fmt, limited, &info);
+      const auto got = detect_once(buf, gst_video_info_to_caps(&info));
+      const Difference d = compare(got, ref);
+      std::printf("[ figures  ] %s %s range vs GRAY8: %zu targets, worst "
+                  "vertex difference %.4f px, worst ratio difference %.4f\n",
+                  gst_video_format_to_string(fmt), limited ? "limited" : "full",
+                  got.size(), d.vertex_px, d.ratio);
+      EXPECT_LE(d.vertex_px, limited ? 0.02 : 0.0)
+          << gst_video_format_to_string(fmt);
+      EXPECT_LE(d.ratio, limited ? 0.003 : 0.0)
+          << gst_video_format_to_string(fmt);
+    }
+  }
+}
+
+namespace {
+
+struct Roi {
+  int id;
+  guint x, y, w, h;
+  std::string view, label;
+  double x_min;
+};
+
+std::vector<Roi> rois_of(GstBuffer *b) {
+  std::vector<Roi> out;
+  gpointer state = nullptr;
+  while (GstMeta *m = gst_buffer_iterate_meta_filtered(
+             b, &state, GST_VIDEO_REGION_OF_INTEREST_META_API_TYPE)) {
+    auto *r = reinterpret_cast<GstVideoRegionOfInterestMeta *>(m);
+    Roi o{r->id, r->x, r->y, r->w, r->h, "", "", -1};
+    if (GstStructure *d =
+            gst_video_region_of_interest_meta_get_param(r, "detection")) {
+      o.view = gst_structure_get_string(d, "view");
+      o.label = gst_structure_get_string(d, "label");
+      gst_structure_get_double(d, "x_min", &o.x_min);
+    }
+    out.push_back(o);
+  }
+  return out;
+}
+
+GstBuffer *detected(int view) {
+  const cv::Mat &img = small_cell().view[view];
+  GstHarness *h = gst_harness_new_parse(view ? "poscomdetect view=right"
+                                             : "poscomdetect view=left");
+  gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
+  GstBuffer *out = gst_harness_push_and_pull(h, buffer_from_mat(img, 0));
+  gst_harness_teardown(h);
+  return out;
+}
+
+} // namespace
+
+// Side by side: both views' regions of interest reach readers downstream,
+// the right ones shifted by the left width, tagged with their view, ROI id
+// = target id, label poscom-<id>.
+TEST(Live, RegionsOfInterestSideBySide) {
+  gst_setup();
+  GstBuffer *views[2] = {detected(0), detected(1)};
+  const auto in_l = rois_of(views[0]), in_r = rois_of(views[1]);
+  ASSERT_GE(in_l.size(), 5u);
+  ASSERT_GE(in_r.size(), 5u);
+  const int w = small_cell().view[0].cols, h = small_cell().view[0].rows;
+  GstElement *e = gst_element_factory_make("poscomstereo", nullptr);
+  GstHarness *l = gst_harness_new_with_element(e, "sink_0", "src");
+  GstHarness *r = gst_harness_new_with_element(e, "sink_1", nullptr);
+  gst_harness_set_src_caps_str(l, gray_caps(w, h).c_str());
+  gst_harness_set_src_caps_str(r, gray_caps(w, h).c_str());
+  gst_harness_push(l, views[0]);
+  gst_harness_push(r, views[1]);
+  GstBuffer *out = gst_harness_pull(l);
+  ASSERT_NE(out, nullptr);
+  const auto rois = rois_of(out);
+  ASSERT_EQ(rois.size(), in_l.size() + in_r.size());
+  for (size_t k = 0; k < rois.size(); ++k) {
+    const bool right = k >= in_l.size();
+    const Roi &src = right ? in_r[k - in_l.size()] : in_l[k];
+    EXPECT_EQ(rois[k].view, right ? "right" : "left");
+    EXPECT_EQ(rois[k].id, src.id);
+    EXPECT_EQ(rois[k].label, "poscom-" + std::to_string(src.id));
+    EXPECT_EQ(rois[k].x, src.x + (right ? guint(w) : 0u));
+    EXPECT_EQ(rois[k].y, src.y);
+    EXPECT_DOUBLE_EQ(rois[k].x_min, double(rois[k].x) / (2 * w));
+  }
+  gst_buffer_unref(out);
+  gst_harness_teardown(r);
+  gst_harness_teardown(l);
+  gst_object_unref(e);
+}

@@ -138,9 +138,10 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
 // Linear values of scan row y (x = 0 .. width-1).
 template <typename T>
 void load_row(const LinearImage &img, int y, std::vector<float> &v) {
-  const T *row = reinterpret_cast<const T *>(img.data + size_t(y) * img.step);
+  const uchar *row = img.data + size_t(y) * img.step;
+  const size_t ps = size_t(img.pixel_step);
   for (int x = 0; x < img.width; ++x)
-    v[x] = img.lut[row[x]];
+    v[x] = img.lut[*reinterpret_cast<const T *>(row + x * ps)];
 }
 
 // Linear values of the scan columns x0, x0 + k, ... (ncols of them) as
@@ -151,10 +152,12 @@ template <typename T>
 void load_columns(const LinearImage &img, int x0, int k, int ncols,
                   size_t stride, float *cols) {
   for (int y = 0; y < img.height; ++y) {
-    const T *row = reinterpret_cast<const T *>(img.data + size_t(y) * img.step);
+    const uchar *row = img.data + size_t(y) * img.step;
+    const size_t ps = size_t(img.pixel_step);
     float *dst = cols + y;
     for (int j = 0, x = x0; j < ncols; ++j, x += k)
-      dst[size_t(j) * stride] = img.lut[row[x]];
+      dst[size_t(j) * stride] =
+          img.lut[*reinterpret_cast<const T *>(row + x * ps)];
   }
 }
 

@@ -183,8 +183,10 @@ ViewDetections Detector::detect(const cv::Mat &image,
                                 DetectorStats *stats) const {
   if (image.empty())
     throw Error("detector: image: is empty");
-  if (image.type() != CV_8UC1 && image.type() != CV_16UC1)
-    throw Error("detector: image: unsupported type (use CV_8UC1 or CV_16UC1)");
+  if (image.type() != CV_8UC1 && image.type() != CV_16UC1 &&
+      image.type() != CV_8UC2)
+    throw Error("detector: image: unsupported type (use CV_8UC1, CV_16UC1 or "
+                "CV_8UC2 with luma in channel 0)");
   const auto t0 = Clock::now();
   DetectorStats st;
   ViewDetections out;

@@ -1,6 +1,7 @@
-// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse search on scan lines, fine search along each edge,
-// target graph from the lines, verification against the target model and
-// identification by the brightness ratio.
+// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse
+// search on scan lines, fine search along each edge, target graph from the
+// lines, verification against the target model and identification by the
+// brightness ratio.
 //
 // Vertex labelling rule (the plain target is symmetric under a half turn):
 // the printed face is always the one seen, so the model -> image map is
@@ -165,7 +166,9 @@ public:
   /// Throws poscom::Error for an empty catalog or bad options.
   explicit Detector(Catalog catalog, DetectorOptions options = {});
 
-  /// image: CV_8UC1 or CV_16UC1, any stride; never modified or copied.
+  /// image: CV_8UC1 or CV_16UC1, or CV_8UC2 whose channel 0 is read (the
+  /// luma of packed 4:2:2: YUY2 as is, UYVY from its second byte); any
+  /// stride; never modified or copied.
   /// Throws poscom::Error for an empty image or an unsupported type.
   /// Thread-safe: const, no shared mutable state.
   ViewDetections detect(const cv::Mat &image,

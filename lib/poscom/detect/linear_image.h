@@ -13,17 +13,21 @@ namespace poscom {
 struct LinearImage {
   const uchar *data = nullptr;
   size_t step = 0;
+  /// Bytes from one pixel to the next: 1 (GRAY8), 2 (GRAY16, or the luma of
+  /// packed 4:2:2 YUY2 / UYVY given as CV_8UC2: channel 0 is read).
+  int pixel_step = 1;
   int width = 0, height = 0;
   bool is16 = false;
   const float *lut = nullptr;
 
   LinearImage(const cv::Mat &image, const float *table)
-      : data(image.data), step(image.step[0]), width(image.cols),
+      : data(image.data), step(image.step[0]),
+        pixel_step(static_cast<int>(image.elemSize())), width(image.cols),
         height(image.rows), is16(image.depth() == CV_16U), lut(table) {}
 
   float at(int x, int y) const {
-    const uchar *row = data + static_cast<size_t>(y) * step;
-    return is16 ? lut[reinterpret_cast<const uint16_t *>(row)[x]] : lut[row[x]];
+    return at_ptr(data + static_cast<size_t>(y) * step +
+                  static_cast<size_t>(x) * pixel_step);
   }
   bool inside(int x, int y, int margin = 0) const {
     return x >= margin && y >= margin && x < width - margin &&
@@ -48,10 +52,11 @@ struct LinearImage {
   /// along either axis read through one pointer walk.
   const uchar *ptr_ab(int axis, int a, int b) const {
     const int x = axis == 0 ? a : b, y = axis == 0 ? b : a;
-    return data + static_cast<size_t>(y) * step + (is16 ? 2 * x : x);
+    return data + static_cast<size_t>(y) * step +
+           static_cast<size_t>(x) * pixel_step;
   }
   std::ptrdiff_t step_a(int axis) const {
-    return axis == 0 ? (is16 ? 2 : 1) : static_cast<std::ptrdiff_t>(step);
+    return axis == 0 ? pixel_step : static_cast<std::ptrdiff_t>(step);
   }
   float at_ptr(const uchar *p) const {
     return is16 ? lut[*reinterpret_cast<const uint16_t *>(p)] : lut[*p];
