@@ -9,11 +9,15 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <functional>
 #include <gst/app/gstappsrc.h>
 #include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 #include <set>
+#include <sys/wait.h>
 #include <thread>
 #include <vector>
 
@@ -658,4 +662,164 @@ TEST(Live, RegionsOfInterestSideBySide) {
   gst_harness_teardown(r);
   gst_harness_teardown(l);
   gst_object_unref(e);
+}
+
+namespace {
+
+std::string slurp(const std::string &path) {
+  gchar *text = nullptr;
+  gsize n = 0;
+  if (!g_file_get_contents(path.c_str(), &text, &n, nullptr))
+    return "";
+  std::string s(text, n);
+  g_free(text);
+  return s;
+}
+
+/// Frames a demuxer and decoder get out of a (possibly cut) recording.
+int decodable_frames(const std::string &path) {
+  const std::string desc = "filesrc location=\"" + path +
+                           "\" ! matroskademux ! vp8dec ! fakesink name=k";
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  if (!p)
+    return -1;
+  GstElement *k = gst_bin_get_by_name(GST_BIN(p), "k");
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(p);
+  GstMessage *m = gst_bus_timed_pop_filtered(
+      bus, 20 * GST_SECOND,
+      GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  if (m)
+    gst_message_unref(m);
+  GstStructure *stats = nullptr;
+  g_object_get(k, "stats", &stats, nullptr);
+  guint64 rendered = 0;
+  gst_structure_get_uint64(stats, "rendered", &rendered);
+  gst_structure_free(stats);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(bus);
+  gst_object_unref(k);
+  gst_object_unref(p);
+  return int(rendered);
+}
+
+} // namespace
+
+// kill -9 of a recording gst-launch (the live.sh sinks: poses through an
+// unbuffered filesink, video as streamable Matroska): every pose line is
+// whole, none computed well before the kill is lost, and the video decodes
+// up to about a second before the kill.
+TEST(Live, SigkillLeavesReadableFiles) {
+  gst_setup();
+  const std::string dir = temp_dir("live-kill");
+  const SmallCell &cell = small_cell();
+  cv::imwrite(dir + "/l.png", cell.view[0]);
+  cv::imwrite(dir + "/r.png", cell.view[1]);
+  const std::string calib = "calibration=" + cell.calibration;
+  auto view = [&](const char *file, const char *name) {
+    return "multifilesrc location=" + dir + "/" + file +
+           " loop=true caps=image/png,framerate=30/1 ! pngdec ! videoconvert ! "
+           "video/x-raw,format=GRAY8 ! identity sync=true ! poscomdetect "
+           "view=" +
+           name + " " + calib + " ! queue ! ";
+  };
+  const std::string desc =
+      view("l.png", "left") + "s.sink_0 " + view("r.png", "right") +
+      "s.sink_1 poscomstereo name=s ! queue ! poscomlocate " + calib +
+      " ! tee name=j j. ! queue ! poscomjson ! filesink location=" + dir +
+      "/poses.jsonl buffer-mode=unbuffered sync=false j. ! queue ! "
+      "videoconvert ! vp8enc deadline=1 keyframe-max-dist=30 ! "
+      "matroskamux streamable=true ! filesink location=" +
+      dir + "/rec.mkv sync=false";
+  gchar **argv = nullptr;
+  ASSERT_TRUE(g_shell_parse_argv(("gst-launch-1.0 -q " + desc).c_str(), nullptr,
+                                 &argv, nullptr));
+  GPid pid = 0;
+  ASSERT_TRUE(g_spawn_async(nullptr, argv, nullptr, G_SPAWN_SEARCH_PATH,
+                            nullptr, nullptr, &pid, nullptr));
+  g_strfreev(argv);
+  // Run about 3 s, then note how many lines are on disk 0.2 s before the kill.
+  g_usleep(2800 * 1000);
+  const std::string before = slurp(dir + "/poses.jsonl");
+  g_usleep(200 * 1000);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  g_spawn_close_pid(pid);
+  const std::string poses = slurp(dir + "/poses.jsonl");
+  ASSERT_FALSE(poses.empty());
+  EXPECT_EQ(poses.back(), '\n') << "a partial line";
+  EXPECT_EQ(poses.compare(0, before.size(), before), 0);
+  int lines = 0;
+  size_t start = 0;
+  for (size_t end; (end = poses.find('\n', start)) != std::string::npos;
+       start = end + 1) {
+    const std::string line = poses.substr(start, end - start);
+    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
+    ++lines;
+  }
+  const int frames = decodable_frames(dir + "/rec.mkv");
+  std::printf("[ figures  ] kill -9 after 3 s: %d whole pose lines (%zu "
+              "bytes 0.2 s before), %d video frames decodable\n",
+              lines, before.size(), frames);
+  EXPECT_GT(lines, 0);
+  // 30 fps for ~3 s minus start-up; at most ~1 s lost.
+  EXPECT_GE(frames, 30);
+}
+
+namespace {
+
+/// Runs pipelines/live.sh with args (no display); exit status, output.
+int live_sh(const std::vector<std::string> &args, std::string *out,
+            std::string *err) {
+  std::vector<gchar *> argv;
+  const std::string script =
+      std::string(std::getenv("POSCOM_SOURCE_DIR")) + "/pipelines/live.sh";
+  argv.push_back(const_cast<gchar *>(script.c_str()));
+  for (const auto &a : args)
+    argv.push_back(const_cast<gchar *>(a.c_str()));
+  argv.push_back(nullptr);
+  gchar **env = g_get_environ();
+  env =
+      g_environ_setenv(env, "BUILD_DIR", std::getenv("POSCOM_BUILD_DIR"), TRUE);
+  env = g_environ_unsetenv(env, "DISPLAY");
+  env = g_environ_unsetenv(env, "WAYLAND_DISPLAY");
+  gchar *o = nullptr, *e = nullptr;
+  int status = -1;
+  g_spawn_sync(nullptr, argv.data(), env, GSpawnFlags(0), nullptr, nullptr, &o,
+               &e, &status, nullptr);
+  g_strfreev(env);
+  *out = o ? o : "";
+  *err = e ? e : "";
+  g_free(o);
+  g_free(e);
+  return g_spawn_check_wait_status(status, nullptr) ? 0 : 1;
+}
+
+} // namespace
+
+// live.sh on a headless cell PC: no display sink unless asked, the MJPEG
+// option decodes with jpegdec, a missing camera is one clear line.
+TEST(Live, LiveScriptHeadlessAndErrors) {
+  std::string out, err;
+  ASSERT_EQ(
+      live_sh({"--print", "/dev/video0", "/dev/video1", "c.yml"}, &out, &err),
+      0)
+      << err;
+  EXPECT_EQ(out.find("autovideosink"), std::string::npos) << out;
+  EXPECT_NE(out.find("fdsink fd=1"), std::string::npos) << out;
+  ASSERT_EQ(live_sh({"--print", "--sink", "display", "--mjpeg", "/dev/video0",
+                     "/dev/video1", "c.yml"},
+                    &out, &err),
+            0);
+  EXPECT_NE(out.find("autovideosink"), std::string::npos);
+  EXPECT_NE(out.find("image/jpeg,width=1280,height=1024 ! jpegdec"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(
+      live_sh({"/dev/poscom-no-camera", "/dev/video1", "c.yml"}, &out, &err),
+      0);
+  EXPECT_EQ(err, "error: left camera /dev/poscom-no-camera: no such device "
+                 "(ls /dev/video*)\n");
+  EXPECT_EQ(out, "");
 }

@@ -136,10 +136,12 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
 }
 
 // Linear values of scan row y (x = 0 .. width-1).
-template <typename T>
+// PS: bytes per pixel, a constant so that the contiguous GRAY8 / GRAY16
+// rows keep their plain indexed loads (packed 4:2:2 luma has PS 2).
+template <typename T, size_t PS = sizeof(T)>
 void load_row(const LinearImage &img, int y, std::vector<float> &v) {
   const uchar *row = img.data + size_t(y) * img.step;
-  const size_t ps = size_t(img.pixel_step);
+  constexpr size_t ps = PS;
   for (int x = 0; x < img.width; ++x)
     v[x] = img.lut[*reinterpret_cast<const T *>(row + x * ps)];
 }
@@ -148,12 +150,12 @@ void load_row(const LinearImage &img, int y, std::vector<float> &v) {
 // contiguous lines (cols[j * stride + y]), gathered row by row: walking a
 // column down the frame touches a new cache line per pixel. The stride is
 // padded off a multiple of 4 kB so the lines do not alias in the L1 cache.
-template <typename T>
+template <typename T, size_t PS = sizeof(T)>
 void load_columns(const LinearImage &img, int x0, int k, int ncols,
                   size_t stride, float *cols) {
   for (int y = 0; y < img.height; ++y) {
     const uchar *row = img.data + size_t(y) * img.step;
-    const size_t ps = size_t(img.pixel_step);
+    constexpr size_t ps = PS;
     float *dst = cols + y;
     for (int j = 0, x = x0; j < ncols; ++j, x += k)
       dst[size_t(j) * stride] =
@@ -166,14 +168,14 @@ void load_columns(const LinearImage &img, int x0, int k, int ncols,
 // the scan on a virtual machine).
 constexpr int kColumnBlock = 16;
 
-template <typename T>
+template <typename T, size_t PS = sizeof(T)>
 void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
               std::vector<EdgeSeed> &seeds, DetectorStats &stats) {
   const int n = std::max(img.width, img.height);
   std::vector<float> v(img.width), grad(n);
   std::vector<uint8_t> cand(n);
   for (int y = k / 2; y < img.height; y += k) {
-    load_row<T>(img, y, v);
+    load_row<T, PS>(img, y, v);
     scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y, seeds);
     ++stats.scan_lines;
   }
@@ -181,7 +183,7 @@ void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
   std::vector<float> cols(kColumnBlock * stride);
   for (int x0 = k / 2; x0 < img.width; x0 += kColumnBlock * k) {
     const int ncols = std::min(kColumnBlock, (img.width - x0 + k - 1) / k);
-    load_columns<T>(img, x0, k, ncols, stride, cols.data());
+    load_columns<T, PS>(img, x0, k, ncols, stride, cols.data());
     for (int j = 0; j < ncols; ++j) {
       scan_line(cols.data() + j * stride, img.height, grad.data(), cand.data(),
                 lim, 1, x0 + j * k, seeds);
@@ -211,6 +213,8 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
   std::vector<EdgeSeed> seeds;
   if (img.is16)
     scan_all<uint16_t>(img, lim, k, seeds, stats);
+  else if (img.pixel_step == 2) // packed 4:2:2 luma
+    scan_all<uint8_t, 2>(img, lim, k, seeds, stats);
   else
     scan_all<uint8_t>(img, lim, k, seeds, stats);
   stats.seeds += static_cast<int>(seeds.size());
