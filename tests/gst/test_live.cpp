@@ -3,7 +3,10 @@
 // -> poscomstereo -> poscomlocate -> poscomjson -> a synchronised sink, with
 // no latency set by hand. Faults: frames lost (GAP events, identity
 // drop-probability), timestamp jitter, a camera stalling, a camera ending.
-// The counters must account for every frame exactly.
+// The sink sits behind a queue so that its clock wait never holds back
+// poscomlocate (nor, through it, poscomstereo).
+// The counters account for every frame; a frame that came later than the
+// latency budget (a scheduling stall on a loaded machine) counts as late.
 #include "gst_fixture.h"
 
 #include <algorithm>
@@ -66,6 +69,7 @@ struct CameraScript {
 
 struct LiveRun {
   int frames = 0;
+  GstClockTime period = kPeriod;
   std::string stereo_props, left_chain, right_chain;
   CameraScript camera[2];
 };
@@ -103,9 +107,9 @@ struct SinkProbe {
   std::vector<double> ms;
 };
 
-// Capture to pose: the sink renders a pose line at its running time plus
-// the pipeline latency; what counts is when the line is ready, so measure
-// at the sink's input against the capture running time.
+// Capture to pose: when poscomlocate hands the poses on, against the
+// capture running time (the sink shows them later, at running time plus
+// the pipeline latency).
 GstPadProbeReturn record_latency(GstPad *pad, GstPadProbeInfo *info,
                                  gpointer data) {
   auto *p = static_cast<SinkProbe *>(data);
@@ -140,23 +144,24 @@ GstPadProbeReturn record_pair(GstPad *, GstPadProbeInfo *info, gpointer data) {
 // One camera: waits for each frame's capture time on the pipeline clock,
 // then pushes it with that pts.
 void camera_thread(GstElement *pipeline, GstAppSrc *src, const cv::Mat &img,
-                   const CameraScript &script, int frames) {
-  GstBuffer *proto = buffer_from_mat(img, 0, kPeriod);
+                   const CameraScript &script, int frames,
+                   GstClockTime period) {
+  GstBuffer *proto = buffer_from_mat(img, 0, period);
   GstClock *clock = gst_pipeline_get_clock(GST_PIPELINE(pipeline));
   const GstClockTime base = gst_element_get_base_time(pipeline);
   for (int i = 0; i < frames; ++i) {
     if (i == script.end_before)
       break;
     const GstClockTime pts =
-        GstClockTime(GstClockTimeDiff(i * kPeriod) + script.jitter(i)) +
-        kPeriod; // the first frame at one period: jitter stays >= 0
+        GstClockTime(GstClockTimeDiff(i * period) + script.jitter(i)) +
+        period; // the first frame at one period: jitter stays >= 0
     GstClockID id = gst_clock_new_single_shot_id(clock, base + pts);
     gst_clock_id_wait(id, nullptr);
     gst_clock_id_unref(id);
     if (script.lost(i)) {
       if (script.gap_events)
         gst_element_send_event(GST_ELEMENT(src),
-                               gst_event_new_gap(pts, kPeriod));
+                               gst_event_new_gap(pts, period));
       continue;
     }
     GstBuffer *b = gst_buffer_copy(proto);
@@ -191,8 +196,8 @@ LiveResult run_live(const LiveRun &run) {
       "! queue ! s.sink_0 " +
       src("r", run.right_chain + "poscomdetect name=dr view=right " + calib) +
       "! queue ! s.sink_1 poscomstereo name=s " + run.stereo_props +
-      " ! queue ! poscomlocate " + calib +
-      " ! poscomjson ! fakesink name=out sync=true qos=true "
+      " ! queue ! poscomlocate name=loc " + calib +
+      " ! poscomjson ! queue ! fakesink name=out sync=true qos=true "
       "max-lateness=20000000";
   GError *err = nullptr;
   GstElement *pipeline = gst_parse_launch(desc.c_str(), &err);
@@ -219,7 +224,9 @@ LiveResult run_live(const LiveRun &run) {
   gst_pad_add_probe(spad, GST_PAD_PROBE_TYPE_BUFFER, record_pair, &paired,
                     nullptr);
   gst_object_unref(spad);
-  GstPad *kpad = gst_element_get_static_pad(sink, "sink");
+  GstElement *loc = gst_bin_get_by_name(GST_BIN(pipeline), "loc");
+  GstPad *kpad = gst_element_get_static_pad(loc, "src");
+  gst_object_unref(loc);
   gst_pad_add_probe(kpad, GST_PAD_PROBE_TYPE_BUFFER, record_latency,
                     &sink_probe, nullptr);
   gst_object_unref(kpad);
@@ -237,10 +244,10 @@ LiveResult run_live(const LiveRun &run) {
     srcs[v] = gst_bin_get_by_name(GST_BIN(pipeline), src_names[v]);
     cams[v] = std::thread(camera_thread, pipeline, GST_APP_SRC(srcs[v]),
                           std::cref(cell.view[v]), std::cref(run.camera[v]),
-                          run.frames);
+                          run.frames, run.period);
   }
   const GstClockTime timeout =
-      GstClockTime(run.frames) * kPeriod + 20 * GST_SECOND;
+      GstClockTime(run.frames) * run.period + 20 * GST_SECOND;
   bool done = false;
   const auto t_end =
       std::chrono::steady_clock::now() + std::chrono::nanoseconds(timeout);
@@ -822,4 +829,16 @@ TEST(Live, LiveScriptHeadlessAndErrors) {
   EXPECT_EQ(err, "error: left camera /dev/poscom-no-camera: no such device "
                  "(ls /dev/video*)\n");
   EXPECT_EQ(out, "");
+}
+
+// Figures, not a test (run with --gtest_also_run_disabled_tests): capture
+// to pose latency and CPU time per pair at 30 and 60 fps, 10 s each.
+TEST(Live, DISABLED_Benchmark) {
+  for (int fps : {30, 60}) {
+    LiveRun run;
+    run.period = GST_SECOND / fps;
+    run.frames = 10 * fps;
+    const LiveResult r = run_live(run);
+    print_figures(fps == 30 ? "benchmark 30 fps" : "benchmark 60 fps", r);
+  }
 }
