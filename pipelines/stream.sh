@@ -5,7 +5,9 @@
 # JSON lines from a TCP server on HOST:TCP_PORT (clients connect to it).
 # Defaults: 127.0.0.1, 5000, 5001. Receive the video with
 #   gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,encoding-name=VP8,payload=96,clock-rate=90000" ! rtpvp8depay ! vp8dec ! autovideosink
-# and the poses with: nc 127.0.0.1 5001
+# and the poses with: nc 127.0.0.1 5001. tcpserversink sync-method=latest:
+# a client that connects late gets the lines from then on, starting at a
+# whole line (poscomjson puts whole lines in each buffer).
 #   FRAMES     frames of the sequence to send (default: all that exist)
 set -euo pipefail
 source "$(dirname "$0")/common.sh"
@@ -27,4 +29,4 @@ run_pipeline \
   t. ! queue ! videoconvert ! video/x-raw,format=BGRx ! poscomoverlay calibration="$CALIB" ! videoconvert ! \
     vp8enc deadline=1 cpu-used=8 ! rtpvp8pay pt=96 ! \
     udpsink host="$HOST" port="$RTP_PORT" sync=false \
-  t. ! queue ! poscomjson ! tcpserversink host="$HOST" port="$TCP_PORT" sync=false
+  t. ! queue ! poscomjson ! tcpserversink host="$HOST" port="$TCP_PORT" sync=false sync-method=latest
