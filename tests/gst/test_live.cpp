@@ -842,3 +842,52 @@ TEST(Live, DISABLED_Benchmark) {
     print_figures(fps == 30 ? "benchmark 30 fps" : "benchmark 60 fps", r);
   }
 }
+
+// A source that stamps the capture time (GstReferenceTimestampMeta, e.g.
+// the driver's) pairs by it, not by the pts: two frames 30 ms apart in pts
+// but captured together pair; captured 30 ms apart they do not.
+TEST(Live, PairsByReferenceTimestamp) {
+  gst_setup();
+  GstElement *e = gst_parse_launch("poscomstereo mode=left", nullptr);
+  GstHarness *l = gst_harness_new_with_element(e, "sink_0", "src");
+  GstHarness *r = gst_harness_new_with_element(e, "sink_1", nullptr);
+  for (GstHarness *h : {l, r})
+    gst_harness_set_src_caps_str(h, gray_caps(64, 48).c_str());
+  GstCaps *ref = gst_caps_from_string("timestamp/x-unix");
+  auto frame = [&](GstClockTime pts, GstClockTime capture) {
+    GstBuffer *b = buffer_from_mat(cv::Mat(48, 64, CV_8UC1, cv::Scalar(9)), pts,
+                                   10 * GST_MSECOND);
+    gst_buffer_add_reference_timestamp_meta(b, ref, capture,
+                                            GST_CLOCK_TIME_NONE);
+    return b;
+  };
+  const GstClockTime t0 = 1000 * GST_SECOND;
+  gst_harness_push(l, frame(0, t0));
+  gst_harness_push(r, frame(30 * GST_MSECOND, t0)); // same capture
+  gst_harness_push(l, frame(100 * GST_MSECOND, t0 + 100 * GST_MSECOND));
+  gst_harness_push(r, frame(100 * GST_MSECOND, t0 + 130 * GST_MSECOND));
+  for (GstHarness *h : {l, r})
+    gst_harness_push_event(h, gst_event_new_eos());
+  std::vector<GstClockTimeDiff> deltas;
+  std::vector<GstClockTime> pts_right;
+  GstBuffer *b = nullptr;
+  while (gst_harness_pull_until_eos(l, &b) && b) {
+    if (auto *m = gst_buffer_get_poscom_stereo_meta(b)) {
+      deltas.push_back(m->running_time_delta);
+      pts_right.push_back(m->pts[1]);
+    }
+    gst_buffer_unref(b);
+  }
+  ASSERT_EQ(deltas.size(), 1u);
+  EXPECT_EQ(deltas[0], 0);
+  EXPECT_EQ(pts_right[0], 30 * GST_MSECOND); // the first pair, by capture
+  guint64 pairs = 0, dropped = 0;
+  g_object_get(e, "pairs", &pairs, "dropped-partner-missing", &dropped,
+               nullptr);
+  EXPECT_EQ(pairs, 1u);
+  EXPECT_EQ(dropped, 1u); // the left one: the right's capture is later
+  gst_caps_unref(ref);
+  gst_harness_teardown(r);
+  gst_harness_teardown(l);
+  gst_object_unref(e);
+}
