@@ -46,4 +46,35 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
   GST_OBJECT_UNLOCK(obj);
 }
 
+void set_detection_box(GstStructure *detection, guint x, guint y, guint w,
+                       guint h, int frame_width, int frame_height) {
+  const double fw = frame_width > 0 ? frame_width : 1;
+  const double fh = frame_height > 0 ? frame_height : 1;
+  gst_structure_set(detection, "x_min", G_TYPE_DOUBLE, x / fw, "y_min",
+                    G_TYPE_DOUBLE, y / fh, "x_max", G_TYPE_DOUBLE, (x + w) / fw,
+                    "y_max", G_TYPE_DOUBLE, (y + h) / fh, nullptr);
+}
+
+bool answer_latency_query(GstBaseTransform *trans, GstPadDirection direction,
+                          GstQuery *query, GstClockTime budget_ns,
+                          gboolean *result) {
+  if (direction != GST_PAD_SRC || GST_QUERY_TYPE(query) != GST_QUERY_LATENCY)
+    return false;
+  *result = gst_pad_peer_query(GST_BASE_TRANSFORM_SINK_PAD(trans), query);
+  if (!*result)
+    return true;
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency(query, &live, &min, &max);
+  min += budget_ns;
+  if (GST_CLOCK_TIME_IS_VALID(max))
+    max += budget_ns;
+  gst_query_set_latency(query, live, min, max);
+  GST_DEBUG_OBJECT(trans,
+                   "latency: live %d, min %" GST_TIME_FORMAT
+                   " (budget %" GST_TIME_FORMAT ")",
+                   live, GST_TIME_ARGS(min), GST_TIME_ARGS(budget_ns));
+  return true;
+}
+
 } // namespace poscom::gstelement

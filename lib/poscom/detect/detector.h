@@ -172,7 +172,9 @@ public:
   /// Throws poscom::Error for an empty catalog or bad options.
   explicit Detector(Catalog catalog, DetectorOptions options = {});
 
-  /// image: CV_8UC1 or CV_16UC1, any stride; never modified or copied.
+  /// image: CV_8UC1 or CV_16UC1, or CV_8UC2 whose channel 0 is read (the
+  /// luma of packed 4:2:2: YUY2 as is, UYVY from its second byte); any
+  /// stride; never modified or copied.
   /// Throws poscom::Error for an empty image or an unsupported type.
   /// Thread-safe: const, no shared mutable state.
   ViewDetections detect(const cv::Mat &image,
