@@ -120,7 +120,7 @@ TEST_F(HandEyeTool, UsageAndFiles) {
   std::string out;
   EXPECT_EQ(run("--help", &out), 0);
   for (const char *word :
-       {"--robot-sigma-mm", "default 0.03", "example", "exit codes",
+       {"--robot-sigma-mm", "default: 0.03", "Example", "Exit codes",
         "--rotation", "--time-tolerance-s", "--plot"})
     EXPECT_NE(out.find(word), std::string::npos) << word;
   EXPECT_EQ(run("--bogus 1", &out), 2);
