@@ -250,13 +250,10 @@ static void add_reasons(GstPoscomPoseMeta *meta, const poscom::LocateStats &s) {
                                   guint(s.match.unmatched_left));
   gst_poscom_pose_meta_add_reason(meta, "unmatched-right",
                                   guint(s.match.unmatched_right));
-  gst_poscom_pose_meta_add_reason(meta, "unknown-id",
-                                  guint(s.rejected_unknown_id));
-  gst_poscom_pose_meta_add_reason(meta, "triangulation",
-                                  guint(s.rejected_triangulation));
-  gst_poscom_pose_meta_add_reason(meta, "rms", guint(s.rejected_rms));
-  gst_poscom_pose_meta_add_reason(meta, "reprojection",
-                                  guint(s.rejected_reprojection));
+  for (int r = 0; r < poscom::kLocateRejectionCount; ++r)
+    gst_poscom_pose_meta_add_reason(
+        meta, poscom::to_string(poscom::LocateRejection(r)),
+        guint(s.rejections[r]));
   gst_poscom_pose_meta_add_reason(meta, "world-outlier",
                                   guint(s.world_targets_dropped));
   gst_poscom_pose_meta_add_reason(meta, "reference-unavailable",
@@ -332,9 +329,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   }
   if (!stats.reference_problem.empty())
     GST_WARNING_OBJECT(self, "reference: %s", stats.reference_problem.c_str());
-  const guint64 rejected = (size_ok ? 0 : 1) + stats.rejected_unknown_id +
-                           stats.rejected_triangulation + stats.rejected_rms +
-                           stats.rejected_reprojection;
+  const guint64 rejected = (size_ok ? 0 : 1) + stats.rejected_total();
   GST_OBJECT_LOCK(self);
   self->frames++;
   self->located += poses.targets.size();
@@ -433,8 +428,8 @@ static void install_properties(GObjectClass *oc) {
   g_object_class_install_property(
       oc, PROP_REJECTED,
       g_param_spec_uint64("rejected", "Rejected",
-                          "Paired targets rejected (id, triangulation, "
-                          "RMS, reprojection)",
+                          "Targets rejected, every reason together (as "
+                          "the counted reasons of the pose meta)",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
       oc, PROP_UNMATCHED,

@@ -113,8 +113,10 @@ int run(int argc, char **argv) {
                  "located; rejected: unknown id %d, triangulation %d, rms %d, "
                  "reprojection %d; unmatched %d/%d%s%s\n",
                  det[0].targets.size(), det[1].targets.size(), st.match.pairs,
-                 st.located, st.rejected_unknown_id, st.rejected_triangulation,
-                 st.rejected_rms, st.rejected_reprojection,
+                 st.located, st.rejected(LocateRejection::kUnknownId),
+                 st.rejected(LocateRejection::kTriangulation),
+                 st.rejected(LocateRejection::kRms),
+                 st.rejected(LocateRejection::kReprojection),
                  st.match.unmatched_left, st.match.unmatched_right,
                  st.reference_problem.empty() ? "" : "; ",
                  st.reference_problem.c_str());

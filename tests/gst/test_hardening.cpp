@@ -5,7 +5,7 @@
 // pose (and the reason is counted), bad files naming file, field, problem
 // (poscomlocate also with the thesis coefficient file), detections of
 // another image size than the calibration's.
-#include "gst_fixture.h"
+#include "locate_fixture.h"
 
 #include "gst/poscom/poscom-bridge.h"
 #include "poscom/core/catalog.h"
@@ -52,34 +52,7 @@ long rss_kb() {
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
 }
 
-struct Views {
-  poscom::ViewDetections left, right;
-};
-
-const Views &detections() {
-  static const Views v = [] {
-    const poscom::Detector det(poscom::Catalog::thesis_default());
-    return Views{det.detect(default_pair().left.image),
-                 det.detect(default_pair().right.image)};
-  }();
-  return v;
-}
-
-GstBuffer *stereo_buffer(const poscom::ViewDetections &left,
-                         const poscom::ViewDetections &right,
-                         GstClockTime pts) {
-  GstBuffer *buf = buffer_from_mat(default_pair().left.image, pts);
-  auto l = poscom::gstbridge::to_c_targets(left);
-  auto r = poscom::gstbridge::to_c_targets(right);
-  const auto &img = default_pair().left.image;
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, img.cols, img.rows,
-                             guint(l.size()), l.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, img.cols, img.rows,
-                             guint(r.size()), r.data()};
-  gst_buffer_add_poscom_stereo_meta(buf, 0, &lv, &rv, pts, pts, 0, nullptr, 0,
-                                    FALSE);
-  return buf;
-}
+const Views &detections() { return default_views(); }
 
 Eigen::Vector3d true_position_left(int id) {
   const poscom::Scene &s = default_pair().scene;
@@ -87,17 +60,6 @@ Eigen::Vector3d true_position_left(int id) {
     if (t.id == id)
       return s.cameras[0].T_cam_world * t.T_world_target.translation();
   return Eigen::Vector3d::Constant(1e9);
-}
-
-GstHarness *locate_harness(GstElement **element) {
-  gst_setup();
-  *element = gst_element_factory_make("poscomlocate", nullptr);
-  g_object_set(*element, "calibration", default_calibration().c_str(),
-               "reference", "left-camera", nullptr);
-  GstHarness *h = gst_harness_new_with_element(*element, "sink", "src");
-  const auto &img = default_pair().left.image;
-  gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
-  return h;
 }
 
 } // namespace
@@ -219,7 +181,7 @@ TEST(Hardening, StereoToleranceFlipsWhilePairing) {
 TEST(Hardening, LocatePropertiesFlipWhilePlaying) {
   Watchdog dog(120);
   GstElement *e = nullptr;
-  GstHarness *h = locate_harness(&e);
+  GstHarness *h = locate_harness(&e, "left-camera");
   std::atomic<bool> stop{false};
   std::thread flip_rms([&] {
     for (int i = 0; !stop; ++i) {
@@ -447,7 +409,7 @@ void expect_no_wrong_pose(const poscom::ViewDetections &left,
                           const poscom::ViewDetections &right, int id,
                           const char *what) {
   GstElement *e = nullptr;
-  GstHarness *h = locate_harness(&e);
+  GstHarness *h = locate_harness(&e, "left-camera");
   ASSERT_EQ(gst_harness_push(h, stereo_buffer(left, right, 0)), GST_FLOW_OK);
   GstBuffer *out = gst_harness_pull(h);
   auto *m = gst_buffer_get_poscom_pose_meta(out);
@@ -474,10 +436,12 @@ void expect_no_wrong_pose(const poscom::ViewDetections &left,
     for (guint k = 0; k < m->n_reasons; ++k) {
       reasons += std::string(" ") + m->reasons[k].reason + "=" +
                  std::to_string(m->reasons[k].count);
-      for (const char *r : {"unmatched-left", "unknown-id", "triangulation",
-                            "rms", "reprojection"})
-        if (strcmp(m->reasons[k].reason, r) == 0)
-          checks += m->reasons[k].count;
+      bool check = strcmp(m->reasons[k].reason, "unmatched-left") == 0;
+      for (int r = 0; r < poscom::kLocateRejectionCount; ++r)
+        check = check || strcmp(m->reasons[k].reason,
+                                poscom::to_string(poscom::LocateRejection(r))) == 0;
+      if (check)
+        checks += m->reasons[k].count;
     }
     printf("%s: id %d withheld:%s\n", what, id, reasons.c_str());
     EXPECT_GE(checks, 1u) << what << ":" << reasons;
@@ -800,7 +764,7 @@ TEST(Hardening, BadThesisCoefficientFileFailsLocateStart) {
 TEST(Hardening, LocateImageSizeMismatchGivesNoPose) {
   Watchdog dog(60);
   GstElement *e = nullptr;
-  GstHarness *h = locate_harness(&e);
+  GstHarness *h = locate_harness(&e, "left-camera");
   auto l = poscom::gstbridge::to_c_targets(detections().left);
   auto r = poscom::gstbridge::to_c_targets(detections().right);
   ASSERT_FALSE(l.empty());

@@ -1,53 +1,20 @@
 // poscomlocate: poses equal the library's on the same detections, error
 // against the rendered truth, messages, reference, reasons, bad files.
-#include "gst_fixture.h"
+#include "locate_fixture.h"
 
-#include "gst/poscom/poscom-bridge.h"
-#include "poscom/core/catalog.h"
-#include "poscom/detect/detector.h"
 #include "poscom/stereo/locator.h"
+
+#include <cmath>
 
 using namespace poscom::test;
 
 namespace {
 
-struct Views {
-  poscom::ViewDetections left, right;
-};
+const Views &detections() { return default_views(); }
 
-const Views &detections() {
-  static const Views v = [] {
-    const poscom::Detector det(poscom::Catalog::thesis_default());
-    return Views{det.detect(default_pair().left.image),
-                 det.detect(default_pair().right.image)};
-  }();
-  return v;
-}
-
-// A left-view buffer with the stereo meta poscomstereo would attach.
 GstBuffer *stereo_buffer(GstClockTime pts) {
-  GstBuffer *buf = buffer_from_mat(default_pair().left.image, pts);
-  auto l = poscom::gstbridge::to_c_targets(detections().left);
-  auto r = poscom::gstbridge::to_c_targets(detections().right);
-  const auto &img = default_pair().left.image;
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, img.cols, img.rows,
-                             guint(l.size()), l.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, img.cols, img.rows,
-                             guint(r.size()), r.data()};
-  gst_buffer_add_poscom_stereo_meta(buf, 3, &lv, &rv, pts, pts, 0, nullptr, 0,
-                                    FALSE);
-  return buf;
-}
-
-GstHarness *locate_harness(GstElement **element, const char *reference = "") {
-  gst_setup();
-  *element = gst_element_factory_make("poscomlocate", nullptr);
-  g_object_set(*element, "calibration", default_calibration().c_str(),
-               "reference", reference, nullptr);
-  GstHarness *h = gst_harness_new_with_element(*element, "sink", "src");
-  const auto &img = default_pair().left.image;
-  gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
-  return h;
+  return poscom::test::stereo_buffer(detections().left, detections().right,
+                                     pts, 3);
 }
 
 Eigen::Vector3d true_position(int id, const std::string &reference) {
@@ -137,6 +104,57 @@ TEST(Locate, ReferenceTargetAndReasons) {
   ASSERT_NE(m, nullptr);
   EXPECT_EQ(m->n_poses, 0u);
   EXPECT_EQ(gst_poscom_pose_meta_get_reason(m, "no-stereo-meta"), 1u);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
+// Every reason of the Locator reaches the meta and the "rejected" count:
+// one detection with a NaN vertex (invalid-detection, before pairing) and
+// one right-view vertex moved 5 px across the target (one of the fit
+// checks), counted as the library counts them on the same detections.
+TEST(Locate, EveryLocatorReasonIsCounted) {
+  Views v = detections();
+  ASSERT_GE(v.left.targets.size(), 2u);
+  v.left.targets[0].vertices_px[3].x() = std::nan("");
+  const int moved_id = v.left.targets[1].id;
+  for (auto &t : v.right.targets)
+    if (t.id == moved_id)
+      t.vertices_px[2].x() += 5.0;
+  const poscom::Locator loc(
+      poscom::load_stereo_calibration(default_calibration()),
+      poscom::Catalog::thesis_default());
+  poscom::LocateStats lib;
+  loc.locate(v.left, v.right, &lib);
+  EXPECT_EQ(lib.rejected(poscom::LocateRejection::kInvalidDetection), 1);
+  EXPECT_EQ(lib.rejected(poscom::LocateRejection::kTriangulationResidual) +
+                lib.rejected(poscom::LocateRejection::kVertexReprojection) +
+                lib.rejected(poscom::LocateRejection::kRms) +
+                lib.rejected(poscom::LocateRejection::kReprojection),
+            1);
+
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e);
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(v.left, v.right, 0)),
+            GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  std::string reasons;
+  for (int r = 0; r < poscom::kLocateRejectionCount; ++r) {
+    const char *name = poscom::to_string(poscom::LocateRejection(r));
+    EXPECT_EQ(gst_poscom_pose_meta_get_reason(m, name),
+              guint(lib.rejections[r]))
+        << name;
+    if (lib.rejections[r])
+      reasons += std::string(" ") + name;
+  }
+  guint64 rejected = 0;
+  g_object_get(e, "rejected", &rejected, nullptr);
+  EXPECT_EQ(rejected, 2u);
+  EXPECT_EQ(rejected, guint64(lib.rejected_total()));
+  std::printf("[ figures  ] rejected %" G_GUINT64_FORMAT ":%s\n", rejected,
+              reasons.c_str());
   gst_buffer_unref(out);
   gst_harness_teardown(h);
   gst_object_unref(e);

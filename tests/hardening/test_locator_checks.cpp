@@ -52,11 +52,7 @@ struct Scene {
 };
 
 int rejections(const LocateStats &s) {
-  return s.match.unmatched_left + s.rejected_unknown_id +
-         s.rejected_triangulation + s.rejected_triangulation_residual +
-         s.rejected_rms + s.rejected_reprojection +
-         s.rejected_vertex_reprojection + s.rejected_invalid_detection +
-         s.rejected_non_finite;
+  return s.match.unmatched_left + s.rejected_total();
 }
 
 double g_worst_mm = 0, g_worst_deg = 0;
@@ -134,8 +130,9 @@ TEST(LocatorChecks, VertexMovedAlongEpipolarLineIsCaughtByTheModelFit) {
     const auto out = s.locator.locate(s.left, s.right, &st);
     SCOPED_TRACE("vertex " + std::to_string(i));
     expect_no_wrong_pose(s, out, st, true);
-    EXPECT_EQ(st.rejected_rms + st.rejected_reprojection +
-                  st.rejected_vertex_reprojection,
+    EXPECT_EQ(st.rejected(LocateRejection::kRms) +
+                  st.rejected(LocateRejection::kReprojection) +
+                  st.rejected(LocateRejection::kVertexReprojection),
               1);
     ASSERT_EQ(out.rejected.size(), 1u);
     EXPECT_EQ(out.rejected[0].id, 4);
@@ -155,8 +152,9 @@ TEST(LocatorChecks, RightViewShiftedAlongEpipolarLines) {
     const auto out = s.locator.locate(s.left, s.right, &st);
     SCOPED_TRACE("scale " + std::to_string(scale));
     expect_no_wrong_pose(s, out, st, true);
-    EXPECT_EQ(st.rejected_rms + st.rejected_reprojection +
-                  st.rejected_vertex_reprojection,
+    EXPECT_EQ(st.rejected(LocateRejection::kRms) +
+                  st.rejected(LocateRejection::kReprojection) +
+                  st.rejected(LocateRejection::kVertexReprojection),
               1);
   }
 }
@@ -188,13 +186,13 @@ TEST(LocatorChecks, NanAndInfVertices) {
       LocateStats st;
       const auto out = s.locator.locate(s.left, s.right, &st);
       expect_no_wrong_pose(s, out, st, true);
-      EXPECT_EQ(st.rejected_invalid_detection, 1);
+      EXPECT_EQ(st.rejected(LocateRejection::kInvalidDetection), 1);
     }
   Scene s;
   s.left.targets[0].center_px.x() = std::nan("");
   LocateStats st;
   EXPECT_TRUE(s.locator.locate(s.left, s.right, &st).targets.empty());
-  EXPECT_EQ(st.rejected_invalid_detection, 1);
+  EXPECT_EQ(st.rejected(LocateRejection::kInvalidDetection), 1);
 }
 
 TEST(LocatorChecks, DuplicatedIds) {

@@ -118,8 +118,10 @@ TEST(Locator, RejectionsAreCounted) {
   o.max_rms_mm = 0.5;
   const FramePoses out = Locator(f.model, f.catalog, o).locate(l, r, &st);
   EXPECT_EQ(out.targets.size(), 0u);
-  EXPECT_EQ(st.rejected_unknown_id, 1);
-  EXPECT_EQ(st.rejected_rms + st.rejected_reprojection, 1);
+  EXPECT_EQ(st.rejected(LocateRejection::kUnknownId), 1);
+  EXPECT_EQ(st.rejected(LocateRejection::kRms) +
+                st.rejected(LocateRejection::kReprojection),
+            1);
 }
 
 TEST(Locator, WorldMapPlacesRigAndTargets) {

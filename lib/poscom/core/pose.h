@@ -35,9 +35,10 @@ struct TargetPose {
   Eigen::Matrix3d rotation() const { return T_ref_target.linear(); }
 };
 
-/// A target paired in both views whose pose was not published, and why:
-/// "unknown-id", "triangulation", "triangulation-residual", "rms",
-/// "reprojection", "non-finite".
+/// A target paired in both views whose pose was not published, and why
+/// (the names of poscom::LocateRejection: "unknown-id", "triangulation",
+/// "triangulation-residual", "rms", "reprojection", "vertex-reprojection",
+/// "non-finite").
 struct RejectedTarget {
   int id = -1;
   std::string reason;

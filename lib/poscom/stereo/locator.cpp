@@ -7,37 +7,38 @@
 
 namespace poscom {
 
+const char *to_string(LocateRejection r) {
+  switch (r) {
+  case LocateRejection::kUnknownId:
+    return "unknown-id";
+  case LocateRejection::kTriangulation:
+    return "triangulation";
+  case LocateRejection::kTriangulationResidual:
+    return "triangulation-residual";
+  case LocateRejection::kRms:
+    return "rms";
+  case LocateRejection::kReprojection:
+    return "reprojection";
+  case LocateRejection::kVertexReprojection:
+    return "vertex-reprojection";
+  case LocateRejection::kInvalidDetection:
+    return "invalid-detection";
+  case LocateRejection::kNonFinite:
+    return "non-finite";
+  }
+  return "unknown";
+}
+
+int LocateStats::rejected_total() const {
+  int n = 0;
+  for (int r : rejections)
+    n += r;
+  return n;
+}
+
 namespace {
 
-enum class Reject {
-  kNone,
-  kTriangulation,
-  kTriangulationResidual,
-  kRms,
-  kReprojection,
-  kVertexReprojection,
-  kNonFinite
-};
-
-const char *reason_name(Reject r) {
-  switch (r) {
-  case Reject::kTriangulation:
-    return "triangulation";
-  case Reject::kTriangulationResidual:
-    return "triangulation-residual";
-  case Reject::kRms:
-    return "rms";
-  case Reject::kReprojection:
-    return "reprojection";
-  case Reject::kVertexReprojection:
-    return "vertex-reprojection";
-  case Reject::kNonFinite:
-    return "non-finite";
-  case Reject::kNone:
-    break;
-  }
-  return "";
-}
+using Reject = std::optional<LocateRejection>;
 
 bool finite_detection(const TargetDetection &d) {
   for (const auto &v : d.vertices_px)
@@ -48,14 +49,14 @@ bool finite_detection(const TargetDetection &d) {
 
 // Drops detections with a non-finite vertex (counted): NaN slips through
 // every `x > limit` test and would come out as a NaN pose.
-ViewDetections finite_only(const ViewDetections &in, int &dropped) {
+ViewDetections finite_only(const ViewDetections &in, LocateStats &st) {
   ViewDetections out = in;
   out.targets.clear();
   for (const auto &t : in.targets) {
     if (finite_detection(t))
       out.targets.push_back(t);
     else
-      ++dropped;
+      st.reject(LocateRejection::kInvalidDetection);
   }
   return out;
 }
@@ -112,21 +113,21 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
     pr.push_back(b.vertices_px[pair.right_vertex[i]]);
     const auto t = model.triangulate(pl.back(), pr.back(), opts.triangulation);
     if (!t || !t->point_mm.allFinite())
-      return Reject::kTriangulation;
+      return LocateRejection::kTriangulation;
     if (!(t->reprojection_px <= opts.max_triangulation_px))
-      return Reject::kTriangulationResidual;
+      return LocateRejection::kTriangulationResidual;
     tri.push_back(t->point_mm);
     pose.vertices_mm[i] = t->point_mm;
   }
   auto T = fit_rigid(mod, tri);
   if (!T)
-    return Reject::kTriangulation;
+    return LocateRejection::kTriangulation;
   std::optional<double> repro =
       opts.refine_on_reprojection
           ? refine_pose_reprojection(model, mod, pl, pr, *T)
           : reprojection_rms_px(model, mod, pl, pr, *T);
   if (!repro)
-    return Reject::kTriangulation;
+    return LocateRejection::kTriangulation;
   double ss = 0;
   for (size_t i = 0; i < mod.size(); ++i)
     ss += (*T * mod[i] - tri[i]).squaredNorm();
@@ -136,13 +137,15 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
   pose.reprojection_px = *repro;
   // Written as !(x <= limit) so that NaN is rejected too.
   if (!(pose.rms_mm <= opts.max_rms_mm))
-    return Reject::kRms;
+    return LocateRejection::kRms;
   if (!(pose.reprojection_px <= opts.max_reprojection_px))
-    return Reject::kReprojection;
+    return LocateRejection::kReprojection;
   if (!(worst_vertex_px(model, mod, pl, pr, *T) <=
         opts.max_vertex_reprojection_px))
-    return Reject::kVertexReprojection;
-  return finite_pose(pose) ? Reject::kNone : Reject::kNonFinite;
+    return LocateRejection::kVertexReprojection;
+  if (!finite_pose(pose))
+    return LocateRejection::kNonFinite;
+  return std::nullopt;
 }
 
 // T * Rz(180 deg) with the vertices relabelled to match.
@@ -187,39 +190,12 @@ Locator::Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
     : model_(std::move(model)), catalog_(std::move(catalog)),
       opts_(std::move(opts)) {}
 
-static void count_reject(Reject r, LocateStats &st) {
-  switch (r) {
-  case Reject::kTriangulation:
-    ++st.rejected_triangulation;
-    break;
-  case Reject::kTriangulationResidual:
-    ++st.rejected_triangulation_residual;
-    break;
-  case Reject::kRms:
-    ++st.rejected_rms;
-    break;
-  case Reject::kReprojection:
-    ++st.rejected_reprojection;
-    break;
-  case Reject::kVertexReprojection:
-    ++st.rejected_vertex_reprojection;
-    break;
-  case Reject::kNonFinite:
-    ++st.rejected_non_finite;
-    break;
-  case Reject::kNone:
-    break;
-  }
-}
-
 FramePoses Locator::locate(const ViewDetections &left_in,
                            const ViewDetections &right_in,
                            LocateStats *stats) const {
   LocateStats st;
-  const ViewDetections left =
-      finite_only(left_in, st.rejected_invalid_detection);
-  const ViewDetections right =
-      finite_only(right_in, st.rejected_invalid_detection);
+  const ViewDetections left = finite_only(left_in, st);
+  const ViewDetections right = finite_only(right_in, st);
   st.duplicate_ids = duplicate_ids(left) + duplicate_ids(right);
   const auto pairs = match_stereo(*model_, left, right, opts_.match, &st.match);
   FramePoses poses;
@@ -227,17 +203,17 @@ FramePoses Locator::locate(const ViewDetections &left_in,
   for (const StereoPair &pair : pairs) {
     const CatalogEntry *entry = catalog_.find(pair.id);
     if (!entry) {
-      ++st.rejected_unknown_id;
-      poses.rejected.push_back({pair.id, "unknown-id"});
+      st.reject(LocateRejection::kUnknownId);
+      poses.rejected.push_back({pair.id, to_string(LocateRejection::kUnknownId)});
       continue;
     }
     TargetPose pose;
     const Reject r = locate_pair(*model_, opts_, left.targets[pair.left_index],
                                  right.targets[pair.right_index], pair,
                                  entry->geometry, pose);
-    if (r != Reject::kNone) {
-      count_reject(r, st);
-      poses.rejected.push_back({pair.id, reason_name(r)});
+    if (r) {
+      st.reject(*r);
+      poses.rejected.push_back({pair.id, to_string(*r)});
       continue;
     }
     poses.targets.push_back(pose);
@@ -247,8 +223,9 @@ FramePoses Locator::locate(const ViewDetections &left_in,
   // such a pose is never published.
   for (size_t i = poses.targets.size(); i-- > 0;)
     if (!finite_pose(poses.targets[i])) {
-      ++st.rejected_non_finite;
-      poses.rejected.push_back({poses.targets[i].id, "non-finite"});
+      st.reject(LocateRejection::kNonFinite);
+      poses.rejected.push_back(
+          {poses.targets[i].id, to_string(LocateRejection::kNonFinite)});
       poses.targets.erase(poses.targets.begin() + long(i));
     }
   st.located = int(poses.targets.size());

@@ -109,24 +109,29 @@ struct LocatorOptions {
   double world_outlier_mm = 5.0;
 };
 
+/// Why a paired target (or a detection before pairing) got no pose.
+enum class LocateRejection {
+  kUnknownId,             ///< the id is not in the catalog
+  kTriangulation,         ///< a vertex or the model fit did not triangulate
+  kTriangulationResidual, ///< a vertex pair beyond max_triangulation_px
+  kRms,                   ///< model fit beyond max_rms_mm
+  kReprojection,          ///< model reprojection beyond max_reprojection_px
+  kVertexReprojection,    ///< one vertex beyond max_vertex_reprojection_px
+  kInvalidDetection,      ///< a non-finite vertex or centre, before pairing
+  kNonFinite,             ///< the pose came out non-finite (never published)
+};
+constexpr int kLocateRejectionCount = 8;
+/// The reason's name in FramePoses::rejected and the element's reasons
+/// ("unknown-id", "triangulation-residual", ...).
+const char *to_string(LocateRejection r);
+
 struct LocateStats {
   MatchStats match;
   int located = 0;
-  int rejected_unknown_id = 0;
-  int rejected_triangulation = 0;
-  int rejected_rms = 0;
-  int rejected_reprojection = 0;
-  /// A vertex pair triangulated with a residual above max_triangulation_px.
-  int rejected_triangulation_residual = 0;
-  /// One vertex of the fit reprojected beyond max_vertex_reprojection_px.
-  int rejected_vertex_reprojection = 0;
-  /// Detections dropped before pairing: a non-finite vertex or centre.
-  int rejected_invalid_detection = 0;
+  std::array<int, kLocateRejectionCount> rejections{};
   /// Ids seen more than once in one view (paired by the epipolar
   /// constraint; informational, not a rejection by itself).
   int duplicate_ids = 0;
-  /// A located pose that came out non-finite (never published).
-  int rejected_non_finite = 0;
   /// Mapped targets used / dropped as outliers for the rig pose.
   int world_targets_used = 0;
   int world_targets_dropped = 0;
@@ -137,6 +142,13 @@ struct LocateStats {
   bool world_half_turn_ambiguous = false;
   /// Why the requested reference could not be used (empty when it was).
   std::string reference_problem;
+
+  int rejected(LocateRejection r) const {
+    return rejections[static_cast<int>(r)];
+  }
+  void reject(LocateRejection r) { ++rejections[static_cast<int>(r)]; }
+  /// Every rejection of the frame, all reasons together.
+  int rejected_total() const;
 };
 
 class Locator {
