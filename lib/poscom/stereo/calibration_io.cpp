@@ -2,7 +2,7 @@
 // and by the `model` key.
 #include "poscom/core/error.h"
 #include "poscom/stereo/dlt_model.h"
-#include "poscom/stereo/fs_util.h"
+#include "poscom/stereo/file_storage_fields.h"
 #include "poscom/stereo/pinhole_model.h"
 #include "poscom/stereo/stereo_model.h"
 

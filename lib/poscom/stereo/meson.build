@@ -7,7 +7,7 @@ poscom_stereo_sources = files(
   'correspondences.cpp',
   'dlt_calibration.cpp',
   'dlt_model.cpp',
-  'fs_util.cpp',
+  'file_storage_fields.cpp',
   'locator.cpp',
   'pinhole_calibration.cpp',
   'pinhole_model.cpp',

@@ -1,7 +1,7 @@
 #include "poscom/stereo/pinhole_model.h"
 
 #include "poscom/core/error.h"
-#include "poscom/stereo/fs_util.h"
+#include "poscom/stereo/file_storage_fields.h"
 
 #include <Eigen/Dense>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "poscom/stereo/fs_util.h"
+#include "poscom/stereo/file_storage_fields.h"
 
 #include "poscom/core/error.h"
 

@@ -1,5 +1,6 @@
-// Small helpers shared by the calibration readers: typed FileStorage reads
-// that throw poscom::Error("<source>: <field>: <problem>").
+// Typed reads of the fields of an OpenCV FileStorage (YAML / JSON), shared
+// by the calibration readers; each throws poscom::Error("<source>: <field>:
+// <problem>").
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +21,7 @@ int read_int(const cv::FileStorage &fs, const std::string &key,
              const std::string &source);
 bool has_key(const cv::FileStorage &fs, const std::string &key);
 
+/// An Eigen matrix as a CV_64F cv::Mat, for writing a FileStorage field.
 cv::Mat to_cv(const Eigen::MatrixXd &m);
 
 } // namespace poscom::detail
