@@ -12,7 +12,7 @@ poscom_train_sources = files(
   'brightness_training.cpp',
   'gray_step_response.cpp',
 )
-poscom_train_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
+poscom_train_deps = [poscom_core_dep, poscom_detect_dep]
 if poscom_train_sources.length() > 0
   poscom_train_dep = declare_dependency(
     link_with : static_library('poscom_train', poscom_train_sources,
