@@ -39,11 +39,23 @@ std::string locked_string(GstObject *obj, gchar *const *field) {
   return s;
 }
 
-void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
-  GST_OBJECT_LOCK(obj);
+void replace_string(gchar **field, const GValue *value) {
   g_free(*field);
   *field = g_value_dup_string(value);
+}
+
+void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
+  GST_OBJECT_LOCK(obj);
+  replace_string(field, value);
   GST_OBJECT_UNLOCK(obj);
+}
+
+GstFlowReturn passthrough_output_buffer(GstBaseTransform *, GstBuffer *input,
+                                        GstBuffer **outbuf) {
+  *outbuf = gst_buffer_is_writable(input)
+                ? input
+                : gst_buffer_make_writable(gst_buffer_ref(input));
+  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
 }
 
 } // namespace poscom::gstelement

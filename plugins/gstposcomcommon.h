@@ -1,7 +1,10 @@
 // Helpers shared by the POSCOM elements: enum types, file loading with
-// user-facing errors, and the C++-exception boundary.
+// user-facing errors, locked string properties, the passthrough output
+// buffer, and the engine state with its start / stop / rebuild (where C++
+// exceptions become element errors).
 #pragma once
 
+#include <gst/base/gstbasetransform.h>
 #include <gst/gst.h>
 #include <gst/poscom/poscom.h>
 
@@ -29,39 +32,88 @@ std::shared_ptr<const StereoModel> load_calibration(const char *path,
 /// A string property value copied under the object lock ("" for NULL).
 std::string locked_string(GstObject *obj, gchar *const *field);
 
+/// Replace a string property; the caller holds the object lock.
+void replace_string(gchar **field, const GValue *value);
+
 /// Replace a string property under the object lock.
 void set_locked_string(GstObject *obj, gchar **field, const GValue *value);
 
-/// Rebuild the element's engine (detector, locator) after a property change
-/// while running. `slot` is read and written under the object lock; a null
-/// slot means stopped, so nothing is built. A bad value keeps the engine that
-/// works and posts a warning naming `what`.
-template <class Engine, class Build>
-void rebuild_if_running(GstElement *el, std::mutex &rebuild,
-                        std::shared_ptr<const Engine> &slot, Build build,
-                        const char *what) {
-  std::lock_guard<std::mutex> one_at_a_time(rebuild);
-  GST_OBJECT_LOCK(el);
-  const bool running = slot != nullptr;
-  GST_OBJECT_UNLOCK(el);
-  if (!running)
-    return;
-  try {
-    auto fresh = build();
-    GST_OBJECT_LOCK(el);
-    if (slot) // not stopped meanwhile
-      slot = std::move(fresh);
-    GST_OBJECT_UNLOCK(el);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_WARNING(el, RESOURCE, SETTINGS,
-                        ("Kept the previous %s settings", what),
-                        ("%s", e.what()));
+/// Passthrough elements still attach metas: the input when writable, else a
+/// shallow copy (metadata writable, GstMemory shared). For
+/// GstBaseTransformClass::prepare_output_buffer.
+GstFlowReturn passthrough_output_buffer(GstBaseTransform *trans,
+                                        GstBuffer *input, GstBuffer **outbuf);
+
+/// The engine of an element (detector, locator, stereo model), built from
+/// its properties at start and shared with each buffer: `engine` is read
+/// and written under the object lock, null while stopped; `rebuild` makes
+/// rebuilds after property changes one at a time.
+template <class Engine> struct EngineState {
+  std::shared_ptr<const Engine> engine;
+  /// One rebuild at a time: settings are read inside it, so the last
+  /// property set from any thread is the one that ends up in use.
+  std::mutex rebuild;
+
+  /// The engine for one buffer (null when stopped).
+  std::shared_ptr<const Engine> current(GstObject *obj) {
+    GST_OBJECT_LOCK(obj);
+    std::shared_ptr<const Engine> e = engine;
+    GST_OBJECT_UNLOCK(obj);
+    return e;
   }
-}
+
+  /// READY -> PAUSED: the engine `build()` makes; `on_start()` runs under
+  /// the object lock with it (counters back to 0). A C++ exception fails
+  /// the state change with an element error "Could not set up the <what>"
+  /// and `hint` (which properties to check).
+  template <class Build, class OnStart>
+  gboolean start(GstElement *el, Build build, OnStart on_start,
+                 const char *what, const char *hint) {
+    try {
+      std::shared_ptr<const Engine> fresh = build();
+      GST_OBJECT_LOCK(el);
+      engine = std::move(fresh);
+      on_start();
+      GST_OBJECT_UNLOCK(el);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR(el, RESOURCE, OPEN_READ,
+                        ("Could not set up the %s: %s", what, e.what()),
+                        ("%s", hint));
+      return FALSE;
+    }
+    return TRUE;
+  }
+
+  /// PAUSED -> READY: the engine goes.
+  void stop(GstObject *obj) {
+    GST_OBJECT_LOCK(obj);
+    engine.reset();
+    GST_OBJECT_UNLOCK(obj);
+  }
+
+  /// Rebuild after a property change while running (a null engine means
+  /// stopped: nothing is built). A bad value keeps the engine that works
+  /// and posts a warning naming `what`.
+  template <class Build>
+  void rebuild_if_running(GstElement *el, Build build, const char *what) {
+    std::lock_guard<std::mutex> one_at_a_time(rebuild);
+    GST_OBJECT_LOCK(el);
+    const bool running = engine != nullptr;
+    GST_OBJECT_UNLOCK(el);
+    if (!running)
+      return;
+    try {
+      auto fresh = build();
+      GST_OBJECT_LOCK(el);
+      if (engine) // not stopped meanwhile
+        engine = std::move(fresh);
+      GST_OBJECT_UNLOCK(el);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_WARNING(el, RESOURCE, SETTINGS,
+                          ("Kept the previous %s settings", what),
+                          ("%s", e.what()));
+    }
+  }
+};
 
 } // namespace poscom::gstelement
-
-/// Report a C++ exception at the element boundary as a GStreamer error the
-/// user can act on (the poscom::Error message names file, field, problem).
-#define POSCOM_ELEMENT_EXCEPTION(el, domain, code, what, e)                    \
-  GST_ELEMENT_ERROR(el, domain, code, ("%s", what), ("%s", (e).what()))

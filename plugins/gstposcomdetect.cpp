@@ -34,12 +34,7 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_detect_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomDetectState {
-  std::shared_ptr<const poscom::Detector> detector;
-  /// One rebuild at a time: settings are read inside it, so the last
-  /// property set from any thread is the one that ends up in use.
-  std::mutex rebuild;
-};
+struct _GstPoscomDetectState : EngineState<poscom::Detector> {};
 
 enum {
   PROP_0,
@@ -119,9 +114,8 @@ build_detector(GstPoscomDetect *self) {
 // Rebuild after a property change while running; a bad value keeps the
 // detector that works and warns.
 static void rebuild_if_running(GstPoscomDetect *self) {
-  poscom::gstelement::rebuild_if_running(
-      GST_ELEMENT(self), self->state->rebuild, self->state->detector,
-      [self] { return build_detector(self); }, "detector");
+  self->state->rebuild_if_running(
+      GST_ELEMENT(self), [self] { return build_detector(self); }, "detector");
 }
 
 static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
@@ -131,12 +125,10 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
   case PROP_CATALOG:
-    g_free(self->catalog);
-    self->catalog = g_value_dup_string(value);
+    replace_string(&self->catalog, value);
     break;
   case PROP_CALIBRATION:
-    g_free(self->calibration);
-    self->calibration = g_value_dup_string(value);
+    replace_string(&self->calibration, value);
     break;
   case PROP_VIEW:
     self->view = static_cast<GstPoscomView>(g_value_get_enum(value));
@@ -226,40 +218,18 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
 // A bad catalog or calibration fails READY->PAUSED, before any buffer.
 static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_DETECT(trans);
-  try {
-    auto det = build_detector(self);
-    GST_OBJECT_LOCK(self);
-    self->state->detector = std::move(det);
-    self->frames = self->targets = self->rejections = 0;
-    self->truncated_frames = 0;
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                      ("Could not set up the detector: %s", e.what()),
-                      ("check the catalog / calibration properties"));
-    return FALSE;
-  }
-  return TRUE;
+  return self->state->start(
+      GST_ELEMENT(self), [self] { return build_detector(self); },
+      [self] {
+        self->frames = self->targets = self->rejections = 0;
+        self->truncated_frames = 0;
+      },
+      "detector", "check the catalog / calibration properties");
 }
 
 static gboolean gst_poscom_detect_stop(GstBaseTransform *trans) {
-  auto *self = GST_POSCOM_DETECT(trans);
-  GST_OBJECT_LOCK(self);
-  self->state->detector.reset();
-  GST_OBJECT_UNLOCK(self);
+  GST_POSCOM_DETECT(trans)->state->stop(GST_OBJECT(trans));
   return TRUE;
-}
-
-// Passthrough must still give us a buffer we may attach meta to: a shallow
-// copy (metadata writable, GstMemory shared) when the input is shared.
-static GstFlowReturn
-gst_poscom_detect_prepare_output_buffer(GstBaseTransform *trans,
-                                        GstBuffer *input, GstBuffer **outbuf) {
-  (void)trans;
-  *outbuf = gst_buffer_is_writable(input)
-                ? input
-                : gst_buffer_make_writable(gst_buffer_ref(input));
-  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
 }
 
 static void attach_roi_metas(GstBuffer *buf,
@@ -290,7 +260,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
   auto *self = GST_POSCOM_DETECT(filter);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Detector> det = self->state->detector;
+  std::shared_ptr<const poscom::Detector> det = self->state->engine;
   const GstPoscomView view = self->view;
   const bool post = self->post_messages;
   const guint64 frame_no = self->frames;
@@ -358,7 +328,7 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
                                            GstVideoInfo *) {
   auto *self = GST_POSCOM_DETECT(filter);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Detector> det = self->state->detector;
+  std::shared_ptr<const poscom::Detector> det = self->state->engine;
   const std::string calib = self->calibration ? self->calibration : "";
   GST_OBJECT_UNLOCK(self);
   if (!det || !det->options().camera)
@@ -506,7 +476,7 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
       "POSCOM developers");
   tc->start = gst_poscom_detect_start;
   tc->stop = gst_poscom_detect_stop;
-  tc->prepare_output_buffer = gst_poscom_detect_prepare_output_buffer;
+  tc->prepare_output_buffer = passthrough_output_buffer;
   vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
   vc->set_info = gst_poscom_detect_set_info;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));

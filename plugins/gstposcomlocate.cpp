@@ -28,7 +28,7 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
-#include "poscom/core/error.h"
+#include "poscom/core/reference_frame.h"
 #include "poscom/stereo/locator.h"
 
 #include <gst/video/video.h>
@@ -40,12 +40,7 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_locate_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomLocateState {
-  std::shared_ptr<const poscom::Locator> locator;
-  /// One rebuild at a time: settings are read inside it, so the last
-  /// property set from any thread is the one that ends up in use.
-  std::mutex rebuild;
-};
+struct _GstPoscomLocateState : EngineState<poscom::Locator> {};
 
 enum {
   PROP_0,
@@ -83,13 +78,7 @@ GST_ELEMENT_REGISTER_DEFINE(poscomlocate, "poscomlocate", GST_RANK_NONE,
 
 // "4" -> "target:4"; the named frames pass as they are.
 static std::string normalise_reference(const std::string &ref) {
-  if (!ref.empty() && ref.find_first_not_of("0123456789") == std::string::npos)
-    return "target:" + ref;
-  if (ref.empty() || ref == "left-camera" || ref == "world" || ref == "model" ||
-      ref.rfind("target:", 0) == 0)
-    return ref;
-  throw poscom::Error("reference: '" + ref +
-                      "': expected left-camera, world, model or a target id");
+  return poscom::to_string(poscom::parse_reference_frame(ref));
 }
 
 static std::shared_ptr<const poscom::Locator>
@@ -116,9 +105,8 @@ build_locator(GstPoscomLocate *self) {
 }
 
 static void rebuild_if_running(GstPoscomLocate *self) {
-  poscom::gstelement::rebuild_if_running(
-      GST_ELEMENT(self), self->state->rebuild, self->state->locator,
-      [self] { return build_locator(self); }, "locator");
+  self->state->rebuild_if_running(
+      GST_ELEMENT(self), [self] { return build_locator(self); }, "locator");
 }
 
 static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
@@ -211,37 +199,19 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
 
 static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_LOCATE(trans);
-  try {
-    auto loc = build_locator(self);
-    GST_OBJECT_LOCK(self);
-    self->state->locator = std::move(loc);
-    self->frames = self->located = self->rejected = self->unmatched = 0;
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                      ("Could not set up the locator: %s", e.what()),
-                      ("check the calibration / catalog / world-map / "
-                       "reference properties"));
-    return FALSE;
-  }
-  return TRUE;
+  return self->state->start(
+      GST_ELEMENT(self), [self] { return build_locator(self); },
+      [self] {
+        self->frames = self->located = self->rejected = self->unmatched = 0;
+      },
+      "locator",
+      "check the calibration / catalog / world-map / reference "
+      "properties");
 }
 
 static gboolean gst_poscom_locate_stop(GstBaseTransform *trans) {
-  auto *self = GST_POSCOM_LOCATE(trans);
-  GST_OBJECT_LOCK(self);
-  self->state->locator.reset();
-  GST_OBJECT_UNLOCK(self);
+  GST_POSCOM_LOCATE(trans)->state->stop(GST_OBJECT(trans));
   return TRUE;
-}
-
-static GstFlowReturn
-gst_poscom_locate_prepare_output_buffer(GstBaseTransform *, GstBuffer *input,
-                                        GstBuffer **outbuf) {
-  *outbuf = gst_buffer_is_writable(input)
-                ? input
-                : gst_buffer_make_writable(gst_buffer_ref(input));
-  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
 }
 
 // LocateStats -> counted reasons of the meta (only non-zero counts stay).
@@ -297,7 +267,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
                                                     GstBuffer *buf) {
   auto *self = GST_POSCOM_LOCATE(trans);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Locator> loc = self->state->locator;
+  std::shared_ptr<const poscom::Locator> loc = self->state->engine;
   const bool post = self->post_messages;
   GST_OBJECT_UNLOCK(self);
   GstPoscomStereoMeta *stereo = gst_buffer_get_poscom_stereo_meta(buf);
@@ -461,6 +431,6 @@ static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
       "POSCOM developers");
   tc->start = gst_poscom_locate_start;
   tc->stop = gst_poscom_locate_stop;
-  tc->prepare_output_buffer = gst_poscom_locate_prepare_output_buffer;
+  tc->prepare_output_buffer = passthrough_output_buffer;
   tc->transform_ip = gst_poscom_locate_transform_ip;
 }

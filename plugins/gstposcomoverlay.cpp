@@ -20,11 +20,13 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
+#include "poscom/core/pinhole.h"
 #include "poscom/core/target.h"
+#include "poscom/detect/homography.h"
+#include "poscom/stereo/relative_poses.h"
 
 #include <cmath>
 #include <memory>
-#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 GST_DEBUG_CATEGORY_STATIC(gst_poscom_overlay_debug);
@@ -32,9 +34,8 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_overlay_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomOverlayState {
-  std::shared_ptr<const poscom::StereoModel> model;
-};
+/// The calibration; null without one (axes from the detection alone).
+struct _GstPoscomOverlayState : EngineState<poscom::StereoModel> {};
 
 enum {
   PROP_0,
@@ -185,22 +186,19 @@ void draw_target(const Canvas &c, const GstPoscomTarget &t, double dx) {
 // Without a calibration: x and y axes from the model -> image homography.
 void draw_axes_2d(const Canvas &c, const GstPoscomTarget &t, double dx) {
   const poscom::TargetGeometry g;
-  const auto model = g.vertices_2d_mm();
-  std::vector<cv::Point2d> src, dst;
-  for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i) {
-    src.emplace_back(model[i].x(), model[i].y());
-    dst.emplace_back(t.vertices_px[i][0] + dx, t.vertices_px[i][1]);
-  }
-  const cv::Mat H = cv::findHomography(src, dst);
-  if (H.empty())
+  std::array<Eigen::Vector2d, GST_POSCOM_VERTEX_COUNT> px;
+  for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+    px[i] = {t.vertices_px[i][0] + dx, t.vertices_px[i][1]};
+  const auto axes = poscom::target_axes_px(g, px, g.total_width_mm() / 2);
+  if (!axes)
     return;
-  const double len = g.total_width_mm() / 2;
-  std::vector<cv::Point2d> axes{{0, 0}, {len, 0}, {0, len}}, img;
-  cv::perspectiveTransform(axes, img, H);
-  cv::arrowedLine(c.mat, img[0], img[1], c.colour(kAxisX), c.thickness,
-                  cv::LINE_AA);
-  cv::arrowedLine(c.mat, img[0], img[2], c.colour(kAxisY), c.thickness,
-                  cv::LINE_AA);
+  const auto at = [](const Eigen::Vector2d &p) {
+    return cv::Point2d(p.x(), p.y());
+  };
+  cv::arrowedLine(c.mat, at((*axes)[0]), at((*axes)[1]), c.colour(kAxisX),
+                  c.thickness, cv::LINE_AA);
+  cv::arrowedLine(c.mat, at((*axes)[0]), at((*axes)[2]), c.colour(kAxisY),
+                  c.thickness, cv::LINE_AA);
 }
 
 } // namespace
@@ -212,30 +210,11 @@ struct ViewSlot {
   double dx; // x offset of the view in the picture
 };
 
-// Pose point (meta reference frame) -> the stereo model's frame, if known.
-static std::optional<Eigen::Vector3d>
-to_model_frame(const poscom::StereoModel &model, const GstPoscomPoseMeta &m,
-               const Eigen::Vector3d &X) {
-  const std::string ref = m.reference ? m.reference : "";
-  if (ref == model.reference_frame() || ref == "model")
-    return X;
-  Eigen::Vector3d X_left;
-  if (ref == "left-camera") {
-    X_left = X;
-  } else if (ref == "world" && m.has_rig_pose) {
-    X_left =
-        poscom::gstbridge::isometry_from_c(m.rig_position_mm, m.rig_rotation)
-            .inverse() *
-        X;
-  } else {
-    return std::nullopt; // relative to a target: no camera frame to draw in
-  }
-  return model.reference_from_left() * X_left;
-}
-
+// T_model_ref: the poses' reference frame -> the stereo model's.
 static bool draw_pose_3d(const Canvas &c, const poscom::StereoModel &model,
-                         const GstPoscomPoseMeta &m, const GstPoscomPose &p,
-                         const ViewSlot &slot, double axis_mm) {
+                         const Eigen::Isometry3d &T_model_ref,
+                         const GstPoscomPose &p, const ViewSlot &slot,
+                         double axis_mm) {
   const Eigen::Isometry3d T =
       poscom::gstbridge::isometry_from_c(p.position_mm, p.rotation);
   const double scale = model.image_width() > 0 && slot.dets->width > 0
@@ -245,12 +224,11 @@ static bool draw_pose_3d(const Canvas &c, const poscom::StereoModel &model,
       {0, 0, 0}, {axis_mm, 0, 0}, {0, axis_mm, 0}, {0, 0, axis_mm}};
   cv::Point2d img[4];
   for (int k = 0; k < 4; ++k) {
-    const auto X = to_model_frame(model, m, T * pts[k]);
-    const auto px = X ? model.project(slot.view, *X) : std::nullopt;
+    const auto px = model.project(slot.view, T_model_ref * (T * pts[k]));
     if (!px)
       return false;
-    img[k] = {(px->x() + 0.5) * scale - 0.5 + slot.dx,
-              (px->y() + 0.5) * scale - 0.5};
+    const Eigen::Vector2d q = poscom::scaled_pixel(*px, scale);
+    img[k] = {q.x() + slot.dx, q.y()};
   }
   const Hue hues[3] = {kAxisX, kAxisY, kAxisZ};
   for (int k = 1; k < 4; ++k)
@@ -267,6 +245,11 @@ static void draw_view(GstPoscomOverlay *self, const Canvas &c,
                       const ViewSlot &slot, const GstPoscomPoseMeta *poses,
                       const poscom::StereoModel *model, double axis_mm) {
   guint64 n_targets = 0, n_poses = 0;
+  // No frame to draw in for poses relative to a target.
+  std::optional<Eigen::Isometry3d> T_model_ref;
+  if (poses && model)
+    T_model_ref =
+        poscom::model_from_reference(poscom::gstbridge::from_c(*poses), *model);
   for (guint k = 0; k < slot.dets->n_targets; ++k) {
     const GstPoscomTarget &t = slot.dets->targets[k];
     draw_target(c, t, slot.dx);
@@ -275,7 +258,8 @@ static void draw_view(GstPoscomOverlay *self, const Canvas &c,
     for (guint j = 0; poses && j < poses->n_poses; ++j)
       if (poses->poses[j].id == t.id)
         pose = &poses->poses[j];
-    if (pose && model && draw_pose_3d(c, *model, *poses, *pose, slot, axis_mm))
+    if (pose && T_model_ref &&
+        draw_pose_3d(c, *model, *T_model_ref, *pose, slot, axis_mm))
       ++n_poses;
     else
       draw_axes_2d(c, t, slot.dx);
@@ -294,7 +278,7 @@ gst_poscom_overlay_transform_frame_ip(GstVideoFilter *filter,
   if (!make_canvas(frame, &c))
     return GST_FLOW_NOT_NEGOTIATED;
   GST_OBJECT_LOCK(self);
-  const std::shared_ptr<const poscom::StereoModel> model = self->state->model;
+  const std::shared_ptr<const poscom::StereoModel> model = self->state->engine;
   const double axis_mm = self->axis_length_mm;
   c.thickness = self->line_width;
   c.font_scale = self->font_scale;
@@ -324,22 +308,17 @@ gst_poscom_overlay_transform_frame_ip(GstVideoFilter *filter,
 
 static gboolean gst_poscom_overlay_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_OVERLAY(trans);
-  const std::string path = locked_string(GST_OBJECT(self), &self->calibration);
-  try {
-    std::shared_ptr<const poscom::StereoModel> model;
-    if (!path.empty())
-      model = load_calibration(path.c_str(), "calibration");
-    GST_OBJECT_LOCK(self);
-    self->state->model = std::move(model);
-    self->frames = self->targets_drawn = self->poses_drawn = 0;
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                      ("Could not load the calibration: %s", e.what()),
-                      ("check the calibration property"));
-    return FALSE;
-  }
-  return TRUE;
+  const auto load = [self]() -> std::shared_ptr<const poscom::StereoModel> {
+    const std::string path =
+        locked_string(GST_OBJECT(self), &self->calibration);
+    if (path.empty())
+      return nullptr;
+    return load_calibration(path.c_str(), "calibration");
+  };
+  return self->state->start(
+      GST_ELEMENT(self), load,
+      [self] { self->frames = self->targets_drawn = self->poses_drawn = 0; },
+      "calibration", "check the calibration property");
 }
 
 static void gst_poscom_overlay_set_property(GObject *object, guint prop_id,
@@ -349,8 +328,7 @@ static void gst_poscom_overlay_set_property(GObject *object, guint prop_id,
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
   case PROP_CALIBRATION:
-    g_free(self->calibration);
-    self->calibration = g_value_dup_string(value);
+    replace_string(&self->calibration, value);
     break;
   case PROP_AXIS_LENGTH_MM:
     self->axis_length_mm = g_value_get_double(value);

@@ -13,8 +13,8 @@ namespace {
 const Views &detections() { return default_views(); }
 
 GstBuffer *stereo_buffer(GstClockTime pts) {
-  return poscom::test::stereo_buffer(detections().left, detections().right,
-                                     pts, 3);
+  return poscom::test::stereo_buffer(detections().left, detections().right, pts,
+                                     3);
 }
 
 Eigen::Vector3d true_position(int id, const std::string &reference) {

@@ -183,6 +183,10 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   EXPECT_NEAR(e_in_1->translation().norm(),
               (A.inverse() * E).translation().norm(), 1e-6);
   EXPECT_FALSE(relative_pose(out, 1, 77));
+  // Points of the cell frame back into the model's, to project them.
+  const auto T_model_cell = model_from_reference(out, *f.model);
+  ASSERT_TRUE(T_model_cell);
+  EXPECT_LT((T_model_cell->matrix() - W.inverse().matrix()).norm(), 1e-6);
 
   // A mapped target that moved 20 mm is dropped, the rest still place the rig.
   l.targets[2] = detect(*f.model, 0, 6, Eigen::Translation3d(20, 0, 0) * C);
@@ -197,6 +201,7 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   o.reference = "target:1";
   const FramePoses rel = Locator(f.model, f.catalog, o).locate(l, r, &st);
   EXPECT_EQ(rel.reference, "target:1");
+  EXPECT_FALSE(model_from_reference(rel, *f.model)); // no camera frame
   for (const auto &p : rel.targets) {
     if (p.id == 1) {
       EXPECT_LT((p.T_ref_target.matrix() - Eigen::Matrix4d::Identity()).norm(),

@@ -4,6 +4,7 @@ poscom_core_sources = files(
   'image_io.cpp',
   'json_lines.cpp',
   'pinhole.cpp',
+  'reference_frame.cpp',
   'target.cpp',
 )
 poscom_core_dep = declare_dependency(

@@ -33,4 +33,10 @@ struct PinholeCamera {
   bool has_distortion() const { return !D.isZero(0.0); }
 };
 
+/// The same point in an image `scale` times as wide and high (a resized
+/// view): pixel edges scale, pixel centres are at the integers.
+inline Eigen::Vector2d scaled_pixel(const Eigen::Vector2d &px, double scale) {
+  return (px.array() + 0.5) * scale - 0.5;
+}
+
 } // namespace poscom

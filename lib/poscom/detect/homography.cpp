@@ -97,4 +97,23 @@ double signed_area(const std::vector<Eigen::Vector2d> &poly) {
   return 0.5 * a;
 }
 
+std::optional<std::array<Eigen::Vector2d, 3>>
+target_axes_px(const TargetGeometry &geometry,
+               const std::array<Eigen::Vector2d, TargetGeometry::kVertexCount>
+                   &vertices_px,
+               double length_mm) {
+  const auto model = geometry.vertices_2d_mm();
+  const auto H = fit_homography({model.begin(), model.end()},
+                                {vertices_px.begin(), vertices_px.end()});
+  if (!H)
+    return std::nullopt;
+  const std::array<Eigen::Vector2d, 3> axes{
+      apply_homography(*H, {0, 0}), apply_homography(*H, {length_mm, 0}),
+      apply_homography(*H, {0, length_mm})};
+  for (const auto &p : axes)
+    if (!p.allFinite())
+      return std::nullopt;
+  return axes;
+}
+
 } // namespace poscom

@@ -2,7 +2,10 @@
 // hypothesis is verified against.
 #pragma once
 
+#include "poscom/core/target.h"
+
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -28,5 +31,16 @@ Eigen::Vector2d apply_homography(const Eigen::Matrix3d &H,
 /// Signed area of a polygon (shoelace); < 0 means clockwise in x-right /
 /// y-up coordinates, which is counter-clockwise as seen in an image.
 double signed_area(const std::vector<Eigen::Vector2d> &poly);
+
+/// Image points of the target's centre and of its x and y axes
+/// `length_mm` long, through the model -> image homography of its 8
+/// vertices (a drawing of the pose from one view, no calibration needed);
+/// nullopt when the vertices are degenerate or an axis end lies behind
+/// the horizon.
+std::optional<std::array<Eigen::Vector2d, 3>>
+target_axes_px(const TargetGeometry &geometry,
+               const std::array<Eigen::Vector2d, TargetGeometry::kVertexCount>
+                   &vertices_px,
+               double length_mm);
 
 } // namespace poscom

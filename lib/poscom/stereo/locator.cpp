@@ -188,7 +188,8 @@ void rebase(FramePoses &poses, const Eigen::Isometry3d &T_new_old) {
 Locator::Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
                  LocatorOptions opts)
     : model_(std::move(model)), catalog_(std::move(catalog)),
-      opts_(std::move(opts)) {}
+      opts_(std::move(opts)),
+      reference_(parse_reference_frame(opts_.reference)) {}
 
 FramePoses Locator::locate(const ViewDetections &left_in,
                            const ViewDetections &right_in,
@@ -204,7 +205,8 @@ FramePoses Locator::locate(const ViewDetections &left_in,
     const CatalogEntry *entry = catalog_.find(pair.id);
     if (!entry) {
       st.reject(LocateRejection::kUnknownId);
-      poses.rejected.push_back({pair.id, to_string(LocateRejection::kUnknownId)});
+      poses.rejected.push_back(
+          {pair.id, to_string(LocateRejection::kUnknownId)});
       continue;
     }
     TargetPose pose;
@@ -235,55 +237,53 @@ FramePoses Locator::locate(const ViewDetections &left_in,
 }
 
 void Locator::express_in_reference(FramePoses &poses, LocateStats &st) const {
-  const std::string &want = opts_.reference;
+  const FrameKind want = reference_.kind;
+  const bool world_wanted =
+      want == FrameKind::kAutomatic || want == FrameKind::kWorld;
   const auto geometry = [this](int id) {
     const CatalogEntry *e = catalog_.find(id);
     return e ? e->geometry : TargetGeometry{};
   };
   std::optional<Eigen::Isometry3d> T_world_model;
-  if (opts_.world_map && (want.empty() || want == "world"))
+  if (opts_.world_map && world_wanted)
     T_world_model = place_rig(poses, *opts_.world_map, catalog_,
                               opts_.world_outlier_mm, st);
   const Eigen::Isometry3d T_model_left = model_->reference_from_left();
-  int ref_id = -1;
-  if (want.rfind("target:", 0) == 0) {
-    try {
-      ref_id = std::stoi(want.substr(7));
-    } catch (...) {
-      st.reference_problem = "reference '" + want + "': bad target id";
-    }
-  }
+  const TargetPose *ref_target = nullptr;
   if (T_world_model) {
     rebase(poses, *T_world_model);
-    poses.reference = opts_.world_map->frame;
+    poses.reference = to_string(ReferenceFrame::world(opts_.world_map->frame));
     poses.T_world_left = *T_world_model * T_model_left;
-  } else if (ref_id >= 0) {
+  } else if (want == FrameKind::kTarget) {
     TargetPose *ref = nullptr;
     for (auto &p : poses.targets)
-      if (p.id == ref_id)
+      if (p.id == reference_.target_id)
         ref = &p;
     if (ref) {
-      apply_symmetry(*ref, opts_.symmetry, geometry(ref_id));
+      apply_symmetry(*ref, opts_.symmetry, geometry(ref->id));
       rebase(poses, ref->T_ref_target.inverse());
-      poses.reference = want;
+      poses.reference = to_string(reference_);
+      ref_target = ref;
     } else {
-      st.reference_problem = "reference '" + want + "': target not located";
+      st.reference_problem =
+          "reference '" + to_string(reference_) + "': target not located";
     }
-  } else if (want == "left-camera") {
+  } else if (want == FrameKind::kLeftCamera) {
     rebase(poses, T_model_left.inverse());
-    poses.reference = "left-camera";
-  } else if ((want.empty() || want == "world") && model_->world_from_left()) {
+    poses.reference = to_string(ReferenceFrame::left_camera());
+  } else if (world_wanted && model_->world_from_left()) {
     rebase(poses, *model_->world_from_left() * T_model_left.inverse());
-    poses.reference = "world";
+    poses.reference = to_string(ReferenceFrame::world());
     poses.T_world_left = *model_->world_from_left();
-  } else if (want == "world" && model_->reference_frame() != "world") {
+  } else if (want == FrameKind::kWorld &&
+             model_->reference_frame() != to_string(ReferenceFrame::world())) {
     st.reference_problem = "reference 'world': no world map target seen "
                            "and no world_from_left in the calibration";
-  } else if (!want.empty() && want != "model" && want != "world") {
-    st.reference_problem = "reference '" + want + "': unknown";
   }
+  // The reference target has its symmetry resolved already (it is the
+  // identity now).
   for (auto &p : poses.targets)
-    if (!(ref_id >= 0 && p.id == ref_id && poses.reference == want))
+    if (&p != ref_target)
       apply_symmetry(p, opts_.symmetry, geometry(p.id));
 }
 

@@ -1,12 +1,13 @@
 // Detections of both views -> 6-DoF poses (thesis 5.3, docs/detector.md
-// "Triangulation", docs/calibration-files.md "World map"): pair targets and vertices between
-// the views, triangulate, fit the target model, place everything in the
-// requested reference frame.
+// "Triangulation", docs/calibration-files.md "World map"): pair targets and
+// vertices between the views, triangulate, fit the target model, place
+// everything in the requested reference frame.
 #pragma once
 
 #include "poscom/core/catalog.h"
 #include "poscom/core/detection.h"
 #include "poscom/core/pose.h"
+#include "poscom/core/reference_frame.h"
 #include "poscom/stereo/stereo_model.h"
 #include "poscom/stereo/world_map.h"
 
@@ -97,9 +98,10 @@ struct LocatorOptions {
   /// limits above let one vertex moved ~5 px along its epipolar line
   /// through with the pose 1.4 mm and 2.7 deg off; the worst vertex does not.
   double max_vertex_reprojection_px = 2.0;
-  /// Frame of the output: "" = automatic ("world" when the world map placed
-  /// the rig or the calibration has world_from_left, else the model's
-  /// frame), "left-camera", "world", "model" or "target:<id>".
+  /// Frame of the output (core/reference_frame.h): "" = automatic ("world"
+  /// when the world map placed the rig or the calibration has
+  /// world_from_left, else the model's frame), "left-camera", "world",
+  /// "model", "target:<id>" or "<id>".
   std::string reference;
   /// Fixed targets of the cell; when at least one is visible the rig is
   /// placed in the cell frame by a rigid fit to all their vertices.
@@ -153,6 +155,7 @@ struct LocateStats {
 
 class Locator {
 public:
+  /// Throws poscom::Error for a reference that names no frame.
   Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
           LocatorOptions opts = {});
 
@@ -169,6 +172,7 @@ private:
   std::shared_ptr<const StereoModel> model_;
   Catalog catalog_;
   LocatorOptions opts_;
+  ReferenceFrame reference_;
 };
 
 } // namespace poscom

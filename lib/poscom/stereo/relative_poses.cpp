@@ -1,5 +1,7 @@
 #include "poscom/stereo/relative_poses.h"
 
+#include "poscom/core/reference_frame.h"
+
 namespace poscom {
 
 namespace {
@@ -23,7 +25,8 @@ std::optional<Eigen::Isometry3d> relative_pose(const FramePoses &poses, int a,
 
 std::optional<Eigen::Isometry3d> reference_from_left(const FramePoses &poses,
                                                      const StereoModel &model) {
-  if (poses.reference == "left-camera")
+  const auto frame = published_reference_frame(poses.reference);
+  if (frame && frame->kind == FrameKind::kLeftCamera)
     return Eigen::Isometry3d::Identity();
   if (poses.T_world_left)
     return *poses.T_world_left;
@@ -40,6 +43,14 @@ std::optional<Eigen::Isometry3d> left_camera_in_target(const FramePoses &poses,
   if (!p || !T_ref_left)
     return std::nullopt;
   return p->T_ref_target.inverse() * *T_ref_left;
+}
+
+std::optional<Eigen::Isometry3d>
+model_from_reference(const FramePoses &poses, const StereoModel &model) {
+  const auto T_ref_left = reference_from_left(poses, model);
+  if (!T_ref_left)
+    return std::nullopt;
+  return model.reference_from_left() * T_ref_left->inverse();
 }
 
 } // namespace poscom

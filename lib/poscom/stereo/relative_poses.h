@@ -22,6 +22,12 @@ std::optional<Eigen::Isometry3d> relative_pose(const FramePoses &poses, int a,
 std::optional<Eigen::Isometry3d> reference_from_left(const FramePoses &poses,
                                                      const StereoModel &model);
 
+/// T_model_reference: points of the frame's reference into the frame of
+/// `model` (its reference_frame()), to project them; nullopt as
+/// reference_from_left.
+std::optional<Eigen::Isometry3d> model_from_reference(const FramePoses &poses,
+                                                      const StereoModel &model);
+
 /// T_target_left: the left camera in the frame of target `id`.
 std::optional<Eigen::Isometry3d> left_camera_in_target(const FramePoses &poses,
                                                        const StereoModel &model,
