@@ -31,11 +31,9 @@ photo_dir = get_option('photo_dir')
 
 subdir('lib')
 subdir('tools')
-if gst_dep.found() and gstbase_dep.found() and gstvideo_dep.found() and fs.exists('gst/meson.build')
+if gst_dep.found() and gstbase_dep.found() and gstvideo_dep.found()
   subdir('gst')
-  if fs.exists('plugins/meson.build')
-    subdir('plugins')
-  endif
+  subdir('plugins')
 endif
 if get_option('tests')
   subdir('tests')

@@ -4,12 +4,20 @@
 poscom_inc = include_directories('.')
 poscom_base_deps = [opencv_dep, eigen_dep, json_dep, thread_dep]
 
-# poscom_area(name, sources, deps) -> dependency
-subdir('poscom/core')   # poscom_core_dep
-subdir('poscom/render') # poscom_render_dep
-subdir('poscom/detect') # poscom_detect_dep
-subdir('poscom/stereo') # poscom_stereo_dep
-subdir('poscom/train')  # poscom_train_dep
+# Each area's meson.build sets poscom_<area>_sources and poscom_<area>_deps
+# (the areas it uses, which come before it); this loop makes
+# poscom_<area>_dep.
+poscom_area_deps = []
+foreach area : ['core', 'render', 'detect', 'stereo', 'train']
+  subdir('poscom' / area)
+  deps = poscom_base_deps + get_variable('poscom_' + area + '_deps')
+  dep = declare_dependency(
+    link_with : static_library('poscom_' + area,
+      get_variable('poscom_' + area + '_sources'),
+      include_directories : poscom_inc, dependencies : deps, pic : true),
+    include_directories : poscom_inc, dependencies : deps)
+  set_variable('poscom_' + area + '_dep', dep)
+  poscom_area_deps += dep
+endforeach
 
-poscom_dep = declare_dependency(dependencies : [poscom_core_dep,
-  poscom_render_dep, poscom_detect_dep, poscom_stereo_dep, poscom_train_dep])
+poscom_dep = declare_dependency(dependencies : poscom_area_deps)

@@ -1,4 +1,4 @@
-# Test suites per area; each area adds GoogleTest programs with poscom_test().
+# Test suites per area; each area makes one GoogleTest program per file.
 test_env = environment()
 test_env.set('POSCOM_PHOTO_DIR', photo_dir)
 test_env.set('POSCOM_SOURCE_DIR', meson.project_source_root())
@@ -30,9 +30,7 @@ subdir('detect')
 subdir('stereo')
 subdir('train')
 subdir('fuzz')
-if fs.exists('hardening/meson.build')
-  subdir('hardening')
-endif
-if fs.exists('gst/meson.build') and gst_dep.found() and gstcheck_dep.found()
+subdir('hardening')
+if gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif

@@ -1,8 +1,6 @@
-# GoogleTest programs of this area: one per file, built when the file exists.
+# GoogleTest programs of this area, one per file.
 foreach t : ['test_target', 'test_catalog', 'test_pinhole', 'test_json_lines', 'test_image_io',
            'test_reference_frame']
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : [poscom_core_dep, gtest_dep], include_directories : test_common_inc),
-      env : test_env, suite : 'core', timeout : 600)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : [poscom_core_dep, gtest_dep], include_directories : test_common_inc),
+    env : test_env, suite : 'core', timeout : 600)
 endforeach

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "poscom/core/catalog.h"
+#include "poscom/core/facing_pose.h"
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
 
@@ -35,13 +36,8 @@ inline Eigen::Isometry3d card_pose(const Eigen::Vector3d &pos_mm,
                                    double tilt_axis_deg) {
   const Eigen::Vector3d axis(std::cos(deg2rad(tilt_axis_deg)),
                              std::sin(deg2rad(tilt_axis_deg)), 0);
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() =
-      (Eigen::AngleAxisd(deg2rad(tilt_deg), axis) *
-       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(deg2rad(inplane_deg), Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
-  T.translation() = pos_mm;
+  Eigen::Isometry3d T = facing_pose(pos_mm, inplane_deg);
+  T.linear() = Eigen::AngleAxisd(deg2rad(tilt_deg), axis) * T.linear();
   return T;
 }
 

@@ -1,8 +1,6 @@
-# GoogleTest programs of this area: one per file, built when the file exists.
+# GoogleTest programs of this area, one per file.
 foreach t : ['test_detector', 'test_accuracy', 'test_recognition', 'test_false_targets', 'test_bad_input', 'test_cli', 'test_robustness', 'test_stages',
            'test_homography']
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : [poscom_detect_dep, poscom_render_dep, gtest_dep], include_directories : test_common_inc),
-      env : test_env, suite : 'detect', timeout : 600)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : [poscom_detect_dep, poscom_render_dep, gtest_dep], include_directories : test_common_inc),
+    env : test_env, suite : 'detect', timeout : 600)
 endforeach

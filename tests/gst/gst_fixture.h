@@ -1,5 +1,6 @@
-// Shared helpers of the GStreamer tests: gst_init, the rendered default
-// cell (rendered once per program), buffers from images, temp folders.
+// Shared helpers of the GStreamer tests: gst_init, a watchdog, the rendered
+// default cell (rendered once per program), buffers from images, temp
+// folders.
 #pragma once
 
 #include "test_env.h"
@@ -45,6 +46,22 @@ constexpr bool kRssMeansLeak = true;
 inline void request_buffer_tracer() {
   g_setenv("GST_TRACERS", "leaks(GstBuffer)", FALSE);
 }
+
+/// A deadlock is a failure, not a hang: SIGALRM ends the program after
+/// `seconds`. A hang guard, not a time limit under test: instrumented code
+/// runs several times slower, so sanitizer builds get the same factor as
+/// .ci/run's --timeout-multiplier.
+struct Watchdog {
+#ifdef POSCOM_TEST_ASAN
+  static constexpr unsigned kHangFactor = 3;
+#else
+  static constexpr unsigned kHangFactor = 1;
+#endif
+  explicit Watchdog(unsigned seconds) { alarm(seconds * kHangFactor); }
+  ~Watchdog() { alarm(0); }
+  Watchdog(const Watchdog &) = delete;
+  Watchdog &operator=(const Watchdog &) = delete;
+};
 
 inline void gst_setup() {
   static const bool once = [] {

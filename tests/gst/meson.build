@@ -48,21 +48,17 @@ gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines',
              'test_stream_faults', 'test_hardening', 'test_plugin_isolation']
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
-                       include_directories : [test_common_inc, gstposcom_inc]),
-      env : gst_test_env, suite : 'gst', timeout : 300,
-      depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
+                     include_directories : [test_common_inc, gstposcom_inc]),
+    env : gst_test_env, suite : 'gst', timeout : 300,
+    depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 endforeach
 
-if fs.exists('bench_pipeline.cpp')
-  benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
-      dependencies : gst_test_deps,
-      include_directories : [test_common_inc, gstposcom_inc]),
-    env : gst_test_env, suite : 'gst', timeout : 600,
-    depends : [gstposcom_plugin, gst_test_plugins])
-endif
+benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
+    dependencies : gst_test_deps,
+    include_directories : [test_common_inc, gstposcom_inc]),
+  env : gst_test_env, suite : 'gst', timeout : 600,
+  depends : [gstposcom_plugin, gst_test_plugins])
 
 # The public headers are C: compile one test as C99.
 if add_languages('c', required : false, native : false)
@@ -74,15 +70,11 @@ endif
 
 # Soak: 10^5 stereo frames by hand (`soak --frames 100000`); a short run as a
 # test that fails when resident memory grows.
-if fs.exists('soak.cpp')
-  gstapp_dep = dependency('gstreamer-app-1.0', version : '>= 1.22')
-  soak_exe = executable('soak', 'soak.cpp',
-      dependencies : gst_test_deps + [gstapp_dep],
-      include_directories : [test_common_inc, gstposcom_inc])
-  test('soak_short', soak_exe,
-    args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
-    env : gst_test_env, suite : 'gst', timeout : 300,
-    depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
-endif
-
-
+gstapp_dep = dependency('gstreamer-app-1.0', version : '>= 1.22')
+soak_exe = executable('soak', 'soak.cpp',
+    dependencies : gst_test_deps + [gstapp_dep],
+    include_directories : [test_common_inc, gstposcom_inc])
+test('soak_short', soak_exe,
+  args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
+  env : gst_test_env, suite : 'gst', timeout : 300,
+  depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)

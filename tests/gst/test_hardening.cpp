@@ -31,20 +31,6 @@ namespace {
 // Before any test calls gst_init: live_buffers() needs the leaks tracer.
 [[maybe_unused]] const bool kBufferTracer = (request_buffer_tracer(), true);
 
-// A hang guard, not a time limit under test. Instrumented code runs
-// several times slower, so sanitizer builds get the same factor as
-// .ci/run's --timeout-multiplier.
-#ifdef POSCOM_TEST_ASAN
-constexpr unsigned kHangFactor = 3;
-#else
-constexpr unsigned kHangFactor = 1;
-#endif
-
-struct Watchdog {
-  explicit Watchdog(unsigned seconds) { alarm(seconds * kHangFactor); }
-  ~Watchdog() { alarm(0); }
-};
-
 long rss_kb() {
   std::ifstream f("/proc/self/statm");
   long pages = 0, resident = 0;
@@ -438,8 +424,9 @@ void expect_no_wrong_pose(const poscom::ViewDetections &left,
                  std::to_string(m->reasons[k].count);
       bool check = strcmp(m->reasons[k].reason, "unmatched-left") == 0;
       for (int r = 0; r < poscom::kLocateRejectionCount; ++r)
-        check = check || strcmp(m->reasons[k].reason,
-                                poscom::to_string(poscom::LocateRejection(r))) == 0;
+        check =
+            check || strcmp(m->reasons[k].reason,
+                            poscom::to_string(poscom::LocateRejection(r))) == 0;
       if (check)
         checks += m->reasons[k].count;
     }

@@ -1,6 +1,6 @@
 // poscomstereo: pairing by running time, drops, EOS on one pad, live
 // timeout and latency, side-by-side and left output, copied detections.
-#include "gst_fixture.h"
+#include "stereo_harness.h"
 
 #include <vector>
 
@@ -9,31 +9,6 @@ using namespace poscom::test;
 namespace {
 
 constexpr int kW = 64, kH = 48;
-
-struct StereoHarness {
-  GstElement *element = nullptr;
-  GstHarness *left = nullptr, *right = nullptr;
-
-  explicit StereoHarness(const char *props = "") {
-    gst_setup();
-    const std::string desc = std::string("poscomstereo ") + props;
-    element = gst_parse_launch(desc.c_str(), nullptr);
-    left = gst_harness_new_with_element(element, "sink_0", "src");
-    right = gst_harness_new_with_element(element, "sink_1", nullptr);
-    gst_harness_set_src_caps_str(left, gray_caps(kW, kH).c_str());
-    gst_harness_set_src_caps_str(right, gray_caps(kW, kH).c_str());
-  }
-  ~StereoHarness() {
-    gst_harness_teardown(right);
-    gst_harness_teardown(left);
-    gst_object_unref(element);
-  }
-  guint64 stat(const char *name) const {
-    guint64 v = 0;
-    g_object_get(element, name, &v, nullptr);
-    return v;
-  }
-};
 
 // A frame whose pixels say which view and frame it is; with one detection.
 GstBuffer *frame(int view, int id, GstClockTime pts) {

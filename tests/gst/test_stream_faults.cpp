@@ -3,7 +3,7 @@
 // resolution change on one pad, both pads changing size. Every test runs
 // under a watchdog (a deadlock kills the program) and checks that no output
 // pair is further apart than the tolerance, from the pts in the stereo meta.
-#include "gst_fixture.h"
+#include "stereo_harness.h"
 
 #include <atomic>
 #include <csignal>
@@ -18,41 +18,6 @@ namespace {
 constexpr int kW = 64, kH = 48;
 constexpr GstClockTime kPeriod = 100 * GST_MSECOND;
 constexpr GstClockTime kTolerance = 5 * GST_MSECOND;
-
-/// A deadlock is a failure, not a hang: SIGALRM ends the program.
-struct Watchdog {
-  explicit Watchdog(unsigned seconds) { alarm(seconds); }
-  ~Watchdog() { alarm(0); }
-};
-
-struct StereoHarness {
-  GstElement *element = nullptr;
-  GstHarness *left = nullptr, *right = nullptr;
-
-  explicit StereoHarness(const char *props) {
-    gst_setup();
-    const std::string desc = std::string("poscomstereo ") + props;
-    element = gst_parse_launch(desc.c_str(), nullptr);
-    left = gst_harness_new_with_element(element, "sink_0", "src");
-    right = gst_harness_new_with_element(element, "sink_1", nullptr);
-    gst_harness_set_src_caps_str(left, gray_caps(kW, kH).c_str());
-    gst_harness_set_src_caps_str(right, gray_caps(kW, kH).c_str());
-  }
-  ~StereoHarness() {
-    gst_harness_teardown(right);
-    gst_harness_teardown(left);
-    gst_object_unref(element);
-  }
-  guint64 stat(const char *name) const {
-    guint64 v = 0;
-    g_object_get(element, name, &v, nullptr);
-    return v;
-  }
-  void eos() {
-    gst_harness_push_event(left, gst_event_new_eos());
-    gst_harness_push_event(right, gst_event_new_eos());
-  }
-};
 
 GstBuffer *frame(int view, GstClockTime pts, int w = kW, int h = kH) {
   GstBuffer *buf = buffer_from_mat(

@@ -1,12 +1,8 @@
-# GoogleTest programs of this area: one per file, built when the file exists.
+# GoogleTest programs of this area, one per file.
 foreach t : ['test_render_geometry', 'test_default_cell', 'test_render_conditions',
            'test_polygon_clip', 'test_truth_files']
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : [poscom_render_dep, gtest_dep], include_directories : test_common_inc),
-      env : test_env, suite : 'render', timeout : 600)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : [poscom_render_dep, gtest_dep], include_directories : test_common_inc),
+    env : test_env, suite : 'render', timeout : 600)
 endforeach
 # Benchmark program (prints figures; not a test).
-if fs.exists('bench_render.cpp')
-  executable('bench_render', 'bench_render.cpp', dependencies : [poscom_render_dep])
-endif
+executable('bench_render', 'bench_render.cpp', dependencies : [poscom_render_dep])

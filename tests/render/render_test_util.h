@@ -1,6 +1,7 @@
 // Small scenes shared by the renderer tests.
 #pragma once
 
+#include "poscom/core/facing_pose.h"
 #include "poscom/render/scene.h"
 
 #include <Eigen/Geometry>
@@ -18,20 +19,6 @@ inline RenderCamera test_camera(double k1 = 0.0) {
   c.intrinsics.K << 1500, 0, 640.3, 0, 1498, 511.6, 0, 0, 1;
   c.intrinsics.D << k1, k1 == 0 ? 0 : 0.02, 0, 0, 0;
   return c;
-}
-
-/// Card facing the camera at `p`, turned in-plane, tilted about x and y.
-inline Eigen::Isometry3d facing_pose(const Eigen::Vector3d &p,
-                                     double inplane_deg, double tilt_x_deg = 0,
-                                     double tilt_y_deg = 0) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(deg(tilt_y_deg), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(deg(tilt_x_deg), Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(deg(inplane_deg), Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-  T.translation() = p;
-  return T;
 }
 
 inline RenderTarget test_target(int id, double ratio,

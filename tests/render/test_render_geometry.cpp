@@ -14,7 +14,6 @@ namespace poscom {
 namespace {
 
 using test::clean_conditions;
-using test::facing_pose;
 using test::test_camera;
 using test::test_target;
 

@@ -1,17 +1,17 @@
-# GoogleTest programs of this area: one per file, built when the file exists.
-# Geometry tests need only the stereo library; end-to-end tests also render
-# and detect.
+# GoogleTest programs of this area, one per file.
+# Geometry, Locator checks and bad files need only the stereo library;
+# end-to-end tests also render and detect.
 stereo_test_deps = {
   'test_models' : [poscom_stereo_dep],
   'test_calibration' : [poscom_stereo_dep],
   'test_locator' : [poscom_stereo_dep],
+  'test_locator_checks' : [poscom_stereo_dep],
+  'test_bad_files' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
   'test_table51' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : deps + [gtest_dep],
-                       include_directories : test_common_inc),
-      env : test_env, suite : 'stereo', timeout : 600)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : deps + [gtest_dep],
+                     include_directories : test_common_inc),
+    env : test_env, suite : 'stereo', timeout : 600)
 endforeach

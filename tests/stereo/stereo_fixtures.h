@@ -2,6 +2,8 @@
 // figure a test asserts on is repeatable.
 #pragma once
 
+#include "poscom/core/detection.h"
+#include "poscom/core/target.h"
 #include "poscom/stereo/pinhole_model.h"
 
 #include <Eigen/Geometry>
@@ -47,6 +49,23 @@ box_points(int n, Eigen::Vector3d lo, Eigen::Vector3d hi, uint32_t seed) {
                      lo.y() + u(rng) * (hi.y() - lo.y()),
                      lo.z() + u(rng) * (hi.z() - lo.z()));
   return pts;
+}
+
+/// The exact detection of a target at T_ref_target in `view` of `model`:
+/// its 8 vertices and centre projected, labelled as the model's vertices,
+/// or half a turn apart (as the detector may label the other view).
+inline TargetDetection
+projected_detection(const StereoModel &model, int view, int id,
+                    const Eigen::Isometry3d &T_ref_target,
+                    bool half_turn = false) {
+  TargetDetection d;
+  d.id = id;
+  const auto v = TargetGeometry{}.vertices_mm();
+  for (int i = 0; i < TargetGeometry::kVertexCount; ++i)
+    d.vertices_px[i] = *model.project(
+        view, T_ref_target * v[half_turn ? TargetGeometry::kHalfTurn[i] : i]);
+  d.center_px = *model.project(view, T_ref_target.translation());
+  return d;
 }
 
 } // namespace poscom::test

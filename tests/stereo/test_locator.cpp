@@ -2,6 +2,7 @@
 // labelling, several instances of one id, rejection reasons, world map and
 // reference frames.
 #include "poscom/core/error.h"
+#include "poscom/core/facing_pose.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pose_fit.h"
 #include "poscom/stereo/relative_poses.h"
@@ -14,28 +15,9 @@ using namespace poscom;
 
 namespace {
 
+// Facing the rig (target z toward -z of the left camera), tilted about y.
 Eigen::Isometry3d pose(Eigen::Vector3d p, double inplane_deg, double tilt_deg) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  // Facing the rig: target z toward -z of the left camera.
-  T.linear() =
-      (Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(inplane_deg * M_PI / 180, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
-  T.translation() = p;
-  return T;
-}
-
-TargetDetection detect(const StereoModel &m, int view, int id,
-                       const Eigen::Isometry3d &T, bool half_turn = false) {
-  TargetDetection d;
-  d.id = id;
-  const auto v = TargetGeometry{}.vertices_mm();
-  for (int i = 0; i < 8; ++i)
-    d.vertices_px[i] =
-        *m.project(view, T * v[half_turn ? TargetGeometry::kHalfTurn[i] : i]);
-  d.center_px = *m.project(view, T.translation());
-  return d;
+  return facing_pose(p, inplane_deg, 0, tilt_deg);
 }
 
 struct Fixture {
@@ -55,8 +37,9 @@ TEST(Locator, ExactVerticesGiveExactPoses) {
   Fixture f;
   const Eigen::Isometry3d T = pose({40, -30, 1000}, 25, 15);
   ViewDetections l, r;
-  l.targets = {detect(*f.model, 0, 4, T)};
-  r.targets = {detect(*f.model, 1, 4, T, /*half_turn=*/true)};
+  l.targets = {test::projected_detection(*f.model, 0, 4, T)};
+  r.targets = {
+      test::projected_detection(*f.model, 1, 4, T, /*half_turn=*/true)};
   LocateStats st;
   const Locator loc(f.model, f.catalog);
   const FramePoses out = loc.locate(l, r, &st);
@@ -84,10 +67,12 @@ TEST(Locator, SeveralInstancesOfOneIdPairedByEpipolarConstraint) {
   const Eigen::Isometry3d B = pose({120, 80, 1100}, -40, -10);
   const Eigen::Isometry3d C = pose({0, 200, 1000}, 70, 0);
   ViewDetections l, r;
-  l.targets = {detect(*f.model, 0, 6, A), detect(*f.model, 0, 6, B),
-               detect(*f.model, 0, 8, C)};
-  r.targets = {detect(*f.model, 1, 8, C), detect(*f.model, 1, 6, B),
-               detect(*f.model, 1, 6, A)};
+  l.targets = {test::projected_detection(*f.model, 0, 6, A),
+               test::projected_detection(*f.model, 0, 6, B),
+               test::projected_detection(*f.model, 0, 8, C)};
+  r.targets = {test::projected_detection(*f.model, 1, 8, C),
+               test::projected_detection(*f.model, 1, 6, B),
+               test::projected_detection(*f.model, 1, 6, A)};
   const auto pairs = match_stereo(*f.model, l, r);
   ASSERT_EQ(pairs.size(), 3u);
   EXPECT_EQ(pairs[0].right_index, 2);
@@ -98,7 +83,8 @@ TEST(Locator, SeveralInstancesOfOneIdPairedByEpipolarConstraint) {
     EXPECT_LT(p.epipolar_rms_px, 1e-6);
   }
   // A right-view instance with no partner stays unmatched.
-  r.targets.push_back(detect(*f.model, 1, 6, pose({300, -250, 1300}, 0, 0)));
+  r.targets.push_back(
+      test::projected_detection(*f.model, 1, 6, pose({300, -250, 1300}, 0, 0)));
   MatchStats ms;
   EXPECT_EQ(match_stereo(*f.model, l, r, {}, &ms).size(), 3u);
   EXPECT_EQ(ms.unmatched_right, 1);
@@ -108,8 +94,10 @@ TEST(Locator, RejectionsAreCounted) {
   Fixture f;
   const Eigen::Isometry3d T = pose({0, 0, 1000}, 0, 0);
   ViewDetections l, r;
-  l.targets = {detect(*f.model, 0, 99, T), detect(*f.model, 0, 4, T)};
-  r.targets = {detect(*f.model, 1, 99, T), detect(*f.model, 1, 4, T)};
+  l.targets = {test::projected_detection(*f.model, 0, 99, T),
+               test::projected_detection(*f.model, 0, 4, T)};
+  r.targets = {test::projected_detection(*f.model, 1, 99, T),
+               test::projected_detection(*f.model, 1, 4, T)};
   // Vertex 2 of target 4 moved along the epipolar line in the right view:
   // it passes matching but triangulates off the model.
   r.targets[1].vertices_px[2].x() += 2.5;
@@ -155,8 +143,8 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   map = parse_world_map_json(world_map_to_json(map), "map.json");
   ViewDetections l, r;
   for (auto [id, T] : {std::pair{1, A}, {4, B}, {6, C}, {10, E}}) {
-    l.targets.push_back(detect(*f.model, 0, id, T));
-    r.targets.push_back(detect(*f.model, 1, id, T));
+    l.targets.push_back(test::projected_detection(*f.model, 0, id, T));
+    r.targets.push_back(test::projected_detection(*f.model, 1, id, T));
   }
   LocatorOptions o;
   o.world_map = map;
@@ -189,8 +177,10 @@ TEST(Locator, WorldMapPlacesRigAndTargets) {
   EXPECT_LT((T_model_cell->matrix() - W.inverse().matrix()).norm(), 1e-6);
 
   // A mapped target that moved 20 mm is dropped, the rest still place the rig.
-  l.targets[2] = detect(*f.model, 0, 6, Eigen::Translation3d(20, 0, 0) * C);
-  r.targets[2] = detect(*f.model, 1, 6, Eigen::Translation3d(20, 0, 0) * C);
+  l.targets[2] = test::projected_detection(*f.model, 0, 6,
+                                           Eigen::Translation3d(20, 0, 0) * C);
+  r.targets[2] = test::projected_detection(*f.model, 1, 6,
+                                           Eigen::Translation3d(20, 0, 0) * C);
   const FramePoses moved = Locator(f.model, f.catalog, o).locate(l, r, &st);
   EXPECT_EQ(st.world_targets_dropped, 1);
   EXPECT_EQ(st.world_targets_used, 2);

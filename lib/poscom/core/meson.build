@@ -1,5 +1,8 @@
+# Sources of this area (each file one idea); lib/meson.build makes the
+# library.
 poscom_core_sources = files(
   'catalog.cpp',
+  'facing_pose.cpp',
   'cli_args.cpp',
   'image_io.cpp',
   'json_lines.cpp',
@@ -7,7 +10,4 @@ poscom_core_sources = files(
   'reference_frame.cpp',
   'target.cpp',
 )
-poscom_core_dep = declare_dependency(
-  link_with : static_library('poscom_core', poscom_core_sources,
-    include_directories : poscom_inc, dependencies : poscom_base_deps, pic : true),
-  include_directories : poscom_inc, dependencies : poscom_base_deps)
+poscom_core_deps = []

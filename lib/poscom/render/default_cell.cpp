@@ -1,5 +1,6 @@
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
+#include "poscom/core/facing_pose.h"
 #include "poscom/render/scene.h"
 
 #include <cmath>
@@ -9,22 +10,6 @@ namespace poscom {
 namespace {
 
 double deg(double d) { return d * M_PI / 180; }
-
-/// Pose of a card at `position_mm` (world = left camera frame) that faces
-/// the rig (target +z toward -z of the world), turned in its plane by
-/// `inplane_deg` and tilted about world x and y.
-Eigen::Isometry3d card_pose(const Eigen::Vector3d &position_mm,
-                            double inplane_deg, double tilt_x_deg,
-                            double tilt_y_deg) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(deg(tilt_y_deg), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(deg(tilt_x_deg), Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(deg(inplane_deg), Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-  T.translation() = position_mm;
-  return T;
-}
 
 PinholeCamera cell_camera(double fx, double fy, double cx, double cy,
                           const Eigen::Matrix<double, 5, 1> &D) {
@@ -74,7 +59,7 @@ Scene make_default_cell() {
     t.ratio = e.ratio;
     t.geometry = e.geometry;
     const Place &p = places[i];
-    t.T_world_target = card_pose(p.p, p.inplane, p.tilt_x, p.tilt_y);
+    t.T_world_target = facing_pose(p.p, p.inplane, p.tilt_x, p.tilt_y);
     s.targets.push_back(t);
   }
   return s;

@@ -1,4 +1,5 @@
-# Sources of this area; each file is one idea.
+# Sources of this area (each file one idea) and the areas it uses;
+# lib/meson.build makes the library.
 poscom_render_sources = files(
   'background.cpp',
   'calibration_file.cpp',
@@ -12,11 +13,3 @@ poscom_render_sources = files(
   'truth_json.cpp',
 )
 poscom_render_deps = [poscom_core_dep]
-if poscom_render_sources.length() > 0
-  poscom_render_dep = declare_dependency(
-    link_with : static_library('poscom_render', poscom_render_sources,
-      include_directories : poscom_inc, dependencies : poscom_render_deps, pic : true),
-    include_directories : poscom_inc, dependencies : poscom_render_deps)
-else
-  poscom_render_dep = declare_dependency(dependencies : poscom_render_deps)
-endif

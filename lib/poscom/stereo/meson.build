@@ -1,4 +1,5 @@
-# Sources of this area; each file is one idea.
+# Sources of this area (each file one idea) and the areas it uses;
+# lib/meson.build makes the library.
 poscom_stereo_sources = files(
   'calibration_io.cpp',
   'calibration_report.cpp',
@@ -21,11 +22,3 @@ poscom_stereo_sources = files(
 )
 # render + detect: only the table 5.1 simulation uses them.
 poscom_stereo_deps = [poscom_core_dep, poscom_render_dep, poscom_detect_dep]
-if poscom_stereo_sources.length() > 0
-  poscom_stereo_dep = declare_dependency(
-    link_with : static_library('poscom_stereo', poscom_stereo_sources,
-      include_directories : poscom_inc, dependencies : poscom_stereo_deps, pic : true),
-    include_directories : poscom_inc, dependencies : poscom_stereo_deps)
-else
-  poscom_stereo_dep = declare_dependency(dependencies : poscom_stereo_deps)
-endif

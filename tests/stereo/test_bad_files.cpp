@@ -10,7 +10,7 @@
 #include "poscom/stereo/pinhole_model.h"
 #include "poscom/stereo/stereo_model.h"
 #include "poscom/stereo/world_map.h"
-#include "stereo/stereo_fixtures.h"
+#include "stereo_fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +22,7 @@ using namespace poscom;
 
 namespace {
 
-const std::string kDir = "/tmp/poscom_hardening_files";
+const std::string kDir = "/tmp/poscom_bad_files";
 
 std::string write(const std::string &name, const std::string &text) {
   mkdir(kDir.c_str(), 0755);
@@ -274,7 +274,7 @@ TEST(BadCalibration, MissingFileAndExtension) {
   expect_message(error_of([] { load_stereo_calibration(kDir + "/none.yml"); }),
                  "none.yml", "", "cannot read");
   expect_message(error_of([] { load_stereo_calibration(kDir); }),
-                 "poscom_hardening_files", "extension", "expected");
+                 "poscom_bad_files", "extension", "expected");
   mkdir((kDir + "/dir.yml").c_str(), 0755);
   expect_message(error_of([] { load_stereo_calibration(kDir + "/dir.yml"); }),
                  "dir.yml", "", "cannot read");

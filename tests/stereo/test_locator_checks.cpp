@@ -3,8 +3,9 @@
 // shifted along the epipolar line, NaN vertices, duplicated ids) must give
 // either no pose, with the reason counted in LocateStats and in
 // FramePoses::rejected, or a pose that is still right.
+#include "poscom/core/facing_pose.h"
 #include "poscom/stereo/locator.h"
-#include "stereo/stereo_fixtures.h"
+#include "stereo_fixtures.h"
 
 #include <gtest/gtest.h>
 
@@ -15,27 +16,10 @@ using namespace poscom;
 
 namespace {
 
+// Facing the rig (target z toward -z of the left camera), tilted about y.
 Eigen::Isometry3d facing(Eigen::Vector3d p, double inplane_deg,
                          double tilt_deg) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() =
-      (Eigen::AngleAxisd(tilt_deg * M_PI / 180, Eigen::Vector3d::UnitY()) *
-       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(inplane_deg * M_PI / 180, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
-  T.translation() = p;
-  return T;
-}
-
-TargetDetection detect(const StereoModel &m, int view, int id,
-                       const Eigen::Isometry3d &T) {
-  TargetDetection d;
-  d.id = id;
-  const auto v = TargetGeometry{}.vertices_mm();
-  for (int i = 0; i < 8; ++i)
-    d.vertices_px[i] = *m.project(view, T * v[i]);
-  d.center_px = *m.project(view, T.translation());
-  return d;
+  return facing_pose(p, inplane_deg, 0, tilt_deg);
 }
 
 struct Scene {
@@ -46,8 +30,8 @@ struct Scene {
   Eigen::Isometry3d T = facing({40, -30, 1000}, 25, 15);
   ViewDetections left, right;
   Scene() {
-    left.targets = {detect(*model, 0, 4, T)};
-    right.targets = {detect(*model, 1, 4, T)};
+    left.targets = {test::projected_detection(*model, 0, 4, T)};
+    right.targets = {test::projected_detection(*model, 1, 4, T)};
   }
 };
 
@@ -213,8 +197,9 @@ TEST(LocatorChecks, DuplicatedIds) {
   {
     Scene s;
     const Eigen::Isometry3d T2 = facing({-250, 60, 1300}, -40, -10);
-    s.left.targets.push_back(detect(*s.model, 0, 4, T2));
-    s.right.targets.insert(s.right.targets.begin(), detect(*s.model, 1, 4, T2));
+    s.left.targets.push_back(test::projected_detection(*s.model, 0, 4, T2));
+    s.right.targets.insert(s.right.targets.begin(),
+                           test::projected_detection(*s.model, 1, 4, T2));
     LocateStats st;
     const auto out = s.locator.locate(s.left, s.right, &st);
     ASSERT_EQ(out.targets.size(), 2u);
@@ -230,7 +215,7 @@ TEST(LocatorChecks, DuplicatedIds) {
   {
     Scene s;
     const Eigen::Isometry3d T2 = facing({-250, 60, 1300}, -40, -10);
-    s.right.targets = {detect(*s.model, 1, 4, T2)};
+    s.right.targets = {test::projected_detection(*s.model, 1, 4, T2)};
     LocateStats st;
     const auto out = s.locator.locate(s.left, s.right, &st);
     expect_no_wrong_pose(s, out, st, true);
