@@ -99,8 +99,8 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
   EXPECT_GE(instances, 2000);
   // 99.71 % on this seeded set with gcc and with clang + ASan (6 of 2100
   // missed: five strong tilts whose stripes are 8-13 px wide in the image,
-  // one card foreshortened to 25 x 42 px); 99.05 % before the guided
-  // search measured the short sides of thin stripes.
+  // one card foreshortened to 25 x 42 px); 99.05 % without the guided
+  // search of the short sides of thin stripes.
   EXPECT_GE(rate, 0.995);
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(extra, 0);

@@ -115,8 +115,8 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
     // card faces on both sides. Cheap, and it removes most seeds on photos.
     // The dark side is flat over 3 px around its probe; the bright side (the
     // card's margin or the gap, both as wide as a stripe, >= 8 px) one pixel
-    // farther out too: 27 % fewer seeds on photographs (7019 -> 5100), the
-    // same recognition.
+    // farther out too: 5100 seeds on the photographs, 27 % fewer than the
+    // 7019 of the 3 px test alone, with the same recognition.
     const float flat =
         std::max(lim.flat_floor, lim.flat_fraction * (bright - dark));
     const bool left_dark = s1 < s2;

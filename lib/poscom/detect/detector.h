@@ -1,6 +1,7 @@
-// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse search on scan lines, fine search along each edge,
-// target graph from the lines, verification against the target model and
-// identification by the brightness ratio.
+// The two-stripe target detector (thesis chapter 4.3, docs/detector.md): coarse
+// search on scan lines, fine search along each edge, target graph from the
+// lines, verification against the target model and identification by the
+// brightness ratio.
 //
 // Vertex labelling rule (the plain target is symmetric under a half turn):
 // the printed face is always the one seen, so the model -> image map is
@@ -70,7 +71,8 @@ struct DetectorOptions {
   /// gives the sub-pixel position (edge_halfwidth_px if that is smaller). It
   /// may cut the transition's faint tails (at sigma 0.7 px, +-1.2 px window
   /// rounds to +-2 px: 99.6 % of the step) and sums fewer noisy samples: vertex
-  /// RMS 0.041 -> 0.032 px at noise sigma 2 DN (before the homography step).
+  /// RMS 0.032 px at noise sigma 2 DN, 0.041 px with the full +-2 px window
+  /// (both measured without the homography step).
   double integration_halfwidth_px = 1.2;
   /// Minimum step between the side levels (linear intensity).
   double min_contrast = 0.009;

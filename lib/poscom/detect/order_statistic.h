@@ -7,7 +7,7 @@
 // on a plain cell. Counting each value's rank has no data-dependent branch
 // in its inner loop and vectorises; it is O(n^2), so arrays longer than
 // kRankCountMax still go to nth_element. Both give the same value.
-// (For the line fit's double residuals, 25-80 of them, nth_element was
+// (For the line fit's double residuals, 25-80 of them, nth_element is
 // faster: half the vector width, and fewer calls.)
 #pragma once
 

@@ -394,7 +394,7 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   // The reported vertices are the model's under the fitted homography: all
   // six lines then fix every vertex, not only the two through it (the
   // 8-vertex fit has 8 parameters for 16 coordinates). Vertex RMS on the
-  // accuracy renders 0.032 -> 0.027 px.
+  // accuracy renders 0.027 px, 0.032 px with the line intersections.
   for (int i = 0; i < 8; ++i)
     t.vertices_fit[i] = apply_homography(H, model[i]);
   t.photometric_agreement = photometric_agreement(H, g, hyp.ratio, img, o);
