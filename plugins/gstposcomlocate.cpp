@@ -28,7 +28,7 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
-#include "poscom/core/error.h"
+#include "poscom/core/reference_frame.h"
 #include "poscom/stereo/locator.h"
 
 #include <gst/video/video.h>
@@ -40,12 +40,7 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_locate_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomLocateState {
-  std::shared_ptr<const poscom::Locator> locator;
-  /// One rebuild at a time: settings are read inside it, so the last
-  /// property set from any thread is the one that ends up in use.
-  std::mutex rebuild;
-};
+struct _GstPoscomLocateState : EngineState<poscom::Locator> {};
 
 enum {
   PROP_0,
@@ -87,13 +82,7 @@ GST_ELEMENT_REGISTER_DEFINE(poscomlocate, "poscomlocate", GST_RANK_NONE,
 
 // "4" -> "target:4"; the named frames pass as they are.
 static std::string normalise_reference(const std::string &ref) {
-  if (!ref.empty() && ref.find_first_not_of("0123456789") == std::string::npos)
-    return "target:" + ref;
-  if (ref.empty() || ref == "left-camera" || ref == "world" || ref == "model" ||
-      ref.rfind("target:", 0) == 0)
-    return ref;
-  throw poscom::Error("reference: '" + ref +
-                      "': expected left-camera, world, model or a target id");
+  return poscom::to_string(poscom::parse_reference_frame(ref));
 }
 
 static std::shared_ptr<const poscom::Locator>
@@ -120,9 +109,8 @@ build_locator(GstPoscomLocate *self) {
 }
 
 static void rebuild_if_running(GstPoscomLocate *self) {
-  poscom::gstelement::rebuild_if_running(
-      GST_ELEMENT(self), self->state->rebuild, self->state->locator,
-      [self] { return build_locator(self); }, "locator");
+  self->state->rebuild_if_running(
+      GST_ELEMENT(self), [self] { return build_locator(self); }, "locator");
 }
 
 static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
@@ -225,37 +213,19 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
 
 static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_LOCATE(trans);
-  try {
-    auto loc = build_locator(self);
-    GST_OBJECT_LOCK(self);
-    self->state->locator = std::move(loc);
-    self->frames = self->located = self->rejected = self->unmatched = 0;
-    GST_OBJECT_UNLOCK(self);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ,
-                      ("Could not set up the locator: %s", e.what()),
-                      ("check the calibration / catalog / world-map / "
-                       "reference properties"));
-    return FALSE;
-  }
-  return TRUE;
+  return self->state->start(
+      GST_ELEMENT(self), [self] { return build_locator(self); },
+      [self] {
+        self->frames = self->located = self->rejected = self->unmatched = 0;
+      },
+      "locator",
+      "check the calibration / catalog / world-map / reference "
+      "properties");
 }
 
 static gboolean gst_poscom_locate_stop(GstBaseTransform *trans) {
-  auto *self = GST_POSCOM_LOCATE(trans);
-  GST_OBJECT_LOCK(self);
-  self->state->locator.reset();
-  GST_OBJECT_UNLOCK(self);
+  GST_POSCOM_LOCATE(trans)->state->stop(GST_OBJECT(trans));
   return TRUE;
-}
-
-static GstFlowReturn
-gst_poscom_locate_prepare_output_buffer(GstBaseTransform *, GstBuffer *input,
-                                        GstBuffer **outbuf) {
-  *outbuf = gst_buffer_is_writable(input)
-                ? input
-                : gst_buffer_make_writable(gst_buffer_ref(input));
-  return *outbuf ? GST_FLOW_OK : GST_FLOW_ERROR;
 }
 
 // LocateStats -> counted reasons of the meta (only non-zero counts stay).
@@ -264,13 +234,10 @@ static void add_reasons(GstPoscomPoseMeta *meta, const poscom::LocateStats &s) {
                                   guint(s.match.unmatched_left));
   gst_poscom_pose_meta_add_reason(meta, "unmatched-right",
                                   guint(s.match.unmatched_right));
-  gst_poscom_pose_meta_add_reason(meta, "unknown-id",
-                                  guint(s.rejected_unknown_id));
-  gst_poscom_pose_meta_add_reason(meta, "triangulation",
-                                  guint(s.rejected_triangulation));
-  gst_poscom_pose_meta_add_reason(meta, "rms", guint(s.rejected_rms));
-  gst_poscom_pose_meta_add_reason(meta, "reprojection",
-                                  guint(s.rejected_reprojection));
+  for (int r = 0; r < poscom::kLocateRejectionCount; ++r)
+    gst_poscom_pose_meta_add_reason(
+        meta, poscom::to_string(poscom::LocateRejection(r)),
+        guint(s.rejections[r]));
   gst_poscom_pose_meta_add_reason(meta, "world-outlier",
                                   guint(s.world_targets_dropped));
   gst_poscom_pose_meta_add_reason(meta, "reference-unavailable",
@@ -314,7 +281,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
                                                     GstBuffer *buf) {
   auto *self = GST_POSCOM_LOCATE(trans);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Locator> loc = self->state->locator;
+  std::shared_ptr<const poscom::Locator> loc = self->state->engine;
   const bool post = self->post_messages;
   GST_OBJECT_UNLOCK(self);
   GstPoscomStereoMeta *stereo = gst_buffer_get_poscom_stereo_meta(buf);
@@ -346,9 +313,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   }
   if (!stats.reference_problem.empty())
     GST_WARNING_OBJECT(self, "reference: %s", stats.reference_problem.c_str());
-  const guint64 rejected = (size_ok ? 0 : 1) + stats.rejected_unknown_id +
-                           stats.rejected_triangulation + stats.rejected_rms +
-                           stats.rejected_reprojection;
+  const guint64 rejected = (size_ok ? 0 : 1) + stats.rejected_total();
   GST_OBJECT_LOCK(self);
   self->frames++;
   self->located += poses.targets.size();
@@ -457,8 +422,8 @@ static void install_properties(GObjectClass *oc) {
   g_object_class_install_property(
       oc, PROP_REJECTED,
       g_param_spec_uint64("rejected", "Rejected",
-                          "Paired targets rejected (id, triangulation, "
-                          "RMS, reprojection)",
+                          "Targets rejected, every reason together (as "
+                          "the counted reasons of the pose meta)",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
       oc, PROP_UNMATCHED,
@@ -506,7 +471,7 @@ static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
       "POSCOM developers");
   tc->start = gst_poscom_locate_start;
   tc->stop = gst_poscom_locate_stop;
-  tc->prepare_output_buffer = gst_poscom_locate_prepare_output_buffer;
+  tc->prepare_output_buffer = passthrough_output_buffer;
   tc->transform_ip = gst_poscom_locate_transform_ip;
   tc->query = gst_poscom_locate_query;
 }

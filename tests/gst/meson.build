@@ -52,25 +52,21 @@ foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines',
              'test_stream_faults', 'test_hardening', 'test_plugin_isolation',
              'test_live']
-  if fs.exists(t + '.cpp')
-    test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
-                       include_directories : [test_common_inc, gstposcom_inc]),
-      env : gst_test_env, suite : 'gst', timeout : 300,
-      depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
-  endif
+  test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
+                     include_directories : [test_common_inc, gstposcom_inc]),
+    env : gst_test_env, suite : 'gst', timeout : 300,
+    depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 endforeach
 
-if fs.exists('bench_pipeline.cpp')
-  benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
-      dependencies : gst_test_deps,
-      include_directories : [test_common_inc, gstposcom_inc]),
-    env : gst_test_env, suite : 'gst', timeout : 600,
-    depends : [gstposcom_plugin, gst_test_plugins])
-endif
+benchmark('bench_pipeline', executable('bench_pipeline', 'bench_pipeline.cpp',
+    dependencies : gst_test_deps,
+    include_directories : [test_common_inc, gstposcom_inc]),
+  env : gst_test_env, suite : 'gst', timeout : 600,
+  depends : [gstposcom_plugin, gst_test_plugins])
 
 # poscompublish and poscom-serve against a real broker (mosquitto) and an
 # RTSP client; built with the element (libmosquitto found).
-if is_variable('mosquitto_dep') and mosquitto_dep.found() and fs.exists('test_publish.cpp')
+if is_variable('mosquitto_dep') and mosquitto_dep.found()
   publish_depends = [gstposcom_plugin, gst_test_plugins]
   if is_variable('poscom_serve_exe')
     publish_depends += poscom_serve_exe
@@ -80,13 +76,11 @@ if is_variable('mosquitto_dep') and mosquitto_dep.found() and fs.exists('test_pu
                        include_directories : [test_common_inc, gstposcom_inc]),
     env : gst_test_env, suite : 'gst', timeout : 300,
     depends : publish_depends, is_parallel : false)
-  if fs.exists('bench_publish.cpp')
-    benchmark('bench_publish', executable('bench_publish', 'bench_publish.cpp',
-        dependencies : gst_test_deps + [mosquitto_dep],
-        include_directories : [test_common_inc, gstposcom_inc]),
-      env : gst_test_env, suite : 'gst', timeout : 600,
-      depends : [gstposcom_plugin, gst_test_plugins])
-  endif
+  benchmark('bench_publish', executable('bench_publish', 'bench_publish.cpp',
+      dependencies : gst_test_deps + [mosquitto_dep],
+      include_directories : [test_common_inc, gstposcom_inc]),
+    env : gst_test_env, suite : 'gst', timeout : 600,
+    depends : [gstposcom_plugin, gst_test_plugins])
 endif
 
 # The public headers are C: compile one test as C99.
@@ -99,14 +93,11 @@ endif
 
 # Soak: 10^5 stereo frames by hand (`soak --frames 100000`); a short run as a
 # test that fails when resident memory grows.
-if fs.exists('soak.cpp')
-  soak_exe = executable('soak', 'soak.cpp',
-      dependencies : gst_test_deps + [gstapp_dep],
-      include_directories : [test_common_inc, gstposcom_inc])
-  test('soak_short', soak_exe,
-    args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
-    env : gst_test_env, suite : 'gst', timeout : 300,
-    depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
-endif
-
+soak_exe = executable('soak', 'soak.cpp',
+    dependencies : gst_test_deps + [gstapp_dep],
+    include_directories : [test_common_inc, gstposcom_inc])
+test('soak_short', soak_exe,
+  args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
+  env : gst_test_env, suite : 'gst', timeout : 300,
+  depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 

@@ -1,4 +1,5 @@
-# Workcell calibration: hand-eye and robot-world solves on stations of robot
+# Sources of this area (each file one idea); lib/meson.build makes the
+# library. Workcell calibration: hand-eye and robot-world solves on stations of robot
 # flange poses and rig target poses, and a simulated robot cell.
 poscom_cell_sources = files(
   'closed_form.cpp',
@@ -15,7 +16,3 @@ poscom_cell_sources = files(
   'station_files.cpp',
 )
 poscom_cell_deps = [poscom_core_dep]
-poscom_cell_dep = declare_dependency(
-  link_with : static_library('poscom_cell', poscom_cell_sources,
-    include_directories : poscom_inc, dependencies : poscom_cell_deps, pic : true),
-  include_directories : poscom_inc, dependencies : poscom_cell_deps)

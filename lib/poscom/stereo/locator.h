@@ -1,12 +1,13 @@
 // Detections of both views -> 6-DoF poses (thesis 5.3, docs/detector.md
-// "Triangulation", docs/calibration-files.md "World map"): pair targets and vertices between
-// the views, triangulate, fit the target model, place everything in the
-// requested reference frame.
+// "Triangulation", docs/calibration-files.md "World map"): pair targets and
+// vertices between the views, triangulate, fit the target model, place
+// everything in the requested reference frame.
 #pragma once
 
 #include "poscom/core/catalog.h"
 #include "poscom/core/detection.h"
 #include "poscom/core/pose.h"
+#include "poscom/core/reference_frame.h"
 #include "poscom/stereo/stereo_model.h"
 #include "poscom/stereo/world_map.h"
 
@@ -97,9 +98,10 @@ struct LocatorOptions {
   /// limits above let one vertex moved ~5 px along its epipolar line
   /// through with the pose 1.4 mm and 2.7 deg off; the worst vertex does not.
   double max_vertex_reprojection_px = 2.0;
-  /// Frame of the output: "" = automatic ("world" when the world map placed
-  /// the rig or the calibration has world_from_left, else the model's
-  /// frame), "left-camera", "world", "model" or "target:<id>".
+  /// Frame of the output (core/reference_frame.h): "" = automatic ("world"
+  /// when the world map placed the rig or the calibration has
+  /// world_from_left, else the model's frame), "left-camera", "world",
+  /// "model", "target:<id>" or "<id>".
   std::string reference;
   /// Fixed targets of the cell; when at least one is visible the rig is
   /// placed in the cell frame by a rigid fit to all their vertices.
@@ -109,24 +111,29 @@ struct LocatorOptions {
   double world_outlier_mm = 5.0;
 };
 
+/// Why a paired target (or a detection before pairing) got no pose.
+enum class LocateRejection {
+  kUnknownId,             ///< the id is not in the catalog
+  kTriangulation,         ///< a vertex or the model fit did not triangulate
+  kTriangulationResidual, ///< a vertex pair beyond max_triangulation_px
+  kRms,                   ///< model fit beyond max_rms_mm
+  kReprojection,          ///< model reprojection beyond max_reprojection_px
+  kVertexReprojection,    ///< one vertex beyond max_vertex_reprojection_px
+  kInvalidDetection,      ///< a non-finite vertex or centre, before pairing
+  kNonFinite,             ///< the pose came out non-finite (never published)
+};
+constexpr int kLocateRejectionCount = 8;
+/// The reason's name in FramePoses::rejected and the element's reasons
+/// ("unknown-id", "triangulation-residual", ...).
+const char *to_string(LocateRejection r);
+
 struct LocateStats {
   MatchStats match;
   int located = 0;
-  int rejected_unknown_id = 0;
-  int rejected_triangulation = 0;
-  int rejected_rms = 0;
-  int rejected_reprojection = 0;
-  /// A vertex pair triangulated with a residual above max_triangulation_px.
-  int rejected_triangulation_residual = 0;
-  /// One vertex of the fit reprojected beyond max_vertex_reprojection_px.
-  int rejected_vertex_reprojection = 0;
-  /// Detections dropped before pairing: a non-finite vertex or centre.
-  int rejected_invalid_detection = 0;
+  std::array<int, kLocateRejectionCount> rejections{};
   /// Ids seen more than once in one view (paired by the epipolar
   /// constraint; informational, not a rejection by itself).
   int duplicate_ids = 0;
-  /// A located pose that came out non-finite (never published).
-  int rejected_non_finite = 0;
   /// Mapped targets used / dropped as outliers for the rig pose.
   int world_targets_used = 0;
   int world_targets_dropped = 0;
@@ -137,10 +144,18 @@ struct LocateStats {
   bool world_half_turn_ambiguous = false;
   /// Why the requested reference could not be used (empty when it was).
   std::string reference_problem;
+
+  int rejected(LocateRejection r) const {
+    return rejections[static_cast<int>(r)];
+  }
+  void reject(LocateRejection r) { ++rejections[static_cast<int>(r)]; }
+  /// Every rejection of the frame, all reasons together.
+  int rejected_total() const;
 };
 
 class Locator {
 public:
+  /// Throws poscom::Error for a reference that names no frame.
   Locator(std::shared_ptr<const StereoModel> model, Catalog catalog,
           LocatorOptions opts = {});
 
@@ -157,6 +172,7 @@ private:
   std::shared_ptr<const StereoModel> model_;
   Catalog catalog_;
   LocatorOptions opts_;
+  ReferenceFrame reference_;
 };
 
 } // namespace poscom
