@@ -470,15 +470,20 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
   std::shared_ptr<const poscom::Detector> det = self->state->engine;
   const std::string calib = self->calibration ? self->calibration : "";
   GST_OBJECT_UNLOCK(self);
-  if (!det || !det->options().camera)
+  if (!det)
     return TRUE;
-  const poscom::PinholeCamera &cam = *det->options().camera;
-  if (cam.width == in_info->width && cam.height == in_info->height)
+  const poscom::DetectorOptions &o = det->options();
+  int width = 0, height = 0; // calibrated size; 0: no calibration
+  if (o.camera)
+    width = o.camera->width, height = o.camera->height;
+  else if (o.lens)
+    width = o.lens->image_width(), height = o.lens->image_height();
+  if (width == 0 || (width == in_info->width && height == in_info->height))
     return TRUE;
   GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
                     ("%s: image_width/image_height: calibrated for %dx%d, "
                      "the stream is %dx%d",
-                     calib.c_str(), cam.width, cam.height, in_info->width,
+                     calib.c_str(), width, height, in_info->width,
                      in_info->height),
                     (nullptr));
   return FALSE;

@@ -9,6 +9,11 @@
  * for targets that got no pose) and posts a `poscom-pose` element message
  * per frame. The picture is passed through.
  *
+ * #GstPoscomLocate:continuity (on by default) keeps the half-turn labelling
+ * of each target followed from frame to frame, so a turning target's pose
+ * changes smoothly; a flush seek, a new stream, new caps or a discontinuity
+ * starts again from the rule.
+ *
  * #GstPoscomLocate:reference picks the frame of the results: `left-camera`,
  * `world` (needs a world map or `world_from_left` in the calibration), a
  * target id (`4` or `target:4`), or empty for automatic.
@@ -30,6 +35,7 @@
 #include "gstposcomcommon.h"
 #include "poscom/core/reference_frame.h"
 #include "poscom/stereo/locator.h"
+#include "poscom/stereo/pose_continuity.h"
 
 #include <gst/video/video.h>
 #include <memory>
@@ -40,7 +46,19 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_locate_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomLocateState : EngineState<poscom::Locator> {};
+struct _GstPoscomLocateState : EngineState<poscom::Locator> {
+  /// Labelling continuity over the stream (made at start, reset on a
+  /// flush, a new stream, new caps or a discontinuity); the streaming
+  /// thread and event handling share it under `continuity_lock`.
+  std::unique_ptr<poscom::PoseContinuity> continuity;
+  std::mutex continuity_lock;
+
+  void reset_continuity() {
+    std::lock_guard<std::mutex> lock(continuity_lock);
+    if (continuity)
+      continuity->reset();
+  }
+};
 
 enum {
   PROP_0,
@@ -57,12 +75,14 @@ enum {
   PROP_UNMATCHED,
   PROP_LAST_RMS_MM,
   PROP_PROCESSING_LATENCY,
+  PROP_CONTINUITY,
 };
 
 #define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
 #define DEFAULT_MAX_REPROJECTION_PX                                            \
   (poscom::LocatorOptions{}.max_reprojection_px)
 #define DEFAULT_POST_MESSAGES TRUE
+#define DEFAULT_CONTINUITY TRUE
 /* Pose of 7 targets takes well under a millisecond; 10 ms covers a loaded
  * machine's scheduling delay. */
 #define DEFAULT_PROCESSING_LATENCY (10 * GST_MSECOND)
@@ -146,6 +166,11 @@ static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
     self->post_messages = g_value_get_boolean(value);
     GST_OBJECT_UNLOCK(self);
     return;
+  case PROP_CONTINUITY:
+    GST_OBJECT_LOCK(self);
+    self->continuity = g_value_get_boolean(value);
+    GST_OBJECT_UNLOCK(self);
+    break;
   case PROP_PROCESSING_LATENCY:
     GST_OBJECT_LOCK(self);
     self->processing_latency = g_value_get_uint64(value);
@@ -189,6 +214,9 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
   case PROP_PROCESSING_LATENCY:
     g_value_set_uint64(value, self->processing_latency);
     break;
+  case PROP_CONTINUITY:
+    g_value_set_boolean(value, self->continuity);
+    break;
   case PROP_FRAMES:
     g_value_set_uint64(value, self->frames);
     break;
@@ -213,14 +241,49 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
 
 static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_LOCATE(trans);
-  return self->state->start(
-      GST_ELEMENT(self), [self] { return build_locator(self); },
-      [self] {
-        self->frames = self->located = self->rejected = self->unmatched = 0;
-      },
-      "locator",
-      "check the calibration / catalog / world-map / reference "
-      "properties");
+  if (!self->state->start(
+          GST_ELEMENT(self), [self] { return build_locator(self); },
+          [self] {
+            self->frames = self->located = self->rejected = self->unmatched = 0;
+          },
+          "locator",
+          "check the calibration / catalog / world-map / reference "
+          "properties"))
+    return FALSE;
+  auto loc = self->state->current(GST_OBJECT(self));
+  std::lock_guard<std::mutex> lock(self->state->continuity_lock);
+  self->state->continuity =
+      std::make_unique<poscom::PoseContinuity>(loc->catalog());
+  return TRUE;
+}
+
+// A flush seek, a new stream or new caps: the targets seen before are not
+// followed across it, the rule labels them afresh.
+static gboolean gst_poscom_locate_sink_event(GstBaseTransform *trans,
+                                             GstEvent *event) {
+  switch (GST_EVENT_TYPE(event)) {
+  case GST_EVENT_FLUSH_STOP:
+  case GST_EVENT_STREAM_START:
+  case GST_EVENT_CAPS:
+    GST_POSCOM_LOCATE(trans)->state->reset_continuity();
+    break;
+  default:
+    break;
+  }
+  return GST_BASE_TRANSFORM_CLASS(gst_poscom_locate_parent_class)
+      ->sink_event(trans, event);
+}
+
+// Keeps each followed target's half-turn labelling (PoseContinuity).
+static void continue_labelling(GstPoscomLocate *self, GstBuffer *buf,
+                               poscom::FramePoses &poses) {
+  GstPoscomLocateState &st = *self->state;
+  std::lock_guard<std::mutex> lock(st.continuity_lock);
+  if (!st.continuity)
+    return;
+  if (GST_BUFFER_FLAG_IS_SET(buf, GST_BUFFER_FLAG_DISCONT))
+    st.continuity->reset();
+  st.continuity->apply(poses);
 }
 
 static gboolean gst_poscom_locate_stop(GstBaseTransform *trans) {
@@ -283,6 +346,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   GST_OBJECT_LOCK(self);
   std::shared_ptr<const poscom::Locator> loc = self->state->engine;
   const bool post = self->post_messages;
+  const bool continuity = self->continuity;
   GST_OBJECT_UNLOCK(self);
   GstPoscomStereoMeta *stereo = gst_buffer_get_poscom_stereo_meta(buf);
   poscom::FramePoses poses;
@@ -301,6 +365,8 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
       return GST_FLOW_ERROR;
     }
   }
+  if (continuity)
+    continue_labelling(self, buf, poses);
   GstPoscomPoseMeta *meta = attach_poses(buf, frame, poses, stats);
   if (!stereo)
     gst_poscom_pose_meta_add_reason(meta, "no-stereo-meta", 1);
@@ -338,6 +404,7 @@ static void gst_poscom_locate_init(GstPoscomLocate *self) {
   self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
   self->post_messages = DEFAULT_POST_MESSAGES;
   self->processing_latency = DEFAULT_PROCESSING_LATENCY;
+  self->continuity = DEFAULT_CONTINUITY;
   self->frames = self->located = self->rejected = self->unmatched = 0;
   self->last_rms_mm = 0.0;
   self->state = new GstPoscomLocateState();
@@ -411,6 +478,15 @@ static void install_properties(GObjectClass *oc) {
                           GParamFlags(G_PARAM_READWRITE |
                                       G_PARAM_STATIC_STRINGS |
                                       GST_PARAM_MUTABLE_PLAYING)));
+  g_object_class_install_property(
+      oc, PROP_CONTINUITY,
+      g_param_spec_boolean(
+          "continuity", "Continuity",
+          "Keep the half-turn labelling of a target followed from frame to "
+          "frame (symmetry \"continued:<rule>\"); off: the rule alone, "
+          "which turns the published pose by 180 deg when the target's x "
+          "axis crosses the rule's boundary",
+          DEFAULT_CONTINUITY, rw));
   g_object_class_install_property(oc, PROP_FRAMES,
                                   g_param_spec_uint64("frames", "Frames",
                                                       "Stereo frames processed",
@@ -471,6 +547,7 @@ static void gst_poscom_locate_class_init(GstPoscomLocateClass *klass) {
       "POSCOM developers");
   tc->start = gst_poscom_locate_start;
   tc->stop = gst_poscom_locate_stop;
+  tc->sink_event = gst_poscom_locate_sink_event;
   tc->prepare_output_buffer = passthrough_output_buffer;
   tc->transform_ip = gst_poscom_locate_transform_ip;
   tc->query = gst_poscom_locate_query;

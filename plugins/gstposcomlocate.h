@@ -24,6 +24,7 @@ struct _GstPoscomLocate {
   gdouble max_reprojection_px;
   gboolean post_messages;
   guint64 processing_latency; /* ns */
+  gboolean continuity;
 
   /* statistics, under the object lock */
   guint64 frames;

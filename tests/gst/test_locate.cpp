@@ -2,9 +2,12 @@
 // against the rendered truth, messages, reference, reasons, bad files.
 #include "locate_fixture.h"
 
+#include "poscom/core/facing_pose.h"
 #include "poscom/stereo/locator.h"
+#include "stereo/stereo_fixtures.h"
 
 #include <cmath>
+#include <optional>
 
 using namespace poscom::test;
 
@@ -188,5 +191,69 @@ TEST(Locate, BadFilesFailTheStateChange) {
     gst_object_unref(bus);
     gst_element_set_state(p, GST_STATE_NULL);
     gst_object_unref(p);
+  }
+}
+
+// A target turning 10 deg per frame in its plane (and tilting) over a full
+// turn: with `continuity` (the default) each published rotation differs
+// from the previous one by the true motion and says "continued:<rule>";
+// without it the rule turns the pose by 180 deg twice a turn.
+TEST(Locate, ContinuityFollowsATurningTarget) {
+  const auto model = poscom::load_stereo_calibration(default_calibration());
+  auto truth = [](int k) {
+    return poscom::facing_pose({60, -20, 1000}, 10.0 * k,
+                               15 * std::sin(k * M_PI / 18), 0);
+  };
+  for (const bool continuity : {true, false}) {
+    GstElement *e = nullptr;
+    GstHarness *h = locate_harness(&e);
+    g_object_set(e, "continuity", continuity, nullptr);
+    int jumps = 0, continued = 0, poses = 0;
+    double worst_deg = 0;
+    std::optional<Eigen::Matrix3d> prev;
+    for (int k = 0; k < 37; ++k) {
+      poscom::ViewDetections l, r;
+      l.targets = {poscom::test::projected_detection(*model, 0, 4, truth(k))};
+      r.targets = {poscom::test::projected_detection(*model, 1, 4, truth(k),
+                                                     k % 2 == 1)};
+      ASSERT_EQ(gst_harness_push(
+                    h, stereo_buffer(l, r, k * GST_MSECOND * 33, guint64(k))),
+                GST_FLOW_OK);
+      GstBuffer *out = gst_harness_pull(h);
+      auto *m = gst_buffer_get_poscom_pose_meta(out);
+      ASSERT_NE(m, nullptr);
+      ASSERT_EQ(m->n_poses, 1u);
+      const GstPoscomPose &p = m->poses[0];
+      ++poses;
+      continued += std::string(p.symmetry).rfind("continued:", 0) == 0;
+      Eigen::Matrix3d R;
+      for (int i = 0; i < 9; ++i)
+        R(i / 3, i % 3) = p.rotation[i];
+      if (prev) {
+        const double change =
+            Eigen::AngleAxisd(prev->transpose() * R).angle() * 180 / M_PI;
+        const double want =
+            Eigen::AngleAxisd(truth(k - 1).linear().transpose() *
+                              truth(k).linear())
+                .angle() *
+            180 / M_PI;
+        worst_deg = std::max(worst_deg, std::abs(change - want));
+        jumps += std::abs(change - want) > 0.1;
+      }
+      prev = R;
+      gst_buffer_unref(out);
+    }
+    std::printf("[ figures  ] continuity %s: %d poses, %d continued, %d "
+                "jumps, worst %.4f deg\n",
+                continuity ? "on" : "off", poses, continued, jumps, worst_deg);
+    if (continuity) {
+      EXPECT_EQ(jumps, 0);
+      EXPECT_LT(worst_deg, 0.1);
+      EXPECT_EQ(continued, poses - 1);
+    } else {
+      EXPECT_GE(jumps, 2);
+      EXPECT_EQ(continued, 0);
+    }
+    gst_harness_teardown(h);
   }
 }

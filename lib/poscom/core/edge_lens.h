@@ -19,6 +19,9 @@ public:
   /// Fit pixel -> raw pixel; nullopt where the inverse does not converge.
   virtual std::optional<Eigen::Vector2d>
   fit_to_raw(const Eigen::Vector2d &fit_px) const = 0;
+  /// The image size the correction was calibrated for (px).
+  virtual int image_width() const = 0;
+  virtual int image_height() const = 0;
 };
 
 } // namespace poscom

@@ -164,6 +164,7 @@ public:
                     LocateStats *stats = nullptr) const;
 
   const StereoModel &model() const { return *model_; }
+  const Catalog &catalog() const { return catalog_; }
   const LocatorOptions &options() const { return opts_; }
 
 private:

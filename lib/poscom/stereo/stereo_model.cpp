@@ -182,6 +182,8 @@ public:
   fit_to_raw(const Eigen::Vector2d &fit_px) const override {
     return m_->distort(view_, fit_px);
   }
+  int image_width() const override { return m_->image_width(); }
+  int image_height() const override { return m_->image_height(); }
 
 private:
   std::shared_ptr<const StereoModel> m_;
