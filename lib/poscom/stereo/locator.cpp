@@ -1,4 +1,5 @@
 #include "poscom/stereo/locator.h"
+#include "poscom/stereo/pose_continuity.h"
 
 #include "poscom/stereo/pose_fit.h"
 #include "poscom/stereo/rig_placement.h"
@@ -148,16 +149,6 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
   return std::nullopt;
 }
 
-// T * Rz(180 deg) with the vertices relabelled to match.
-void half_turn(TargetPose &p) {
-  Eigen::Isometry3d Rz = Eigen::Isometry3d::Identity();
-  Rz.linear() = Eigen::Vector3d(-1, -1, 1).asDiagonal();
-  p.T_ref_target = p.T_ref_target * Rz;
-  const auto old = p.vertices_mm;
-  for (int i = 0; i < TargetGeometry::kVertexCount; ++i)
-    p.vertices_mm[i] = old[TargetGeometry::kHalfTurn[i]];
-}
-
 void apply_symmetry(TargetPose &p, SymmetryConvention c,
                     const TargetGeometry &g) {
   if (c == SymmetryConvention::kReferenceX) {
@@ -165,7 +156,7 @@ void apply_symmetry(TargetPose &p, SymmetryConvention c,
     const double lim = std::sin(M_PI / 180.0);
     const bool flip = std::abs(x.x()) > lim ? x.x() < 0 : x.y() < 0;
     if (flip)
-      half_turn(p);
+      half_turn_pose(p, g);
     p.symmetry = "x-toward-reference-+x";
   } else {
     p.symmetry = "left-view-labels";
