@@ -32,7 +32,6 @@ subdir('train')
 subdir('tools')
 subdir('cell')
 subdir('fuzz')
-subdir('hardening')
 if gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
 endif
