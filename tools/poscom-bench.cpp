@@ -5,6 +5,7 @@
 // size on the same backgrounds.
 #include "cli_args.h"
 #include "poscom/core/catalog.h"
+#include "poscom/core/facing_pose.h"
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
 #include "progress.h"
@@ -72,13 +73,11 @@ const char *const kBackgrounds[] = {"building.jpg", "home.jpg", "stuff.jpg",
 
 Eigen::Isometry3d card_pose(const Eigen::Vector3d &p, double inplane_rad,
                             double tilt_rad, double axis_rad) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // Facing the cameras, then tilted about an axis in the image plane.
+  Eigen::Isometry3d T = facing_pose(p, inplane_rad * 180 / M_PI);
   const Eigen::Vector3d axis(std::cos(axis_rad), std::sin(axis_rad), 0);
-  T.linear() = (Eigen::AngleAxisd(tilt_rad, axis) *
-                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(inplane_rad, Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-  T.translation() = p;
+  T.linear() =
+      Eigen::AngleAxisd(tilt_rad, axis).toRotationMatrix() * T.linear();
   return T;
 }
 

@@ -3,6 +3,7 @@
 // and the Locator. With the fixed rule ("x-toward-reference-+x") the
 // published rotation jumps by 180 deg twice a turn; with PoseContinuity it
 // follows the truth frame by frame.
+#include "poscom/core/facing_pose.h"
 #include "poscom/detect/detector.h"
 #include "poscom/render/scene.h"
 #include "poscom/stereo/locator.h"
@@ -31,14 +32,12 @@ double angle_deg(const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
 // that itself turns, 800 mm in front of the left camera (world frame).
 Eigen::Isometry3d true_pose(int k) {
   const double s = 2 * M_PI * k / kFrames;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T =
+      facing_pose(Eigen::Vector3d(120 + 20 * std::sin(s), -10, 800), 3.0 * k);
+  const Eigen::Vector3d axis(std::cos(s / 2), std::sin(s / 2), 0);
   T.linear() =
-      (Eigen::AngleAxisd(deg(20 * std::sin(s)),
-                         Eigen::Vector3d(std::cos(s / 2), std::sin(s / 2), 0)) *
-       Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-       Eigen::AngleAxisd(deg(3.0 * k), Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(120 + 20 * std::sin(s), -10, 800);
+      Eigen::AngleAxisd(deg(20 * std::sin(s)), axis).toRotationMatrix() *
+      T.linear();
   return T;
 }
 

@@ -1,4 +1,5 @@
 #include "table51.h"
+#include "poscom/core/facing_pose.h"
 
 #include "poscom/core/error.h"
 #include "poscom/detect/detector.h"
@@ -43,20 +44,6 @@ Scene thesis_scene(const Table51Options &o) {
                thesis_camera(o, o.baseline_mm / 2, -4.0)};
   s.conditions.read_noise_dn = o.read_noise_dn;
   return s;
-}
-
-// A card facing the cameras (target +z toward world -z) at `p`.
-Eigen::Isometry3d facing_pose(const Eigen::Vector3d &p, double inplane_deg,
-                              double tilt_x_deg, double tilt_y_deg) {
-  const double d = M_PI / 180;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(tilt_y_deg * d, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(tilt_x_deg * d, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                Eigen::AngleAxisd(inplane_deg * d, Eigen::Vector3d::UnitZ()))
-                   .toRotationMatrix();
-  T.translation() = p;
-  return T;
 }
 
 void place_target(Scene &s, const Eigen::Isometry3d &T) {
