@@ -30,7 +30,19 @@ using namespace poscom::test;
 namespace {
 
 constexpr int kFps = 60;
-constexpr GstClockTime kPeriod = GST_SECOND / kFps;
+#ifdef POSCOM_TEST_ASAN
+// Instrumented detection (ASan + UBSan) runs 5-10x slower than a release
+// build: two views no longer keep up with 60 fps on 2 cores, and every
+// frame would be late (250 of 360 in one run). The same frame counts
+// arrive 6x slower (10 fps) and the detectors get a 1 s budget; the
+// release build runs at 60 fps with the default latency.
+constexpr int kSlowdown = 6;
+const char *const kDetectLatency = " processing-latency=1000000000";
+#else
+constexpr int kSlowdown = 1;
+const char *const kDetectLatency = "";
+#endif
+constexpr GstClockTime kPeriod = GST_SECOND / kFps * kSlowdown;
 
 /// The default cell seen by half-size cameras (640x512): the targets are
 /// found, detection is fast enough for two views at 60 fps on a shared CPU.
@@ -184,7 +196,8 @@ LiveResult run_live(const LiveRun &run) {
   gst_setup();
   const SmallCell &cell = small_cell();
   const std::string caps =
-      gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8", "60/1");
+      gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8",
+                (std::to_string(kFps / kSlowdown) + "/1").c_str());
   auto src = [&](const char *name, const std::string &chain) {
     return std::string("appsrc name=") + name +
            " is-live=true format=time min-latency=0 max-bytes=0 caps=\"" +
@@ -192,9 +205,11 @@ LiveResult run_live(const LiveRun &run) {
   };
   const std::string calib = "calibration=" + cell.calibration;
   const std::string desc =
-      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib) +
+      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib +
+                   kDetectLatency) +
       "! queue ! s.sink_0 " +
-      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib) +
+      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib +
+                   kDetectLatency) +
       "! queue ! s.sink_1 poscomstereo name=s " + run.stereo_props +
       " ! queue ! poscomlocate name=loc " + calib +
       " ! poscomjson ! queue ! fakesink name=out sync=true qos=true "

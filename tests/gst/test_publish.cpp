@@ -176,6 +176,12 @@ TEST_F(Publish, EveryFrameArrivesAtQos1AndTargetsAreRetained) {
 // keeps its pace, lines beyond max-queue are dropped and counted, the
 // element reconnects and the subscriber gets the frames after the restart.
 TEST_F(Publish, BrokerCrashNeverStallsTheVideo) {
+#ifdef POSCOM_TEST_ASAN
+  // Real time: the instrumented chain runs at ~5 frames/s (140 frames took
+  // 28.7 s), below this test's 20 fps, so the frame-rate figure would
+  // measure the sanitizer. The release stage runs it.
+  GTEST_SKIP() << "real-time test, run by the release build";
+#endif
   const std::string dir = temp_dir("publish-broker-crash");
   Broker broker(dir, free_port());
   Subscriber sub(broker.port(), "poscom/testrig/poses");
