@@ -30,19 +30,19 @@ using namespace poscom::test;
 namespace {
 
 constexpr int kFps = 60;
+// The real-time tests below need two views detected at 60 fps. Under
+// AddressSanitizer + UBSan the detector is too slow for that on 2 cores
+// (250 of 360 frames late at 60 fps, 321 of 360 at 10 fps with a 1 s
+// budget), so the figures would measure the sanitizer: those tests run in
+// the release build; the format, ROI, recording and reference-timestamp
+// tests run in both.
 #ifdef POSCOM_TEST_ASAN
-// Instrumented detection (ASan + UBSan) runs 5-10x slower than a release
-// build: two views no longer keep up with 60 fps on 2 cores, and every
-// frame would be late (250 of 360 in one run). The same frame counts
-// arrive 6x slower (10 fps) and the detectors get a 1 s budget; the
-// release build runs at 60 fps with the default latency.
-constexpr int kSlowdown = 6;
-const char *const kDetectLatency = " processing-latency=1000000000";
+#define POSCOM_REAL_TIME_TEST()                                                \
+  GTEST_SKIP() << "real-time test, run by the release build"
 #else
-constexpr int kSlowdown = 1;
-const char *const kDetectLatency = "";
+#define POSCOM_REAL_TIME_TEST() (void)0
 #endif
-constexpr GstClockTime kPeriod = GST_SECOND / kFps * kSlowdown;
+constexpr GstClockTime kPeriod = GST_SECOND / kFps;
 
 /// The default cell seen by half-size cameras (640x512): the targets are
 /// found, detection is fast enough for two views at 60 fps on a shared CPU.
@@ -196,8 +196,7 @@ LiveResult run_live(const LiveRun &run) {
   gst_setup();
   const SmallCell &cell = small_cell();
   const std::string caps =
-      gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8",
-                (std::to_string(kFps / kSlowdown) + "/1").c_str());
+      gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8", "60/1");
   auto src = [&](const char *name, const std::string &chain) {
     return std::string("appsrc name=") + name +
            " is-live=true format=time min-latency=0 max-bytes=0 caps=\"" +
@@ -205,11 +204,9 @@ LiveResult run_live(const LiveRun &run) {
   };
   const std::string calib = "calibration=" + cell.calibration;
   const std::string desc =
-      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib +
-                   kDetectLatency) +
+      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib) +
       "! queue ! s.sink_0 " +
-      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib +
-                   kDetectLatency) +
+      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib) +
       "! queue ! s.sink_1 poscomstereo name=s " + run.stereo_props +
       " ! queue ! poscomlocate name=loc " + calib +
       " ! poscomjson ! queue ! fakesink name=out sync=true qos=true "
@@ -376,6 +373,7 @@ void expect_shown_and_balanced(const LiveResult &r) {
 
 // No fault: every frame pairs, no latency set by hand.
 TEST(Live, EveryPairPairs) {
+  POSCOM_REAL_TIME_TEST();
   LiveRun run;
   run.frames = 180;
   const LiveResult r = run_live(run);
@@ -391,6 +389,7 @@ TEST(Live, EveryPairPairs) {
 
 // Lost frames announced by GAP events, on one view and on both.
 TEST(Live, GapEventsAreMissingFrames) {
+  POSCOM_REAL_TIME_TEST();
   for (bool both : {false, true}) {
     LiveRun run;
     run.frames = 120;
@@ -415,6 +414,7 @@ TEST(Live, GapEventsAreMissingFrames) {
 // identity drop-probability=0.2 (what a flaky USB link does), on one view
 // and on both: no error, pairs = frames present in both views, exactly.
 TEST(Live, RandomDropsOnOneAndBothViews) {
+  POSCOM_REAL_TIME_TEST();
   for (bool both : {false, true}) {
     LiveRun run;
     run.frames = 180;
@@ -436,6 +436,7 @@ TEST(Live, RandomDropsOnOneAndBothViews) {
 // +-5 ms capture jitter on the right view: within the default tolerance,
 // every frame pairs.
 TEST(Live, TimestampJitter) {
+  POSCOM_REAL_TIME_TEST();
   LiveRun run;
   run.frames = 180;
   run.camera[1].jitter = [](int i) {
@@ -460,6 +461,7 @@ TEST(Live, TimestampJitter) {
 // resumes: one warning, the left frames of the stall dropped as late,
 // pairing resumes by itself.
 TEST(Live, OneCameraStallsAndResumes) {
+  POSCOM_REAL_TIME_TEST();
   LiveRun run;
   run.frames = 300;
   run.camera[1].lost = [](int i) { return i >= 60 && i < 180; };
@@ -483,6 +485,7 @@ TEST(Live, OneCameraStallsAndResumes) {
 // The right camera ends half-way: by default the stream stops; with
 // on-view-end=continue the left view goes on alone with a warning.
 TEST(Live, OneCameraEnds) {
+  POSCOM_REAL_TIME_TEST();
   {
     LiveRun run;
     run.frames = 120;
