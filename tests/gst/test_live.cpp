@@ -33,9 +33,9 @@ constexpr int kFps = 60;
 // The real-time tests below need two views detected at 60 fps. Under
 // AddressSanitizer + UBSan the detector is too slow for that on 2 cores
 // (250 of 360 frames late at 60 fps, 321 of 360 at 10 fps with a 1 s
-// budget), so the figures would measure the sanitizer: those tests run in
-// the release build; the format, ROI, recording and reference-timestamp
-// tests run in both.
+// budget), so the figures would measure the sanitizer: those tests, and the
+// recording killed after 3 s of wall clock, run in the release build; the
+// format, ROI, live.sh and reference-timestamp tests run in both.
 #ifdef POSCOM_TEST_ASAN
 #define POSCOM_REAL_TIME_TEST()                                                \
   GTEST_SKIP() << "real-time test, run by the release build"
@@ -735,6 +735,8 @@ int decodable_frames(const std::string &path) {
 // whole, none computed well before the kill is lost, and the video decodes
 // up to about a second before the kill.
 TEST(Live, SigkillLeavesReadableFiles) {
+  POSCOM_REAL_TIME_TEST(); // 3 s of wall clock; ASan start-up alone can
+                           // take that
   gst_setup();
   const std::string dir = temp_dir("live-kill");
   const SmallCell &cell = small_cell();
