@@ -30,6 +30,7 @@
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
 #include "poscom/core/error.h"
+#include "poscom/detect/auto_response.h"
 #include "poscom/detect/detector.h"
 #include "poscom/stereo/pinhole_model.h"
 
@@ -44,7 +45,17 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_detect_debug);
 
 using namespace poscom::gstelement;
 
-struct _GstPoscomDetectState : EngineState<poscom::Detector> {
+// The detector of one configuration. response=auto: the response
+// estimate lives in `automatic` and changes with every frame; only the
+// streaming thread calls it (one buffer at a time), and a property change
+// builds a new engine (the estimate starts again).
+struct DetectEngine {
+  std::shared_ptr<const poscom::Detector> fixed;
+  std::unique_ptr<poscom::AutoResponseDetector> automatic;
+  const poscom::DetectorOptions &options() const { return fixed->options(); }
+};
+
+struct _GstPoscomDetectState : EngineState<DetectEngine> {
   /// Pixels of the negotiated frame (0 before caps): sizes the automatic
   /// latency budget. Under the object lock.
   guint64 frame_px = 0;
@@ -58,6 +69,7 @@ enum {
   PROP_CATALOG,
   PROP_CALIBRATION,
   PROP_VIEW,
+  PROP_RESPONSE,
   PROP_GAMMA,
   PROP_BLACK_LEVEL,
   PROP_WHITE_LEVEL,
@@ -70,9 +82,14 @@ enum {
   PROP_TRUNCATED_FRAMES,
   PROP_LAST_DETECT_MS,
   PROP_PROCESSING_LATENCY,
+  PROP_UNIDENTIFIED,
+  PROP_ESTIMATED_GAMMA,
+  PROP_ESTIMATED_BLACK_LEVEL,
+  PROP_RESPONSE_ESTABLISHED,
 };
 
 #define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
+#define DEFAULT_RESPONSE GST_POSCOM_RESPONSE_AUTO
 #define DEFAULT_GAMMA (poscom::CameraResponse{}.gamma)
 #define DEFAULT_BLACK_LEVEL (poscom::CameraResponse{}.black_level_dn)
 #define DEFAULT_WHITE_LEVEL (poscom::CameraResponse{}.white_level_dn)
@@ -98,6 +115,20 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
     GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(DETECT_FORMATS)));
 
+GType gst_poscom_response_mode_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {GST_POSCOM_RESPONSE_AUTO,
+       "Estimated from the targets in view, kept across frames", "auto"},
+      {GST_POSCOM_RESPONSE_FIXED, "gamma, black-level and white-level as set",
+       "fixed"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type))
+    g_once_init_leave(&type,
+                      g_enum_register_static("GstPoscomResponseMode", values));
+  return type;
+}
+
 G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
                         GST_TYPE_VIDEO_FILTER,
                         GST_DEBUG_CATEGORY_INIT(gst_poscom_detect_debug,
@@ -119,7 +150,7 @@ static poscom::CameraResponse limited_range_response(poscom::CameraResponse r) {
 
 // Detector from the current properties; throws poscom::Error naming the
 // file and the problem.
-static std::shared_ptr<const poscom::Detector>
+static std::shared_ptr<const DetectEngine>
 build_detector(GstPoscomDetect *self) {
   const std::string catalog_path =
       locked_string(GST_OBJECT(self), &self->catalog);
@@ -132,6 +163,7 @@ build_detector(GstPoscomDetect *self) {
   opts.response.white_level_dn = self->white_level;
   opts.scan_spacing_px = self->scan_spacing;
   opts.min_gradient = self->min_gradient;
+  const bool automatic = self->response == GST_POSCOM_RESPONSE_AUTO;
   if (self->state->limited_range)
     opts.response = limited_range_response(opts.response);
   const int view = self->view == GST_POSCOM_VIEW_RIGHT ? 1 : 0;
@@ -146,8 +178,13 @@ build_detector(GstPoscomDetect *self) {
     else
       opts.lens = poscom::edge_lens(model, view);
   }
-  return std::make_shared<const poscom::Detector>(
-      catalog_or_default(catalog_path.c_str()), opts);
+  auto engine = std::make_shared<DetectEngine>();
+  const poscom::Catalog catalog = catalog_or_default(catalog_path.c_str());
+  engine->fixed = std::make_shared<const poscom::Detector>(catalog, opts);
+  if (automatic)
+    engine->automatic =
+        std::make_unique<poscom::AutoResponseDetector>(catalog, opts);
+  return engine;
 }
 
 // Rebuild after a property change while running; a bad value keeps the
@@ -172,14 +209,21 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
   case PROP_VIEW:
     self->view = static_cast<GstPoscomView>(g_value_get_enum(value));
     break;
+  case PROP_RESPONSE:
+    self->response = static_cast<GstPoscomResponseMode>(g_value_get_enum(value));
+    break;
+  // A response given by hand is an override: it selects response=fixed.
   case PROP_GAMMA:
     self->gamma = g_value_get_double(value);
+    self->response = GST_POSCOM_RESPONSE_FIXED;
     break;
   case PROP_BLACK_LEVEL:
     self->black_level = g_value_get_double(value);
+    self->response = GST_POSCOM_RESPONSE_FIXED;
     break;
   case PROP_WHITE_LEVEL:
     self->white_level = g_value_get_double(value);
+    self->response = GST_POSCOM_RESPONSE_FIXED;
     break;
   case PROP_SCAN_SPACING:
     self->scan_spacing = g_value_get_int(value);
@@ -220,6 +264,9 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
   case PROP_VIEW:
     g_value_set_enum(value, self->view);
     break;
+  case PROP_RESPONSE:
+    g_value_set_enum(value, self->response);
+    break;
   case PROP_GAMMA:
     g_value_set_double(value, self->gamma);
     break;
@@ -253,6 +300,18 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
   case PROP_LAST_DETECT_MS:
     g_value_set_double(value, self->last_detect_ms);
     break;
+  case PROP_UNIDENTIFIED:
+    g_value_set_uint64(value, self->unidentified);
+    break;
+  case PROP_ESTIMATED_GAMMA:
+    g_value_set_double(value, self->estimated_gamma);
+    break;
+  case PROP_ESTIMATED_BLACK_LEVEL:
+    g_value_set_double(value, self->estimated_black_level);
+    break;
+  case PROP_RESPONSE_ESTABLISHED:
+    g_value_set_boolean(value, self->response_established);
+    break;
   case PROP_PROCESSING_LATENCY:
     g_value_set_int64(value, self->processing_latency);
     break;
@@ -270,7 +329,8 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
       GST_ELEMENT(self), [self] { return build_detector(self); },
       [self] {
         self->frames = self->targets = self->rejections = 0;
-        self->truncated_frames = 0;
+        self->truncated_frames = self->unidentified = 0;
+        self->response_established = FALSE;
       },
       "detector", "check the catalog / calibration properties");
 }
@@ -343,12 +403,44 @@ static cv::Mat luma_view(GstVideoFrame *frame) {
   }
 }
 
+// The response estimate as properties, and a poscom-response element
+// message when it is first fixed and whenever it moves (0.01 in gamma or
+// 1 DN of black level): the application sees what the camera does.
+static void note_response(GstPoscomDetect *self,
+                          const poscom::ResponseTracker &tracker) {
+  const poscom::CameraResponse &r = tracker.current();
+  GST_OBJECT_LOCK(self);
+  const bool was = self->response_established;
+  const bool moved = std::abs(r.gamma - self->estimated_gamma) >= 0.01 ||
+                     std::abs(r.black_level_dn - self->estimated_black_level) >=
+                         1.0;
+  const bool post = tracker.established() && (!was || moved);
+  self->response_established = tracker.established();
+  if (post || !tracker.established()) {
+    self->estimated_gamma = r.gamma;
+    self->estimated_black_level = r.black_level_dn;
+  }
+  GST_OBJECT_UNLOCK(self);
+  if (!post)
+    return;
+  GST_INFO_OBJECT(self, "camera response: gamma %.3f, black level %.1f DN",
+                  r.gamma, r.black_level_dn);
+  gst_element_post_message(
+      GST_ELEMENT(self),
+      gst_message_new_element(
+          GST_OBJECT(self),
+          gst_structure_new("poscom-response", "gamma", G_TYPE_DOUBLE,
+                            r.gamma, "black-level", G_TYPE_DOUBLE,
+                            r.black_level_dn, "frames", G_TYPE_INT,
+                            tracker.frames_used(), nullptr)));
+}
+
 static GstFlowReturn
 gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
   auto *self = GST_POSCOM_DETECT(filter);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Detector> det = self->state->engine;
+  std::shared_ptr<const DetectEngine> det = self->state->engine;
   const GstPoscomView view = self->view;
   const bool post = self->post_messages;
   const guint64 frame_no = self->frames;
@@ -359,7 +451,8 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   poscom::ViewDetections dets;
   poscom::DetectorStats stats;
   try {
-    dets = det->detect(image, &stats);
+    dets = det->automatic ? det->automatic->detect(image, &stats)
+                          : det->fixed->detect(image, &stats);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Detection failed: %s", e.what()),
                       (nullptr));
@@ -393,11 +486,15 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->rejections += guint64(rejected);
   self->truncated_frames += truncated;
   self->last_detect_ms = stats.total_ms;
+  self->unidentified += dets.unidentified.size();
   GST_OBJECT_UNLOCK(self);
+  if (det->automatic)
+    note_response(self, det->automatic->tracker());
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
     gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",
-                      G_TYPE_BOOLEAN, gboolean(truncated), nullptr);
+                      G_TYPE_BOOLEAN, gboolean(truncated), "unidentified",
+                      G_TYPE_UINT, guint(dets.unidentified.size()), nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
@@ -467,7 +564,7 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
   note_frame_size(self, in_info);
   note_colour_range(self, in_info);
   GST_OBJECT_LOCK(self);
-  std::shared_ptr<const poscom::Detector> det = self->state->engine;
+  std::shared_ptr<const DetectEngine> det = self->state->engine;
   const std::string calib = self->calibration ? self->calibration : "";
   GST_OBJECT_UNLOCK(self);
   if (!det)
@@ -493,6 +590,7 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->catalog = nullptr;
   self->calibration = nullptr;
   self->view = DEFAULT_VIEW;
+  self->response = DEFAULT_RESPONSE;
   self->gamma = DEFAULT_GAMMA;
   self->black_level = DEFAULT_BLACK_LEVEL;
   self->white_level = DEFAULT_WHITE_LEVEL;
@@ -501,8 +599,11 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->post_messages = DEFAULT_POST_MESSAGES;
   self->processing_latency = DEFAULT_PROCESSING_LATENCY;
   self->frames = self->targets = self->rejections = 0;
-  self->truncated_frames = 0;
+  self->truncated_frames = self->unidentified = 0;
   self->last_detect_ms = 0.0;
+  self->estimated_gamma = DEFAULT_GAMMA;
+  self->estimated_black_level = DEFAULT_BLACK_LEVEL;
+  self->response_established = FALSE;
   self->state = new GstPoscomDetectState();
   gst_base_transform_set_passthrough(GST_BASE_TRANSFORM(self), TRUE);
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
@@ -539,21 +640,30 @@ static void install_properties(GObjectClass *oc) {
                         "camera and labels the meta)",
                         GST_TYPE_POSCOM_VIEW, DEFAULT_VIEW, rw));
   g_object_class_install_property(
+      oc, PROP_RESPONSE,
+      g_param_spec_enum("response", "Response",
+                        "Camera response: estimated from the targets (a "
+                        "target is named only once two ids in view fix it) "
+                        "or as gamma / black-level / white-level say",
+                        GST_TYPE_POSCOM_RESPONSE_MODE, DEFAULT_RESPONSE, rw));
+  g_object_class_install_property(
       oc, PROP_GAMMA,
       g_param_spec_double("gamma", "Gamma",
                           "Camera response gamma (0.45 for video mode, 1 "
-                          "linear)",
+                          "linear); setting it selects response=fixed",
                           0.1, 10.0, DEFAULT_GAMMA, rw));
   g_object_class_install_property(
       oc, PROP_BLACK_LEVEL,
       g_param_spec_double("black-level", "Black level",
-                          "Pixel value of no light (DN)", 0.0, 65535.0,
-                          DEFAULT_BLACK_LEVEL, rw));
+                          "Pixel value of no light (DN); setting it selects "
+                          "response=fixed",
+                          0.0, 65535.0, DEFAULT_BLACK_LEVEL, rw));
   g_object_class_install_property(
       oc, PROP_WHITE_LEVEL,
       g_param_spec_double("white-level", "White level",
                           "Pixel value of full scale (DN; 0 = "
-                          "255 or 65535 by format)",
+                          "255 or 65535 by format); setting it selects "
+                          "response=fixed (with auto, set response after it)",
                           0.0, 65535.0, DEFAULT_WHITE_LEVEL, rw));
   g_object_class_install_property(
       oc, PROP_SCAN_SPACING,
@@ -604,6 +714,29 @@ static void install_properties(GObjectClass *oc) {
                           "incomplete, never wrong",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
+      oc, PROP_UNIDENTIFIED,
+      g_param_spec_uint64("unidentified", "Unidentified",
+                          "Targets found whose ratio names no id under the "
+                          "response the evidence supports (never located)",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_ESTIMATED_GAMMA,
+      g_param_spec_double("estimated-gamma", "Estimated gamma",
+                          "response=auto: the camera gamma estimated from the "
+                          "targets (the start value until established)",
+                          0.0, 10.0, DEFAULT_GAMMA, ro));
+  g_object_class_install_property(
+      oc, PROP_ESTIMATED_BLACK_LEVEL,
+      g_param_spec_double("estimated-black-level", "Estimated black level",
+                          "response=auto: the black level estimated (DN)",
+                          0.0, 65535.0, DEFAULT_BLACK_LEVEL, ro));
+  g_object_class_install_property(
+      oc, PROP_RESPONSE_ESTABLISHED,
+      g_param_spec_boolean("response-established", "Response established",
+                           "response=auto: a frame with two or more ids in "
+                           "view has fixed the response",
+                           FALSE, ro));
+  g_object_class_install_property(
       oc, PROP_LAST_DETECT_MS,
       g_param_spec_double("last-detect-ms", "Last detection time",
                           "Time the detector took on "
@@ -634,4 +767,6 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
   vc->set_info = gst_poscom_detect_set_info;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));
+  gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_RESPONSE_MODE,
+                              GstPluginAPIFlags(0));
 }

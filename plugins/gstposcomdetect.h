@@ -6,6 +6,19 @@
 
 G_BEGIN_DECLS
 
+/**
+ * GstPoscomResponseMode:
+ * @GST_POSCOM_RESPONSE_AUTO: estimated from the targets in view
+ * @GST_POSCOM_RESPONSE_FIXED: the gamma, black-level and white-level set
+ */
+typedef enum {
+  GST_POSCOM_RESPONSE_AUTO,
+  GST_POSCOM_RESPONSE_FIXED,
+} GstPoscomResponseMode;
+
+#define GST_TYPE_POSCOM_RESPONSE_MODE (gst_poscom_response_mode_get_type())
+GType gst_poscom_response_mode_get_type(void);
+
 #define GST_TYPE_POSCOM_DETECT (gst_poscom_detect_get_type())
 G_DECLARE_FINAL_TYPE(GstPoscomDetect, gst_poscom_detect, GST, POSCOM_DETECT,
                      GstVideoFilter)
@@ -19,6 +32,7 @@ struct _GstPoscomDetect {
   gchar *catalog;
   gchar *calibration;
   GstPoscomView view;
+  GstPoscomResponseMode response;
   gdouble gamma;
   gdouble black_level;
   gdouble white_level;
@@ -33,6 +47,10 @@ struct _GstPoscomDetect {
   guint64 rejections;
   guint64 truncated_frames;
   gdouble last_detect_ms;
+  guint64 unidentified;
+  gdouble estimated_gamma;       /* response=auto */
+  gdouble estimated_black_level; /* DN */
+  gboolean response_established;
 
   /* C++ state (detector), created in init, deleted in finalize */
   GstPoscomDetectState *state;

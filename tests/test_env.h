@@ -4,7 +4,24 @@
 #include <cstdlib>
 #include <string>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define POSCOM_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define POSCOM_TEST_ASAN 1
+#endif
+#endif
+
 namespace poscom::test {
+
+/// Statistical tests run this fraction of their frames under the
+/// sanitizers (the same code paths, 5-10x slower); the release stage runs
+/// them all.
+#ifdef POSCOM_TEST_ASAN
+constexpr int kInstrumentedDivisor = 10;
+#else
+constexpr int kInstrumentedDivisor = 1;
+#endif
 
 inline std::string env_or(const char *name, const char *fallback) {
   const char *v = std::getenv(name);

@@ -6,11 +6,13 @@
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/core/json_lines.h"
+#include "poscom/detect/auto_response.h"
 #include "poscom/detect/camera_response.h"
 #include "poscom/detect/detector.h"
 #include "poscom/stereo/pinhole_model.h"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -38,6 +40,7 @@ const ToolInfo kInfo = {
 struct Args {
   std::string catalog, calibration, view = "left";
   DetectorOptions options;
+  bool auto_response = true;
   int calibrated_width = 0, calibrated_height = 0; // 0: no calibration
   std::vector<std::string> images;
 };
@@ -61,14 +64,37 @@ std::vector<Option> options(Args &a) {
        "calibration property does, and the images must have the calibrated "
        "size (default: none, edges in raw pixels)",
        [&](ArgReader &r) { a.calibration = r.value(); }},
+      {"--response", "auto|fixed",
+       "camera response: auto estimates it from the targets over the images "
+       "in order (a target is named once two ids in view fix it; the "
+       "estimate goes to stderr), fixed takes --gamma --black --white "
+       "(default: auto; any of those three selects fixed)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         if (v != "auto" && v != "fixed")
+           throw UsageError("--response: '" + v + "' is not auto or fixed");
+         a.auto_response = v == "auto";
+       }},
       {"--gamma", "G",
-       "camera gamma: 0.45 for a camera in video mode (default: 1, a linear "
-       "camera)",
-       [&](ArgReader &r) { a.options.response.gamma = r.number(); }},
-      {"--black", "DN", "black level in DN (default: 0)",
-       [&](ArgReader &r) { a.options.response.black_level_dn = r.number(); }},
-      {"--white", "DN", "white level in DN (default: full scale, 255 or 65535)",
-       [&](ArgReader &r) { a.options.response.white_level_dn = r.number(); }},
+       "camera gamma: 0.45 for a camera in video mode, 1 a linear camera "
+       "(selects --response fixed; default 1)",
+       [&](ArgReader &r) {
+         a.options.response.gamma = r.number();
+         a.auto_response = false;
+       }},
+      {"--black", "DN", "black level in DN (selects --response fixed; "
+       "default 0)",
+       [&](ArgReader &r) {
+         a.options.response.black_level_dn = r.number();
+         a.auto_response = false;
+       }},
+      {"--white", "DN",
+       "white level in DN (selects --response fixed; default: full scale, "
+       "255 or 65535)",
+       [&](ArgReader &r) {
+         a.options.response.white_level_dn = r.number();
+         a.auto_response = false;
+       }},
   };
 }
 
@@ -127,7 +153,9 @@ int run(int argc, char **argv) {
       a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
   if (!a.calibration.empty())
     use_calibration(a);
-  const Detector detector(catalog, a.options);
+  const Detector fixed(catalog, a.options);
+  AutoResponseDetector automatic(catalog, a.options);
+  double said_gamma = 0, said_black = -1;
   int failures = 0;
   for (size_t k = 0; k < a.images.size(); ++k) {
     const std::string &path = a.images[k];
@@ -138,8 +166,21 @@ int run(int argc, char **argv) {
       const int64_t named = frame_of_name(path);
       stamp.frame = named >= 0 ? named : static_cast<int64_t>(k);
       stamp.source = {path};
-      std::cout << detections_json_line(stamp, a.view, detector.detect(img))
-                << "\n";
+      const ViewDetections dets =
+          a.auto_response ? automatic.detect(img) : fixed.detect(img);
+      std::cout << detections_json_line(stamp, a.view, dets) << "\n";
+      const ResponseTracker &t = automatic.tracker();
+      if (a.auto_response && t.established() &&
+          (std::abs(t.current().gamma - said_gamma) >= 0.01 ||
+           std::abs(t.current().black_level_dn - said_black) >= 1)) {
+        said_gamma = t.current().gamma;
+        said_black = t.current().black_level_dn;
+        char line[96];
+        std::snprintf(line, sizeof line,
+                      "camera response gamma %.3f, black level %.1f DN",
+                      said_gamma, said_black);
+        std::cerr << "poscom-detect: " << path << ": " << line << "\n";
+      }
     } catch (const Error &e) { // names the file; go on with the next one
       std::cerr << "poscom-detect: " << e.what() << "\n";
       ++failures;

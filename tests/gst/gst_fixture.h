@@ -19,14 +19,6 @@
 #include <string>
 #include <unistd.h>
 
-#if defined(__SANITIZE_ADDRESS__)
-#define POSCOM_TEST_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define POSCOM_TEST_ASAN 1
-#endif
-#endif
-
 namespace poscom::test {
 
 /// Resident memory tells nothing about leaks under AddressSanitizer: its

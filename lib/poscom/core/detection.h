@@ -33,6 +33,10 @@ struct ViewDetections {
   int image_width = 0;
   int image_height = 0;
   std::vector<TargetDetection> targets;
+  /// Targets whose geometry and photometry fit the model but whose ratio
+  /// names no catalog entry under the camera response the evidence
+  /// supports (id -1, `ratio` as measured): never guessed, never located.
+  std::vector<TargetDetection> unidentified;
 };
 
 } // namespace poscom

@@ -99,6 +99,20 @@ std::string detections_json_line(const LineStamp &stamp,
                        {"score", r4(t.score)}});
   }
   j["targets"] = targets;
+  // Only when there are any: lines of named targets keep their layout.
+  if (!dets.unidentified.empty()) {
+    json unnamed = json::array();
+    for (const auto &t : dets.unidentified) {
+      json verts = json::array();
+      for (const auto &v : t.vertices_px)
+        verts.push_back(point(v));
+      unnamed.push_back({{"ratio", r4(t.ratio)},
+                         {"vertices_px", verts},
+                         {"center_px", point(t.center_px)},
+                         {"score", r4(t.score)}});
+    }
+    j["unidentified"] = unnamed;
+  }
   return j.dump();
 }
 

@@ -93,7 +93,7 @@ bool inside_polygon(const Eigen::Vector2d &p, const Eigen::Vector2d *q, int n) {
 
 struct Accepted {
   VerifiedTarget target;
-  const CatalogEntry *entry = nullptr;
+  const CatalogEntry *entry = nullptr; // nullptr: unidentified
   double ratio = 0, score = 0;
 };
 
@@ -114,7 +114,7 @@ std::optional<TargetDetection> to_detection(const Accepted &a,
                                             const cv::Mat &image,
                                             const DetectorOptions &o) {
   TargetDetection d;
-  d.id = a.entry->id;
+  d.id = a.entry ? a.entry->id : -1;
   d.ratio = a.ratio;
   std::array<Eigen::Vector2d, 8> v;
   for (int i = 0; i < 8; ++i) {
@@ -167,6 +167,67 @@ std::vector<EdgeSegment> fine_search_all(const LinearImage &img,
   return segs;
 }
 
+// The best-scoring verified hypothesis built on stripe i: named by the
+// catalog when its ratio fits an entry, unnamed otherwise (or when
+// identification is deferred).
+std::optional<Accepted>
+verify_stripe(const Catalog &catalog, const DetectorOptions &o,
+              const std::vector<StripeCandidate> &stripes, int i,
+              const std::vector<EdgeSegment> &segs, const LinearImage &img,
+              DetectorStats &st) {
+  const TargetGeometry &g = geometry_for(catalog, stripes[i].ratio);
+  std::optional<Accepted> best, best_unnamed;
+  for (const auto &h : stripe_hypotheses(stripes[i], i, g)) {
+    if (st.hypotheses >= o.max_hypotheses) {
+      st.hypotheses_truncated = true;
+      break;
+    }
+    ++st.hypotheses;
+    if (!quick_photometric_check(h, g, img, o)) {
+      ++st.quick_rejected;
+      continue;
+    }
+    DetectorRejection why{};
+    auto vt = verify_hypothesis(h, g, segs, img, o, why);
+    if (!vt) {
+      st.reject(why);
+      continue;
+    }
+    Accepted a;
+    a.ratio = target_ratio(vt->point_ratios);
+    a.entry = o.defer_identification ? nullptr : identify(catalog, a.ratio);
+    a.score = score_of(*vt, o);
+    a.target = std::move(*vt);
+    auto &slot = a.entry ? best : best_unnamed;
+    if (!slot || a.score > slot->score)
+      slot = std::move(a);
+  }
+  if (best)
+    return best;
+  if (best_unnamed && !o.defer_identification)
+    st.reject(DetectorRejection::kRatioUnmatched);
+  return best_unnamed;
+}
+
+// Back from linear to raw values through the response the levels were
+// read with.
+TargetLevels raw_levels(const CameraResponse &r, double white_dn,
+                        const VerifiedTarget &t) {
+  const double span = white_dn - r.black_level_dn;
+  auto raw = [&](float linear) {
+    return static_cast<float>(r.black_level_dn +
+                              span * std::pow(linear, r.gamma));
+  };
+  TargetLevels l;
+  l.dark_dn.reserve(t.point_dark.size());
+  l.bright_dn.reserve(t.point_bright.size());
+  for (size_t k = 0; k < t.point_dark.size(); ++k) {
+    l.dark_dn.push_back(raw(t.point_dark[k]));
+    l.bright_dn.push_back(raw(t.point_bright[k]));
+  }
+  return l;
+}
+
 } // namespace
 
 Detector::Detector(Catalog catalog, DetectorOptions options)
@@ -179,8 +240,8 @@ Detector::Detector(Catalog catalog, DetectorOptions options)
   lut16_ = make_linear_lut(options_.response, 65535);
 }
 
-ViewDetections Detector::detect(const cv::Mat &image,
-                                DetectorStats *stats) const {
+ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
+                                DetectionEvidence *evidence) const {
   if (image.empty())
     throw Error("detector: image: is empty");
   if (image.type() != CV_8UC1 && image.type() != CV_16UC1 &&
@@ -188,6 +249,14 @@ ViewDetections Detector::detect(const cv::Mat &image,
     throw Error("detector: image: unsupported type (use CV_8UC1, CV_16UC1 or "
                 "CV_8UC2 with luma in channel 0)");
   const auto t0 = Clock::now();
+  const double white_dn = options_.response.white_level_dn > 0
+                              ? options_.response.white_level_dn
+                          : image.depth() == CV_8U ? 255.0
+                                                   : 65535.0;
+  if (evidence) {
+    *evidence = DetectionEvidence{};
+    evidence->white_dn = white_dn;
+  }
   DetectorStats st;
   ViewDetections out;
   out.image_width = image.cols;
@@ -195,13 +264,17 @@ ViewDetections Detector::detect(const cv::Mat &image,
   const DetectorOptions &o = options_;
   const LinearImage img(image,
                         image.depth() == CV_8U ? lut8_.data() : lut16_.data());
+  // An unknown response: gamma 0.3-1.6 and black levels to 8 % of full
+  // scale carry the thesis catalog's 0.116-0.846 to 0.046-0.95.
+  const double ratio_lo =
+      o.defer_identification ? 0.04 : catalog_.ratio_floor();
+  const double ratio_hi =
+      o.defer_identification ? 0.95 : catalog_.ratio_ceiling();
   auto t = Clock::now();
-  const auto seeds = coarse_search(img, o, catalog_.ratio_floor(),
-                                   catalog_.ratio_ceiling(), st);
+  const auto seeds = coarse_search(img, o, ratio_lo, ratio_hi, st);
   st.coarse_ms = ms_since(t);
   t = Clock::now();
-  const auto segs = fine_search_all(img, seeds, o, catalog_.ratio_floor(),
-                                    catalog_.ratio_ceiling(), st);
+  const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
   const auto stripes = find_stripe_candidates(segs, o, &st.graph_truncated);
@@ -221,44 +294,19 @@ ViewDetections Detector::detect(const cv::Mat &image,
       st.reject(DetectorRejection::kDuplicate);
       continue;
     }
-    const TargetGeometry &g = geometry_for(catalog_, stripes[i].ratio);
-    std::optional<Accepted> best;
-    for (const auto &h : stripe_hypotheses(stripes[i], i, g)) {
-      if (st.hypotheses >= o.max_hypotheses) {
-        st.hypotheses_truncated = true;
-        break;
-      }
-      ++st.hypotheses;
-      if (!quick_photometric_check(h, g, img, o)) {
-        ++st.quick_rejected;
-        continue;
-      }
-      DetectorRejection why{};
-      auto vt = verify_hypothesis(h, g, segs, img, o, why);
-      if (!vt) {
-        st.reject(why);
-        continue;
-      }
-      Accepted a;
-      a.ratio = target_ratio(vt->point_ratios);
-      a.entry = identify(catalog_, a.ratio);
-      if (!a.entry) {
-        st.reject(DetectorRejection::kRatioUnmatched);
-        continue;
-      }
-      a.score = score_of(*vt, o);
-      a.target = std::move(*vt);
-      if (!best || a.score > best->score)
-        best = std::move(a);
-    }
-    if (best)
+    if (auto best = verify_stripe(catalog_, o, stripes, i, segs, img, st))
       accepted.push_back(std::move(*best));
   }
   for (const auto &a : accepted) {
-    if (auto d = to_detection(a, image, o))
-      out.targets.push_back(*d);
-    else
+    auto d = to_detection(a, image, o);
+    if (!d) {
       st.reject(DetectorRejection::kOutsideImage);
+      continue;
+    }
+    (a.entry ? out.targets : out.unidentified).push_back(*d);
+    if (evidence)
+      (a.entry ? evidence->targets : evidence->unidentified)
+          .push_back(raw_levels(o.response, white_dn, a.target));
   }
   st.targets = static_cast<int>(out.targets.size());
   st.verify_ms = ms_since(t);

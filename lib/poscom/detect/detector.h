@@ -38,6 +38,11 @@ struct CameraResponse {
 
 struct DetectorOptions {
   CameraResponse response;
+  /// Report every verified target unnamed (in `unidentified`) and search
+  /// the ratio span of any plausible camera response (gamma 0.3-1.6, black
+  /// level to 8 % of full scale) instead of the catalog's: the first pass
+  /// of a detector whose response is not known yet (auto_response.h).
+  bool defer_identification = false;
   /// Intrinsics of the camera: edge points are undistorted before the line
   /// fit (edges are straight only there) and vertices mapped back to
   /// distorted pixels. Without it lines are fitted in raw pixels.
@@ -168,6 +173,20 @@ struct DetectorStats {
   void reject(DetectorRejection r) { ++rejections[static_cast<int>(r)]; }
 };
 
+/// The side levels of one target's edge points in raw values (DN of the
+/// image type, before the camera response): what the response estimate
+/// needs to re-read the target under another response.
+struct TargetLevels {
+  std::vector<float> dark_dn, bright_dn;
+};
+
+/// Per target of a ViewDetections, in the same order.
+struct DetectionEvidence {
+  std::vector<TargetLevels> targets, unidentified;
+  /// The white level the values are relative to (255, 65535 or set).
+  double white_dn = 255;
+};
+
 class Detector {
 public:
   /// Throws poscom::Error for an empty catalog or bad options.
@@ -178,8 +197,8 @@ public:
   /// stride; never modified or copied.
   /// Throws poscom::Error for an empty image or an unsupported type.
   /// Thread-safe: const, no shared mutable state.
-  ViewDetections detect(const cv::Mat &image,
-                        DetectorStats *stats = nullptr) const;
+  ViewDetections detect(const cv::Mat &image, DetectorStats *stats = nullptr,
+                        DetectionEvidence *evidence = nullptr) const;
 
   const Catalog &catalog() const { return catalog_; }
   const DetectorOptions &options() const { return options_; }

@@ -1,6 +1,7 @@
 # Sources of this area (each file one idea) and the areas it uses;
 # lib/meson.build makes the library.
 poscom_detect_sources = files(
+  'auto_response.cpp',
   'camera_response.cpp',
   'coarse_search.cpp',
   'detector.cpp',
@@ -10,6 +11,7 @@ poscom_detect_sources = files(
   'identification.cpp',
   'line_fit.cpp',
   'order_statistic.cpp',
+  'response_estimate.cpp',
   'target_graph.cpp',
   'verification.cpp',
 )

@@ -29,7 +29,7 @@ constexpr int kVertexLines[8][2] = {{0, 4}, {1, 4}, {1, 5}, {0, 5},
 
 struct Support {
   std::vector<Eigen::Vector2d> pts;
-  std::vector<float> ratios;
+  std::vector<float> ratios, darks, brights;
   double covered_px = 0, usable_px = 0;
 };
 
@@ -78,6 +78,8 @@ void add_if_on_part(const EdgePoint &p, const Part &q, double tol,
     return;
   s.pts.push_back(p.fit);
   s.ratios.push_back(p.ratio);
+  s.darks.push_back(p.dark);
+  s.brights.push_back(p.bright);
   s.covered_px += 1.0 / std::max(0.3, std::abs(e_a.dot(q.n)));
 }
 
@@ -120,6 +122,8 @@ void gather_part(const Part &q, float ratio, double tol,
   // Too little traced: measure the whole part instead.
   s.pts.resize(n_before);
   s.ratios.resize(n_before);
+  s.darks.resize(n_before);
+  s.brights.resize(n_before);
   s.covered_px = covered_before;
   thread_local std::vector<EdgePoint> guided;
   guided.clear();
@@ -149,7 +153,7 @@ Eigen::Vector2d image_normal(const Eigen::Matrix3d &H, const ModelLine &ml,
 
 struct LineFits {
   std::array<Line2, 6> lines;
-  std::vector<float> ratios;
+  std::vector<float> ratios, darks, brights;
   double min_coverage = 1e9;
   int points = 0;
 };
@@ -196,6 +200,8 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
     out.lines[l] = *line;
     out.points += line->inliers;
     out.ratios.insert(out.ratios.end(), s.ratios.begin(), s.ratios.end());
+    out.darks.insert(out.darks.end(), s.darks.begin(), s.darks.end());
+    out.brights.insert(out.brights.end(), s.brights.begin(), s.brights.end());
   }
   return true;
 }
@@ -404,6 +410,8 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   }
   t.min_coverage = fits.min_coverage;
   t.point_ratios = std::move(fits.ratios);
+  t.point_dark = std::move(fits.darks);
+  t.point_bright = std::move(fits.brights);
   t.edge_points = fits.points;
   return t;
 }

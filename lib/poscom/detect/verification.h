@@ -28,6 +28,9 @@ struct VerifiedTarget {
   double min_coverage = 0;
   /// dark / bright of every supporting edge point (identification).
   std::vector<float> point_ratios;
+  /// The two side levels (linear) of the same points: the response
+  /// estimate (response_estimate.h) re-reads them under other responses.
+  std::vector<float> point_dark, point_bright;
   int edge_points = 0;
 };
 
