@@ -44,15 +44,14 @@
  */
 #include "gstposcomstereo.h"
 
-#include "gstposcomcommon.h"
+#include "gstposcomsidebyside.h"
+#include "gstposcomstereopairing.h"
 
-#include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <gst/video/video.h>
 #include <vector>
 
-GST_DEBUG_CATEGORY_STATIC(gst_poscom_stereo_debug);
+GST_DEBUG_CATEGORY(gst_poscom_stereo_debug);
 #define GST_CAT_DEFAULT gst_poscom_stereo_debug
 
 enum {
@@ -131,82 +130,18 @@ GType gst_poscom_stereo_view_end_get_type(void) {
   return type;
 }
 
-static int view_index(GstPoscomStereo *self, GstAggregatorPad *pad) {
-  return pad == self->left_pad ? 0 : 1;
-}
-
-static GstClockTime running_time(GstAggregatorPad *pad, GstBuffer *buf) {
-  const GstClockTime pts = GST_BUFFER_PTS(buf);
-  if (!GST_CLOCK_TIME_IS_VALID(pts))
-    return GST_CLOCK_TIME_NONE;
-  GST_OBJECT_LOCK(pad);
-  const GstClockTime rt =
-      gst_segment_to_running_time(&pad->segment, GST_FORMAT_TIME, pts);
-  GST_OBJECT_UNLOCK(pad);
-  return rt;
-}
-
-/// The frame at the head of one view: what pairing needs to know of it.
-struct Head {
-  bool present = false;
-  bool gap = false; // GAP event or gap buffer: a frame the camera lost
-  GstClockTime rt = GST_CLOCK_TIME_NONE;
-  /// Capture time from a GstReferenceTimestampMeta (the source's clock,
-  /// e.g. the V4L2 driver's), else none.
-  GstClockTime reference = GST_CLOCK_TIME_NONE;
-};
-
-static Head peek_head(GstAggregatorPad *pad) {
-  Head h;
-  GstBuffer *buf = gst_aggregator_pad_peek_buffer(pad);
-  if (!buf)
-    return h;
-  h.present = true;
-  h.gap = GST_BUFFER_FLAG_IS_SET(buf, GST_BUFFER_FLAG_GAP) &&
-          gst_buffer_get_size(buf) == 0;
-  h.rt = running_time(pad, buf);
-  if (GstReferenceTimestampMeta *m =
-          gst_buffer_get_reference_timestamp_meta(buf, nullptr))
-    h.reference = m->timestamp;
-  gst_buffer_unref(buf);
-  return h;
-}
-
-/// Left minus right capture time: the reference timestamps when both views
-/// carry one, else the running times; 0 for untimestamped input (pairs in
-/// arrival order).
-static GstClockTimeDiff capture_delta(const Head &l, const Head &r) {
-  if (GST_CLOCK_TIME_IS_VALID(l.reference) &&
-      GST_CLOCK_TIME_IS_VALID(r.reference))
-    return GST_CLOCK_DIFF(r.reference, l.reference);
-  if (GST_CLOCK_TIME_IS_VALID(l.rt) && GST_CLOCK_TIME_IS_VALID(r.rt))
-    return GST_CLOCK_DIFF(r.rt, l.rt);
-  return 0;
-}
+using namespace poscom::gstelement;
 
 // Live: a buffer waits for its partner until its running time + latency.
 static GstClockTime gst_poscom_stereo_get_next_time(GstAggregator *agg) {
-  auto *self = GST_POSCOM_STEREO(agg);
-  GstClockTime next = GST_CLOCK_TIME_NONE;
-  for (GstAggregatorPad *pad : {self->left_pad, self->right_pad}) {
-    const Head h = peek_head(pad);
-    if (h.present && GST_CLOCK_TIME_IS_VALID(h.rt) &&
-        (!GST_CLOCK_TIME_IS_VALID(next) || h.rt < next))
-      next = h.rt;
-  }
-  return next;
+  return earliest_head_time(GST_POSCOM_STEREO(agg));
 }
 
-// The caps of the buffer at the head of a pad: the last CAPS event the
-// aggregation thread handled on it (gst_pad_get_current_caps may already
-// be the caps of a later buffer still queued).
-static bool video_info_of(GstPoscomStereo *self, GstAggregatorPad *pad,
-                          GstVideoInfo *info) {
-  const int v = pad == self->left_pad ? 0 : 1;
-  if (!self->view_info_valid[v])
-    return false;
-  *info = self->view_info[v];
-  return true;
+// The caps of the buffer at the head of view v: the last CAPS event the
+// aggregation thread handled on its pad (gst_pad_get_current_caps may
+// already be the caps of a later buffer still queued); nullptr while none.
+static const GstVideoInfo *view_info(GstPoscomStereo *self, int v) {
+  return self->view_info_valid[v] ? &self->view_info[v] : nullptr;
 }
 
 static bool both_views_queued(GstPoscomStereo *self) {
@@ -227,19 +162,16 @@ static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
   GST_OBJECT_LOCK(self);
   const GstPoscomStereoMode mode = self->mode;
   GST_OBJECT_UNLOCK(self);
-  GstVideoInfo left, right;
-  if (!video_info_of(self, self->left_pad, &left) ||
-      (mode == GST_POSCOM_STEREO_MODE_SIDE_BY_SIDE &&
-       !video_info_of(self, self->right_pad, &right))) {
+  const GstVideoInfo *left = view_info(self, 0), *right = view_info(self, 1);
+  if (!left || (mode == GST_POSCOM_STEREO_MODE_SIDE_BY_SIDE && !right)) {
     gst_pad_mark_reconfigure(agg->srcpad);
     return GST_AGGREGATOR_FLOW_NEED_DATA;
   }
   GstCaps *out;
   if (mode == GST_POSCOM_STEREO_MODE_LEFT) {
-    out = gst_video_info_to_caps(&left);
+    out = gst_video_info_to_caps(left);
   } else {
-    if (GST_VIDEO_INFO_FORMAT(&left) != GST_VIDEO_INFO_FORMAT(&right) ||
-        left.width != right.width || left.height != right.height) {
+    if (!same_format_and_size(*left, *right)) {
       // Both cameras switching size reach us one pad at a time: while a
       // view has no buffer in the new caps yet, wait for it.
       if (!both_views_queued(self)) {
@@ -250,19 +182,12 @@ static GstFlowReturn gst_poscom_stereo_update_src_caps(GstAggregator *agg,
           self, CORE, NEGOTIATION,
           ("side-by-side needs both views in one format and size: left %s "
            "%dx%d, right %s %dx%d",
-           GST_VIDEO_INFO_NAME(&left), left.width, left.height,
-           GST_VIDEO_INFO_NAME(&right), right.width, right.height),
+           GST_VIDEO_INFO_NAME(left), left->width, left->height,
+           GST_VIDEO_INFO_NAME(right), right->width, right->height),
           ("use mode=left or convert/scale one view"));
       return GST_FLOW_NOT_NEGOTIATED;
     }
-    GstVideoInfo sbs;
-    gst_video_info_set_format(&sbs, GST_VIDEO_INFO_FORMAT(&left),
-                              2 * left.width, left.height);
-    sbs.fps_n = left.fps_n;
-    sbs.fps_d = left.fps_d;
-    sbs.par_n = left.par_n;
-    sbs.par_d = left.par_d;
-    GST_VIDEO_INFO_MULTIVIEW_MODE(&sbs) = GST_VIDEO_MULTIVIEW_MODE_SIDE_BY_SIDE;
+    const GstVideoInfo sbs = side_by_side_info(*left);
     out = gst_video_info_to_caps(&sbs);
   }
   *ret = gst_caps_intersect(out, downstream);
@@ -307,114 +232,6 @@ static GstPoscomViewDetections view_of(GstBuffer *buf, GstPoscomView view) {
   return d;
 }
 
-// Black in one plane row of `bytes` bytes: luma 0 and neutral chroma
-// (128) for YUV, 0 for gray and RGB.
-static void fill_black_row(const GstVideoFormatInfo *f, guint plane,
-                           guint8 *row, int bytes) {
-  if (!GST_VIDEO_FORMAT_INFO_IS_YUV(f)) {
-    memset(row, 0, size_t(bytes));
-    return;
-  }
-  if (GST_VIDEO_FORMAT_INFO_N_PLANES(f) > 1) { // planar / semi-planar
-    memset(row, plane == 0 ? 0 : 128, size_t(bytes));
-    return;
-  }
-  // Packed 4:2:2 (YUY2, UYVY): luma bytes at the Y component's offset.
-  const guint y_off = GST_VIDEO_FORMAT_INFO_POFFSET(f, 0);
-  for (int i = 0; i < bytes; ++i)
-    row[i] = guint8((guint(i) % 2) == y_off % 2 ? 0 : 128);
-}
-
-// Both frames, plane by plane, into one twice as wide. A missing view
-// (nullptr: its camera ended, on-view-end=continue) is black.
-static GstBuffer *compose_side_by_side(GstPoscomStereo *self, GstBuffer *lb,
-                                       GstBuffer *rb) {
-  GstVideoInfo lin, rin, out;
-  const bool have_l = video_info_of(self, self->left_pad, &lin);
-  const bool have_r = video_info_of(self, self->right_pad, &rin);
-  if ((lb && !have_l) || (rb && !have_r) || (!lb && !rb))
-    return nullptr;
-  const GstVideoInfo &in = lb ? lin : rin;
-  if (lb && rb &&
-      (GST_VIDEO_INFO_FORMAT(&lin) != GST_VIDEO_INFO_FORMAT(&rin) ||
-       lin.width != rin.width || lin.height != rin.height))
-    return nullptr;
-  gst_video_info_set_format(&out, GST_VIDEO_INFO_FORMAT(&in), 2 * in.width,
-                            in.height);
-  GstVideoFrame views[2], of;
-  GstBuffer *bufs[2] = {lb, rb};
-  for (int v = 0; v < 2; ++v) {
-    if (bufs[v] &&
-        !gst_video_frame_map(&views[v], &in, bufs[v], GST_MAP_READ)) {
-      if (v == 1 && bufs[0])
-        gst_video_frame_unmap(&views[0]);
-      return nullptr;
-    }
-  }
-  GstBuffer *ob = gst_buffer_new_allocate(nullptr, out.size, nullptr);
-  gst_video_frame_map(&of, &out, ob, GST_MAP_WRITE);
-  const GstVideoFrame &any = lb ? views[0] : views[1];
-  for (guint p = 0; p < GST_VIDEO_FRAME_N_PLANES(&of); ++p) {
-    const int rows = GST_VIDEO_FRAME_COMP_HEIGHT(&any, p);
-    const int row_bytes = GST_VIDEO_FRAME_COMP_WIDTH(&any, p) *
-                          GST_VIDEO_FRAME_COMP_PSTRIDE(&any, p);
-    auto *dst = static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&of, p));
-    for (int y = 0; y < rows; ++y) {
-      guint8 *d = dst + y * GST_VIDEO_FRAME_PLANE_STRIDE(&of, p);
-      for (int v = 0; v < 2; ++v) {
-        guint8 *half = d + v * row_bytes;
-        if (!bufs[v]) {
-          fill_black_row(of.info.finfo, p, half, row_bytes);
-          continue;
-        }
-        const auto *src =
-            static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(&views[v], p));
-        memcpy(half, src + y * GST_VIDEO_FRAME_PLANE_STRIDE(&views[v], p),
-               row_bytes);
-      }
-    }
-  }
-  gst_video_frame_unmap(&of);
-  for (int v = 1; v >= 0; --v)
-    if (bufs[v])
-      gst_video_frame_unmap(&views[v]);
-  gst_buffer_copy_into(ob, lb ? lb : rb, GST_BUFFER_COPY_TIMESTAMPS, 0, -1);
-  return ob;
-}
-
-// The regions of interest of one view into the side-by-side frame: boxes
-// shifted by the view's x offset, the normalised "detection" box refitted
-// to the wider frame, each tagged with its view.
-static void copy_rois(GstBuffer *out, GstBuffer *view_buf, guint x_offset,
-                      const char *view, int out_width, int out_height) {
-  gpointer state = nullptr;
-  while (GstMeta *m = gst_buffer_iterate_meta_filtered(
-             view_buf, &state, GST_VIDEO_REGION_OF_INTEREST_META_API_TYPE)) {
-    auto *in = reinterpret_cast<GstVideoRegionOfInterestMeta *>(m);
-    GstVideoRegionOfInterestMeta *roi =
-        gst_buffer_add_video_region_of_interest_meta_id(
-            out, in->roi_type, in->x + x_offset, in->y, in->w, in->h);
-    roi->id = in->id;
-    roi->parent_id = in->parent_id;
-    bool tagged = false;
-    for (GList *l = in->params; l; l = l->next) {
-      GstStructure *p =
-          gst_structure_copy(static_cast<GstStructure *>(l->data));
-      if (gst_structure_has_name(p, "detection")) {
-        poscom::gstelement::set_detection_box(p, roi->x, roi->y, roi->w, roi->h,
-                                              out_width, out_height);
-        gst_structure_set(p, "view", G_TYPE_STRING, view, nullptr);
-        tagged = true;
-      }
-      gst_video_region_of_interest_meta_add_param(roi, p);
-    }
-    if (!tagged)
-      gst_video_region_of_interest_meta_add_param(
-          roi, gst_structure_new("poscom-view", "view", G_TYPE_STRING, view,
-                                 nullptr));
-  }
-}
-
 // The output picture of a pair (either buffer may be nullptr: that view
 // ended): side by side, or the left buffer itself (a shallow copy sharing
 // its GstMemory; the right one while the left view has ended).
@@ -422,16 +239,7 @@ static GstBuffer *output_picture(GstPoscomStereo *self, GstBuffer *lb,
                                  GstBuffer *rb, bool sbs) {
   if (!sbs)
     return gst_buffer_make_writable(gst_buffer_ref(lb ? lb : rb));
-  GstBuffer *out = compose_side_by_side(self, lb, rb);
-  GstVideoInfo info;
-  if (!out ||
-      !video_info_of(self, lb ? self->left_pad : self->right_pad, &info))
-    return out;
-  if (lb)
-    copy_rois(out, lb, 0, "left", 2 * info.width, info.height);
-  if (rb)
-    copy_rois(out, rb, guint(info.width), "right", 2 * info.width, info.height);
-  return out;
+  return side_by_side_picture(view_info(self, 0), view_info(self, 1), lb, rb);
 }
 
 // Pops the heads of the views that take part (a view that ended has none)
@@ -444,23 +252,8 @@ static GstFlowReturn push_pair(GstPoscomStereo *self, bool use_l, bool use_r,
       use_r ? gst_aggregator_pad_pop_buffer(self->right_pad) : nullptr;
   GST_OBJECT_LOCK(self);
   const GstPoscomStereoMode mode = self->mode;
-  const guint64 frame = self->pairs + self->single_frames;
-  if (lb && rb) {
-    self->pairs++;
-    self->last_delta = delta;
-  } else {
-    self->single_frames++;
-  }
   GST_OBJECT_UNLOCK(self);
-  if (lb && rb)
-    for (int v = 0; v < 2; ++v)
-      if (self->stalled[v]) {
-        self->stalled[v] = FALSE;
-        GST_ELEMENT_INFO(self, STREAM, FAILED,
-                         ("The %s view delivers frames again: pairing resumed",
-                          v == 0 ? "left" : "right"),
-                         (nullptr));
-      }
+  const guint64 frame = count_stereo_output(self, lb && rb, delta);
   const GstPoscomViewDetections l = view_of(lb, GST_POSCOM_VIEW_LEFT);
   const GstPoscomViewDetections r = view_of(rb, GST_POSCOM_VIEW_RIGHT);
   const auto pairs = pair_by_id(l, r);
@@ -494,154 +287,13 @@ static GstFlowReturn push_pair(GstPoscomStereo *self, bool use_l, bool use_r,
                                   nullptr);
   return gst_aggregator_finish_buffer(GST_AGGREGATOR(self), out);
 }
-
-static const char *drop_reason_name(GstPoscomStereoDropReason r) {
-  switch (r) {
-  case GST_POSCOM_STEREO_DROP_PARTNER_MISSING:
-    return "partner missing";
-  case GST_POSCOM_STEREO_DROP_PARTNER_LATE:
-    return "partner not within the latency";
-  default:
-    return "partner view ended";
-  }
-}
-
-// A frame that arrived and has no partner: dropped and counted.
-static void drop(GstPoscomStereo *self, GstAggregatorPad *pad,
-                 GstPoscomStereoDropReason reason) {
-  if (GstBuffer *b = gst_aggregator_pad_peek_buffer(pad)) {
-    GST_DEBUG_OBJECT(pad, "dropping the frame of pts %" GST_TIME_FORMAT,
-                     GST_TIME_ARGS(GST_BUFFER_PTS(b)));
-    gst_buffer_unref(b);
-  }
-  gst_aggregator_pad_drop_buffer(pad);
-  GST_OBJECT_LOCK(self);
-  self->dropped[view_index(self, pad)]++;
-  self->dropped_by_reason[reason]++;
-  GST_OBJECT_UNLOCK(self);
-  GST_DEBUG_OBJECT(pad, "dropped a frame: %s", drop_reason_name(reason));
-}
-
-// A frame the camera lost (gap): counted, never paired, never an error.
-static void take_gap(GstPoscomStereo *self, GstAggregatorPad *pad,
-                     const Head &h) {
-  const int v = view_index(self, pad);
-  gst_aggregator_pad_drop_buffer(pad);
-  self->last_gap_rt[v] = h.rt;
-  GST_OBJECT_LOCK(self);
-  self->missing[v]++;
-  GST_OBJECT_UNLOCK(self);
-  GST_DEBUG_OBJECT(pad, "gap at %" GST_TIME_FORMAT, GST_TIME_ARGS(h.rt));
-}
-
-static guint64 tolerance_of(GstPoscomStereo *self) {
-  GST_OBJECT_LOCK(self);
-  const guint64 t = self->tolerance;
-  GST_OBJECT_UNLOCK(self);
-  return t;
-}
-
-// The view `other` reported a gap within the tolerance of this frame: its
-// partner is known lost, no need to wait for the timeout.
-static bool partner_lost(GstPoscomStereo *self, int other, const Head &h) {
-  const GstClockTime g = self->last_gap_rt[other];
-  return GST_CLOCK_TIME_IS_VALID(g) && GST_CLOCK_TIME_IS_VALID(h.rt) &&
-         guint64(std::llabs(GST_CLOCK_DIFF(g, h.rt))) <= tolerance_of(self);
-}
-
-// A live view silent for longer than stall-warning: warn once per stall.
-static void check_stall(GstPoscomStereo *self, int silent, const Head &h) {
-  GST_OBJECT_LOCK(self);
-  const guint64 limit = self->stall_warning;
-  GST_OBJECT_UNLOCK(self);
-  const GstClockTime last = self->last_arrival_rt[silent];
-  if (self->stalled[silent] || limit == 0 || !GST_CLOCK_TIME_IS_VALID(h.rt) ||
-      !GST_CLOCK_TIME_IS_VALID(last) || h.rt < last + limit)
-    return;
-  self->stalled[silent] = TRUE;
-  GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                      ("The %s view delivered no frame for %.1f s: the "
-                       "other view's frames are dropped until it resumes",
-                       silent == 0 ? "left" : "right",
-                       double(h.rt - last) / GST_SECOND),
-                      ("check the camera and its cable"));
-}
-
-// One view ended and holds no more frames: stop (drop what the other view
-// still holds, counted) or go on with the other view alone.
-static GstFlowReturn view_ended(GstPoscomStereo *self, int ended,
-                                const Head &rest) {
-  GstAggregatorPad *pad = ended == 0 ? self->right_pad : self->left_pad;
-  GST_OBJECT_LOCK(self);
-  const bool go_on = self->on_view_end == GST_POSCOM_STEREO_VIEW_END_CONTINUE;
-  GST_OBJECT_UNLOCK(self);
-  if (!go_on) {
-    while (GstBuffer *b = gst_aggregator_pad_peek_buffer(pad)) {
-      const bool gap = GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_GAP) &&
-                       gst_buffer_get_size(b) == 0;
-      gst_buffer_unref(b);
-      if (gap)
-        take_gap(self, pad, peek_head(pad));
-      else
-        drop(self, pad, GST_POSCOM_STEREO_DROP_PARTNER_ENDED);
-    }
-    return GST_FLOW_EOS;
-  }
-  if (!self->end_warned) {
-    self->end_warned = TRUE;
-    GST_ELEMENT_WARNING(self, STREAM, FAILED,
-                        ("The %s view ended: the %s view goes on alone (no "
-                         "poses)",
-                         ended == 0 ? "left" : "right",
-                         ended == 0 ? "right" : "left"),
-                        ("on-view-end=continue"));
-  }
-  if (!rest.present)
-    return GST_AGGREGATOR_FLOW_NEED_DATA;
-  return push_pair(self, ended != 0, ended == 0, 0);
-}
-
 static GstFlowReturn gst_poscom_stereo_aggregate(GstAggregator *agg,
                                                  gboolean timeout) {
   auto *self = GST_POSCOM_STEREO(agg);
-  GstAggregatorPad *pads[2] = {self->left_pad, self->right_pad};
-  Head h[2];
-  for (int v = 0; v < 2; ++v) {
-    h[v] = peek_head(pads[v]);
-    while (h[v].present && h[v].gap) {
-      take_gap(self, pads[v], h[v]);
-      h[v] = peek_head(pads[v]);
-    }
-    if (h[v].present && GST_CLOCK_TIME_IS_VALID(h[v].rt))
-      self->last_arrival_rt[v] = h[v].rt;
-  }
-  const bool ended[2] = {!h[0].present && gst_aggregator_pad_is_eos(pads[0]),
-                         !h[1].present && gst_aggregator_pad_is_eos(pads[1])};
-  if (ended[0] && ended[1])
-    return GST_FLOW_EOS;
-  if (ended[0] || ended[1])
-    return view_ended(self, ended[0] ? 0 : 1, h[ended[0] ? 1 : 0]);
-  if (!h[0].present && !h[1].present)
-    return timeout ? GST_FLOW_OK : GST_AGGREGATOR_FLOW_NEED_DATA;
-  if (!h[0].present || !h[1].present) {
-    const int v = h[0].present ? 0 : 1;
-    if (partner_lost(self, 1 - v, h[v])) {
-      drop(self, pads[v], GST_POSCOM_STEREO_DROP_PARTNER_MISSING);
-      return GST_FLOW_OK;
-    }
-    if (!timeout)
-      return GST_AGGREGATOR_FLOW_NEED_DATA;
-    check_stall(self, 1 - v, h[v]);
-    drop(self, pads[v], GST_POSCOM_STEREO_DROP_PARTNER_LATE);
-    return GST_FLOW_OK;
-  }
-  const GstClockTimeDiff delta = capture_delta(h[0], h[1]);
-  if (guint64(std::llabs(delta)) <= tolerance_of(self))
-    return push_pair(self, true, true, delta);
-  // The older frame's partner never came: its next frame is already here.
-  drop(self, delta < 0 ? pads[0] : pads[1],
-       GST_POSCOM_STEREO_DROP_PARTNER_MISSING);
-  return GST_FLOW_OK;
+  const StereoChoice c = choose_stereo_pair(self, timeout);
+  if (!c.output)
+    return c.flow;
+  return push_pair(self, c.use_left, c.use_right, c.delta);
 }
 
 static gboolean gst_poscom_stereo_sink_event(GstAggregator *agg,
@@ -672,22 +324,10 @@ static gboolean gst_poscom_stereo_sink_event(GstAggregator *agg,
   return GST_AGGREGATOR_CLASS(gst_poscom_stereo_parent_class)
       ->sink_event(agg, pad, event);
 }
-
 static void reset_counters_and_state(GstPoscomStereo *self) {
-  GST_OBJECT_LOCK(self);
-  self->pairs = self->single_frames = 0;
+  reset_stereo_pairing(self);
   for (int v = 0; v < 2; ++v)
-    self->dropped[v] = self->missing[v] = 0;
-  for (guint64 &n : self->dropped_by_reason)
-    n = 0;
-  self->last_delta = 0;
-  GST_OBJECT_UNLOCK(self);
-  for (int v = 0; v < 2; ++v) {
     self->view_info_valid[v] = FALSE;
-    self->last_gap_rt[v] = self->last_arrival_rt[v] = GST_CLOCK_TIME_NONE;
-    self->stalled[v] = FALSE;
-  }
-  self->end_warned = FALSE;
 }
 
 static gboolean gst_poscom_stereo_start(GstAggregator *agg) {
