@@ -39,6 +39,10 @@ std::string locked_string(GstObject *obj, gchar *const *field) {
   return s;
 }
 
+std::string str_or(const gchar *s, const char *fallback) {
+  return s ? s : fallback;
+}
+
 void replace_string(gchar **field, const GValue *value) {
   g_free(*field);
   *field = g_value_dup_string(value);

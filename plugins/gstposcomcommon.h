@@ -32,6 +32,10 @@ std::shared_ptr<const StereoModel> load_calibration(const char *path,
 /// A string property value copied under the object lock ("" for NULL).
 std::string locked_string(GstObject *obj, gchar *const *field);
 
+/// `s` as a string, `fallback` for NULL (the caller holds the lock that
+/// guards `s`).
+std::string str_or(const gchar *s, const char *fallback = "");
+
 /// Replace a string property; the caller holds the object lock.
 void replace_string(gchar **field, const GValue *value);
 

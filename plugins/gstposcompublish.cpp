@@ -36,31 +36,18 @@
  */
 #include "gstposcompublish.h"
 
-#include "gstposcommqtt.h"
+#include "gstposcomcommon.h"
+#include "gstposcompublishconnection.h"
+#include "gstposcompublishtopics.h"
 
-#include <atomic>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <string>
 
-GST_DEBUG_CATEGORY_STATIC(gst_poscom_publish_debug);
+GST_DEBUG_CATEGORY(gst_poscom_publish_debug);
 #define GST_CAT_DEFAULT gst_poscom_publish_debug
 
-using poscom::gstelement::MqttConfigError;
-using poscom::gstelement::MqttEvent;
-using poscom::gstelement::MqttOptions;
-using poscom::gstelement::MqttPublisher;
-using poscom::gstelement::MqttStats;
-
-struct _GstPoscomPublishState {
-  std::mutex mutex; // guards client and last (start/stop vs get_property)
-  std::unique_ptr<MqttPublisher> client;
-  MqttStats last; // the counters of the client stop() ended
-  std::string topic, target_prefix;
-  bool retain_targets = true;
-  std::atomic<bool> warned{false}; // one report per start for a refusal
-};
+using namespace poscom::gstelement;
 
 enum {
   PROP_0,
@@ -128,119 +115,7 @@ GType gst_poscom_publish_on_config_error_get_type(void) {
   return type;
 }
 
-static std::string str_or(const gchar *s, const char *fallback = "") {
-  return s ? s : fallback;
-}
-
-static std::string default_topic(const gchar *rig) {
-  return "poscom/" + str_or(rig) + "/poses";
-}
-
-// ---- bus messages ---------------------------------------------------------
-
-static void post_connection(GstPoscomPublish *self, const MqttEvent &ev,
-                            const MqttOptions &opt) {
-  GstStructure *s =
-      ev.kind == MqttEvent::kConnected
-          ? gst_structure_new("poscompublish-connected", "host", G_TYPE_STRING,
-                              opt.host.c_str(), "port", G_TYPE_INT, opt.port,
-                              "reconnects", G_TYPE_UINT64,
-                              guint64(ev.reconnects), nullptr)
-          : gst_structure_new("poscompublish-disconnected", "host",
-                              G_TYPE_STRING, opt.host.c_str(), "port",
-                              G_TYPE_INT, opt.port, "code", G_TYPE_INT, ev.code,
-                              "reason", G_TYPE_STRING, ev.text.c_str(),
-                              nullptr);
-  gst_element_post_message(GST_ELEMENT(self),
-                           gst_message_new_element(GST_OBJECT(self), s));
-}
-
-static bool config_errors_fatal(GstPoscomPublish *self) {
-  GST_OBJECT_LOCK(self);
-  const bool fatal =
-      self->on_config_error == GST_POSCOM_PUBLISH_ON_CONFIG_ERROR_ERROR;
-  GST_OBJECT_UNLOCK(self);
-  return fatal;
-}
-
-// A setup mistake: an error that stops the pipeline, or a warning.
-static void report_config_error(GstPoscomPublish *self,
-                                const std::string &text) {
-  const std::string hint =
-      "check the host, port, username, password, tls-* and topic "
-      "properties of " +
-      std::string(GST_OBJECT_NAME(self));
-  if (config_errors_fatal(self)) {
-    g_atomic_int_set(&self->failed, 1);
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("%s", text.c_str()),
-                      ("%s", hint.c_str()));
-  } else {
-    GST_ELEMENT_WARNING(self, RESOURCE, SETTINGS,
-                        ("%s; retrying", text.c_str()), ("%s", hint.c_str()));
-  }
-}
-
-// Runs on libmosquitto's thread.
-static void on_mqtt_event(GstPoscomPublish *self, const MqttOptions &opt,
-                          const MqttEvent &ev) {
-  GstPoscomPublishState *st = self->state;
-  if (ev.kind == MqttEvent::kRefused) {
-    if (!st->warned.exchange(true))
-      report_config_error(self,
-                          ev.code == 0 || ev.text.rfind("MQTT", 0) == 0
-                              ? ev.text
-                              : "MQTT broker " + opt.host + ":" +
-                                    std::to_string(opt.port) +
-                                    " refused the connection: " + ev.text);
-    return;
-  }
-  if (ev.kind == MqttEvent::kConnected)
-    st->warned = false;
-  GST_INFO_OBJECT(self, "%s %s:%d (%s)",
-                  ev.kind == MqttEvent::kConnected ? "connected to"
-                                                   : "disconnected from",
-                  opt.host.c_str(), opt.port, ev.text.c_str());
-  post_connection(self, ev, opt);
-}
-
 // ---- start / stop ---------------------------------------------------------
-
-static MqttOptions read_options(GstPoscomPublish *self) {
-  MqttOptions o;
-  GST_OBJECT_LOCK(self);
-  o.host = str_or(self->host);
-  o.port = self->port;
-  o.client_id = str_or(self->client_id);
-  o.username = str_or(self->username);
-  o.password = str_or(self->password);
-  o.tls_ca_file = str_or(self->tls_ca_file);
-  o.tls_cert_file = str_or(self->tls_cert_file);
-  o.tls_key_file = str_or(self->tls_key_file);
-  o.qos = int(self->qos);
-  o.keepalive_s = int(self->keepalive_s);
-  o.reconnect_delay_max_s = int(self->reconnect_delay_max_s);
-  o.max_queue = self->max_queue;
-  o.retry_lookup =
-      self->on_config_error == GST_POSCOM_PUBLISH_ON_CONFIG_ERROR_WARNING;
-  o.stop_on_refusal = !o.retry_lookup;
-  GST_OBJECT_UNLOCK(self);
-  return o;
-}
-
-static void read_topics(GstPoscomPublish *self, GstPoscomPublishState *st) {
-  GST_OBJECT_LOCK(self);
-  const std::string rig = str_or(self->rig);
-  st->topic = self->topic ? self->topic : default_topic(self->rig);
-  st->retain_targets = self->retain_targets;
-  GST_OBJECT_UNLOCK(self);
-  st->target_prefix = "poscom/" + rig + "/targets/";
-  if (rig.empty() || rig.find('/') != std::string::npos)
-    throw MqttConfigError("rig '" + rig +
-                          "' must be a non-empty name without '/'");
-  MqttPublisher::check_topic(st->topic);
-  if (st->retain_targets)
-    MqttPublisher::check_topic(st->target_prefix + "0");
-}
 
 static gboolean gst_poscom_publish_start(GstBaseTransform *trans) {
   auto *self = GST_POSCOM_PUBLISH(trans);
@@ -252,11 +127,7 @@ static gboolean gst_poscom_publish_start(GstBaseTransform *trans) {
   st->warned = false;
   try {
     read_topics(self, st);
-    const MqttOptions opt = read_options(self);
-    auto client =
-        std::make_unique<MqttPublisher>(opt, [self, opt](const MqttEvent &ev) {
-          on_mqtt_event(self, opt, ev);
-        });
+    auto client = connect_broker(self);
     std::lock_guard<std::mutex> lock(st->mutex);
     st->client = std::move(client);
     st->last = MqttStats{};
@@ -272,50 +143,11 @@ static gboolean gst_poscom_publish_start(GstBaseTransform *trans) {
 }
 
 static gboolean gst_poscom_publish_stop(GstBaseTransform *trans) {
-  auto *self = GST_POSCOM_PUBLISH(trans);
-  GstPoscomPublishState *st = self->state;
-  GST_OBJECT_LOCK(self);
-  const guint timeout_ms = self->flush_timeout_ms;
-  GST_OBJECT_UNLOCK(self);
-  std::unique_ptr<MqttPublisher> client;
-  {
-    std::lock_guard<std::mutex> lock(st->mutex);
-    client = std::move(st->client);
-  }
-  if (!client)
-    return TRUE;
-  if (!client->flush(std::chrono::milliseconds(timeout_ms)))
-    GST_WARNING_OBJECT(self, "%" G_GUINT64_FORMAT " lines not sent at stop",
-                       client->stats().queued);
-  const MqttStats last = client->stats();
-  client.reset(); // joins both threads: no callback after this
-  std::lock_guard<std::mutex> lock(st->mutex);
-  st->last = last;
+  disconnect_broker(GST_POSCOM_PUBLISH(trans));
   return TRUE;
 }
 
 // ---- the streaming thread -------------------------------------------------
-
-// The frame's line with only target k, without "reasons" (they are about
-// the frame): every other field of the shared writer stays as it is.
-static std::string target_line(const nlohmann::json &frame, size_t k) {
-  nlohmann::json one = frame;
-  one["targets"] = nlohmann::json::array({frame.at("targets").at(k)});
-  one.erase("reasons");
-  return one.dump();
-}
-
-static void publish_targets(GstPoscomPublishState *st,
-                            const std::string &line) {
-  const nlohmann::json frame = nlohmann::json::parse(line);
-  const auto targets = frame.find("targets");
-  if (targets == frame.end() || !targets->is_array())
-    return;
-  for (size_t k = 0; k < targets->size(); ++k)
-    st->client->enqueue(st->target_prefix +
-                            std::to_string((*targets)[k].at("id").get<int>()),
-                        target_line(frame, k), true);
-}
 
 static GstFlowReturn gst_poscom_publish_transform_ip(GstBaseTransform *trans,
                                                      GstBuffer *buf) {
@@ -336,9 +168,7 @@ static GstFlowReturn gst_poscom_publish_transform_ip(GstBaseTransform *trans,
     g_free(c_line);
     if (line.empty())
       return GST_FLOW_OK;
-    if (st->retain_targets && meta->n_poses > 0)
-      publish_targets(st, line);
-    st->client->enqueue(st->topic, std::move(line), false);
+    enqueue_frame(st, std::move(line), meta->n_poses > 0);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED,
                       ("Could not publish the poses: %s", e.what()), (nullptr));
@@ -422,12 +252,6 @@ static void gst_poscom_publish_set_property(GObject *object, guint prop_id,
     break;
   }
   GST_OBJECT_UNLOCK(self);
-}
-
-static MqttStats current_stats(GstPoscomPublish *self) {
-  GstPoscomPublishState *st = self->state;
-  std::lock_guard<std::mutex> lock(st->mutex);
-  return st->client ? st->client->stats() : st->last;
 }
 
 static bool get_counter(GstPoscomPublish *self, guint prop_id, GValue *value) {

@@ -2,7 +2,9 @@
 # the pipelines find it through GST_PLUGIN_PATH.
 # poscompublish (poses to MQTT) is built when libmosquitto is found.
 mosquitto_dep = dependency('libmosquitto', version : '>= 2.0', required : false)
-publish_sources = mosquitto_dep.found() ? ['gstposcompublish.cpp', 'gstposcommqtt.cpp'] : []
+publish_sources = mosquitto_dep.found() ? ['gstposcompublish.cpp',
+  'gstposcompublishconnection.cpp', 'gstposcompublishtopics.cpp',
+  'gstposcommqtt.cpp'] : []
 gstposcom_plugin = shared_module('gstposcom',
   'plugin.cpp',
   'gstposcomcommon.cpp',
