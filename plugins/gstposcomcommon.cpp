@@ -54,6 +54,15 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
   GST_OBJECT_UNLOCK(obj);
 }
 
+void install_counter(GObjectClass *oc, guint id, const char *name,
+                     const char *blurb, const char *nick) {
+  g_object_class_install_property(
+      oc, id,
+      g_param_spec_uint64(
+          name, nick ? nick : name, blurb, 0, G_MAXUINT64, 0,
+          GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+}
+
 void set_detection_box(GstStructure *detection, guint x, guint y, guint w,
                        guint h, int frame_width, int frame_height) {
   const double fw = frame_width > 0 ? frame_width : 1;

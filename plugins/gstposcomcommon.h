@@ -42,6 +42,11 @@ void replace_string(gchar **field, const GValue *value);
 /// Replace a string property under the object lock.
 void set_locked_string(GstObject *obj, gchar **field, const GValue *value);
 
+/// Installs a read-only guint64 counter property (0 at start; `nick`:
+/// the name when NULL).
+void install_counter(GObjectClass *oc, guint id, const char *name,
+                     const char *blurb, const char *nick = nullptr);
+
 /// Passthrough elements still attach metas: the input when writable, else a
 /// shallow copy (metadata writable, GstMemory shared). For
 /// GstBaseTransformClass::prepare_output_buffer.

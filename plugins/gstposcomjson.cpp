@@ -25,6 +25,8 @@
  */
 #include "gstposcomjson.h"
 
+#include "gstposcomcommon.h"
+
 #include <string>
 
 GST_DEBUG_CATEGORY_STATIC(gst_poscom_json_debug);
@@ -258,22 +260,16 @@ static void gst_poscom_json_class_init(GstPoscomJsonClass *klass) {
   oc->set_property = gst_poscom_json_set_property;
   oc->get_property = gst_poscom_json_get_property;
   oc->finalize = gst_poscom_json_finalize;
-  const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
   g_object_class_install_property(
       oc, PROP_WHAT,
       g_param_spec_enum("what", "What", "Which metadata to write",
                         GST_TYPE_POSCOM_JSON_WHAT, DEFAULT_WHAT,
                         GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                     GST_PARAM_MUTABLE_PLAYING)));
-  g_object_class_install_property(oc, PROP_LINES,
-                                  g_param_spec_uint64("lines", "Lines",
-                                                      "JSON lines written", 0,
-                                                      G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_SKIPPED,
-      g_param_spec_uint64("skipped", "Skipped",
-                          "Buffers without the requested metadata", 0,
-                          G_MAXUINT64, 0, ro));
+  using poscom::gstelement::install_counter;
+  install_counter(oc, PROP_LINES, "lines", "JSON lines written", "Lines");
+  install_counter(oc, PROP_SKIPPED, "skipped",
+                  "Buffers without the requested metadata", "Skipped");
   gst_element_class_add_static_pad_template(ec, &sink_template);
   gst_element_class_add_static_pad_template(ec, &src_template);
   gst_element_class_set_static_metadata(

@@ -179,14 +179,6 @@ static GstFlowReturn gst_poscom_publish_transform_ip(GstBaseTransform *trans,
 
 // ---- properties -----------------------------------------------------------
 
-static void set_string(GstPoscomPublish *self, gchar **field,
-                       const GValue *value) {
-  GST_OBJECT_LOCK(self);
-  g_free(*field);
-  *field = g_value_dup_string(value);
-  GST_OBJECT_UNLOCK(self);
-}
-
 static gchar **string_field(GstPoscomPublish *self, guint prop_id) {
   switch (prop_id) {
   case PROP_HOST:
@@ -217,7 +209,7 @@ static void gst_poscom_publish_set_property(GObject *object, guint prop_id,
                                             GParamSpec *pspec) {
   auto *self = GST_POSCOM_PUBLISH(object);
   if (gchar **field = string_field(self, prop_id)) {
-    set_string(self, field, value);
+    set_locked_string(GST_OBJECT(self), field, value);
     return;
   }
   GST_OBJECT_LOCK(self);
@@ -376,15 +368,6 @@ static void install_uint(GObjectClass *oc, guint id, const char *name,
                          const char *blurb, guint lo, guint hi, guint def) {
   g_object_class_install_property(
       oc, id, g_param_spec_uint(name, name, blurb, lo, hi, def, rw_ready()));
-}
-
-static void install_counter(GObjectClass *oc, guint id, const char *name,
-                            const char *blurb) {
-  g_object_class_install_property(
-      oc, id,
-      g_param_spec_uint64(
-          name, name, blurb, 0, G_MAXUINT64, 0,
-          GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 }
 
 static void install_connection_properties(GObjectClass *oc) {

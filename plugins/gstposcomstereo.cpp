@@ -44,6 +44,7 @@
  */
 #include "gstposcomstereo.h"
 
+#include "gstposcomcommon.h"
 #include "gstposcomsidebyside.h"
 #include "gstposcomstereopairing.h"
 
@@ -429,15 +430,6 @@ static void gst_poscom_stereo_init(GstPoscomStereo *self) {
   self->right_pad = add_sink_pad(self, &sink_1_template);
 }
 
-static void install_counter(GObjectClass *oc, guint id, const char *name,
-                            const char *blurb) {
-  g_object_class_install_property(
-      oc, id,
-      g_param_spec_uint64(
-          name, name, blurb, 0, G_MAXUINT64, 0,
-          GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
-}
-
 static void install_live_properties(GObjectClass *oc) {
   g_object_class_install_property(
       oc, PROP_ON_VIEW_END,
@@ -493,22 +485,11 @@ static void install_properties(GObjectClass *oc) {
                         GST_TYPE_POSCOM_STEREO_MODE, DEFAULT_MODE,
                         GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                     GST_PARAM_MUTABLE_READY)));
-  g_object_class_install_property(oc, PROP_PAIRS,
-                                  g_param_spec_uint64("pairs", "Pairs",
-                                                      "Stereo pairs output", 0,
-                                                      G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_DROPPED_LEFT,
-      g_param_spec_uint64("dropped-left", "Dropped left",
-                          "Left buffers dropped without a "
-                          "partner",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_DROPPED_RIGHT,
-      g_param_spec_uint64("dropped-right", "Dropped right",
-                          "Right buffers dropped without a "
-                          "partner",
-                          0, G_MAXUINT64, 0, ro));
+  install_counter(oc, PROP_PAIRS, "pairs", "Stereo pairs output", "Pairs");
+  install_counter(oc, PROP_DROPPED_LEFT, "dropped-left",
+                  "Left buffers dropped without a partner", "Dropped left");
+  install_counter(oc, PROP_DROPPED_RIGHT, "dropped-right",
+                  "Right buffers dropped without a partner", "Dropped right");
   g_object_class_install_property(
       oc, PROP_LAST_DELTA,
       g_param_spec_int64("last-delta", "Last delta",
