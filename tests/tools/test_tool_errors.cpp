@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <iterator>
 #include <string>
 #include <sys/stat.h>
@@ -44,13 +45,50 @@ ToolRun run_tool(const std::string &tool, const std::string &args) {
 
 constexpr int kFile = 1, kUsage = 2;
 
-struct Case {
-  const char *tool;
-  const char *args;
+/// One run of a tool and what it must give.
+struct Check {
+  std::string args;
   /// Text the first line of stderr must contain.
-  const char *expect;
+  std::string expect;
   int code;
 };
+
+struct Case {
+  std::string tool;
+  Check check;
+};
+
+/// The three files a tool cannot use, in the place of one file argument:
+/// `before` + missing.<ext> / folder.<ext> / garbage.<ext> + `after`, each
+/// named on the first line, exit code kFile.
+std::vector<Check> unusable_files(const std::string &before,
+                                  const std::string &ext,
+                                  const std::string &after = "") {
+  std::vector<Check> checks;
+  for (const char *name : {"missing", "folder", "garbage"}) {
+    const std::string file = name + ("." + ext);
+    checks.push_back({before + file + after, file, kFile});
+  }
+  return checks;
+}
+
+/// The cases of one tool: `files`, then `more`.
+std::vector<Case> tool(const char *name, const std::vector<Check> &files,
+                       const std::vector<Check> &more) {
+  std::vector<Case> cases;
+  for (const auto *part : {&files, &more})
+    for (const Check &c : *part)
+      cases.push_back({name, c});
+  return cases;
+}
+
+/// The cases of all tools, in order.
+std::vector<Case> join(std::initializer_list<std::vector<Case>> tools) {
+  std::vector<Case> all;
+  for (const auto &t : tools)
+    all.insert(all.end(), t.begin(), t.end());
+  return all;
+}
 
 class ToolErrors : public ::testing::TestWithParam<Case> {
 protected:
@@ -69,9 +107,10 @@ protected:
 };
 
 TEST_P(ToolErrors, ExitCodeAndOneClearMessage) {
-  const Case c = GetParam();
-  const ToolRun r = run_tool(c.tool, c.args);
-  SCOPED_TRACE(std::string(c.tool) + " " + c.args + "\nstderr:\n" + r.err);
+  const std::string &tool = GetParam().tool;
+  const Check &c = GetParam().check;
+  const ToolRun r = run_tool(tool, c.args);
+  SCOPED_TRACE(tool + " " + c.args + "\nstderr:\n" + r.err);
   EXPECT_EQ(r.status, c.code);
   const std::string first = r.err.substr(0, r.err.find('\n'));
   EXPECT_NE(first.find(c.expect), std::string::npos) << first;
@@ -80,113 +119,84 @@ TEST_P(ToolErrors, ExitCodeAndOneClearMessage) {
   EXPECT_EQ(r.err.find("OpenCV("), std::string::npos) << "raw cv::Exception";
 }
 
-const Case kCases[] = {
-    // poscom-calibrate
-    {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml missing.csv",
-     "missing.csv", kFile},
-    {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml folder.csv",
-     "folder.csv", kFile},
-    {"poscom-calibrate",
-     "--model dlt --width 768 --height 494 --out o.yml garbage.csv",
-     "garbage.csv", kFile},
-    {"poscom-calibrate", "--bogus", "--bogus", kUsage},
-    {"poscom-calibrate",
-     "--model affine --width 768 --height 494 --out o.yml garbage.csv",
-     "affine", kUsage},
-    {"poscom-calibrate",
-     "--model dlt --width -5 --height 494 --out o.yml garbage.csv", "--width",
-     kUsage},
-    {"poscom-calibrate",
-     "--width 768 --height 494 --order 9 --out o.yml "
-     "missing.csv",
-     "--order", kUsage},
-    {"poscom-calibrate", "--width 768 --height 494 missing.csv", "--out",
-     kUsage},
-    // poscom-locate
-    {"poscom-locate", "--calibration missing.yml a.png b.png", "missing.yml",
-     kFile},
-    {"poscom-locate", "--calibration folder.yml a.png b.png", "folder.yml",
-     kFile},
-    {"poscom-locate", "--calibration garbage.yml a.png b.png", "garbage.yml",
-     kFile},
-    {"poscom-locate", "--calibration garbage.txt a.png b.png", "garbage.txt",
-     kFile},
-    {"poscom-locate", "--calibration garbage.json a.png b.png", "garbage.json",
-     kFile},
-    {"poscom-locate", "--bogus", "--bogus", kUsage},
-    {"poscom-locate", "--calibration missing.yml --gamma abc a.png b.png",
-     "--gamma", kUsage},
-    {"poscom-locate", "--calibration missing.yml --reference left a.png b.png",
-     "--reference", kUsage},
-    {"poscom-locate", "--calibration missing.yml a.png", "two images", kUsage},
-    // poscom-collect
-    {"poscom-collect", "--detections missing.jsonl --measured m.json",
-     "missing.jsonl", kFile},
-    {"poscom-collect", "--detections garbage.jsonl --measured garbage.json",
-     "garbage", kFile},
-    {"poscom-collect", "--detections folder.json --measured garbage.json",
-     "folder.json", kFile},
-    {"poscom-collect", "--bogus", "--bogus", kUsage},
-    {"poscom-collect", "--vertices 5 --detections a --measured b", "--vertices",
-     kUsage},
-    {"poscom-collect", "--detections missing.jsonl --measured", "--measured",
-     kUsage},
-    // poscom-table51
-    {"poscom-table51", "--thesis-csv missing.csv", "missing.csv", kFile},
-    {"poscom-table51", "--thesis-csv folder.csv", "folder.csv", kFile},
-    {"poscom-table51", "--thesis-csv garbage.csv", "garbage.csv", kFile},
-    {"poscom-table51", "--poses abc", "--poses", kUsage},
-    {"poscom-table51", "--order 4", "--order", kUsage},
-    {"poscom-table51", "--thesis-csv missing.csv --order 4", "--order", kUsage},
-    {"poscom-table51", "--seed x", "--seed", kUsage},
-    {"poscom-table51", "--bogus", "--bogus", kUsage},
-    // poscom-target
-    {"poscom-target", "--catalog missing.json --svg o.svg", "missing.json",
-     kFile},
-    {"poscom-target", "--catalog folder.json --svg o.svg", "folder.json",
-     kFile},
-    {"poscom-target", "--catalog garbage.json --svg o.svg", "garbage.json",
-     kFile},
-    {"poscom-target", "--response garbage.csv --svg o.svg", "garbage.csv",
-     kFile},
-    {"poscom-target", "--sheet a9 --svg o.svg", "a9", kUsage},
-    {"poscom-target", "--catalog missing.json --dpi 0 --svg o.svg", "--dpi",
-     kUsage},
-    {"poscom-target", "--catalog missing.json", "no output", kUsage},
-    {"poscom-target", "--bogus", "--bogus", kUsage},
-    // poscom-train
-    {"poscom-train", "--id 4 missing.png --out o.json", "missing.png", kFile},
-    {"poscom-train", "--id 4 folder.png --out o.json", "folder.png", kFile},
-    {"poscom-train", "--id 4 garbage.png --out o.json", "garbage.png", kFile},
-    {"poscom-train", "--label-with missing.json x.png --out o.json",
-     "missing.json", kFile},
-    {"poscom-train", "--id 4 missing.png --rect 1,2,3 --out o.json", "--rect",
-     kUsage},
-    {"poscom-train", "--label-with missing.json x.png --probes 0", "--probes",
-     kUsage},
-    {"poscom-train", "--id 4 --out o.json", "no images", kUsage},
-    {"poscom-train", "--bogus", "--bogus", kUsage},
-    // poscom-choose
-    {"poscom-choose", "--table missing.csv", "missing.csv", kFile},
-    {"poscom-choose", "--table folder.csv", "folder.csv", kFile},
-    {"poscom-choose", "--table garbage.csv", "garbage.csv", kFile},
-    {"poscom-choose", "--table garbage.csv --confidence 2", "--confidence",
-     kUsage},
-    {"poscom-choose", "--table missing.csv --set 1,x", "--set", kUsage},
-    {"poscom-choose", "--table", "--table", kUsage},
-    {"poscom-choose", "--bogus", "--bogus", kUsage},
-    // poscom-render
-    {"poscom-render", "--out out --background missing.png", "missing.png",
-     kFile},
-    {"poscom-render", "--out out --background folder.png", "folder.png", kFile},
-    {"poscom-render", "--out out --background garbage.png", "garbage.png",
-     kFile},
-    {"poscom-render", "--out out --size 0x0", "size", kUsage},
-    {"poscom-render", "--out out --frames abc", "frames", kUsage},
-    {"poscom-render", "--bogus", "--bogus", kUsage},
-};
+const std::vector<Case> kCases = join({
+    tool("poscom-calibrate",
+         unusable_files("--model dlt --width 768 --height 494 --out o.yml ",
+                        "csv"),
+         {
+             {"--bogus", "--bogus", kUsage},
+             {"--model affine --width 768 --height 494 --out o.yml garbage.csv",
+              "affine", kUsage},
+             {"--model dlt --width -5 --height 494 --out o.yml garbage.csv",
+              "--width", kUsage},
+             {"--width 768 --height 494 --order 9 --out o.yml "
+              "missing.csv",
+              "--order", kUsage},
+             {"--width 768 --height 494 missing.csv", "--out", kUsage},
+         }),
+    tool("poscom-locate",
+         unusable_files("--calibration ", "yml", " a.png b.png"),
+         {
+             {"--calibration garbage.txt a.png b.png", "garbage.txt", kFile},
+             {"--calibration garbage.json a.png b.png", "garbage.json", kFile},
+             {"--bogus", "--bogus", kUsage},
+             {"--calibration missing.yml --gamma abc a.png b.png", "--gamma",
+              kUsage},
+             {"--calibration missing.yml --reference left a.png b.png",
+              "--reference", kUsage},
+             {"--calibration missing.yml a.png", "two images", kUsage},
+         }),
+    tool("poscom-collect", {},
+         {
+             {"--detections missing.jsonl --measured m.json", "missing.jsonl",
+              kFile},
+             {"--detections garbage.jsonl --measured garbage.json", "garbage",
+              kFile},
+             {"--detections folder.json --measured garbage.json", "folder.json",
+              kFile},
+             {"--bogus", "--bogus", kUsage},
+             {"--vertices 5 --detections a --measured b", "--vertices", kUsage},
+             {"--detections missing.jsonl --measured", "--measured", kUsage},
+         }),
+    tool("poscom-table51", unusable_files("--thesis-csv ", "csv"),
+         {
+             {"--poses abc", "--poses", kUsage},
+             {"--order 4", "--order", kUsage},
+             {"--thesis-csv missing.csv --order 4", "--order", kUsage},
+             {"--seed x", "--seed", kUsage},
+             {"--bogus", "--bogus", kUsage},
+         }),
+    tool("poscom-target", unusable_files("--catalog ", "json", " --svg o.svg"),
+         {
+             {"--response garbage.csv --svg o.svg", "garbage.csv", kFile},
+             {"--sheet a9 --svg o.svg", "a9", kUsage},
+             {"--catalog missing.json --dpi 0 --svg o.svg", "--dpi", kUsage},
+             {"--catalog missing.json", "no output", kUsage},
+             {"--bogus", "--bogus", kUsage},
+         }),
+    tool("poscom-train", unusable_files("--id 4 ", "png", " --out o.json"),
+         {
+             {"--label-with missing.json x.png --out o.json", "missing.json",
+              kFile},
+             {"--id 4 missing.png --rect 1,2,3 --out o.json", "--rect", kUsage},
+             {"--label-with missing.json x.png --probes 0", "--probes", kUsage},
+             {"--id 4 --out o.json", "no images", kUsage},
+             {"--bogus", "--bogus", kUsage},
+         }),
+    tool("poscom-choose", unusable_files("--table ", "csv"),
+         {
+             {"--table garbage.csv --confidence 2", "--confidence", kUsage},
+             {"--table missing.csv --set 1,x", "--set", kUsage},
+             {"--table", "--table", kUsage},
+             {"--bogus", "--bogus", kUsage},
+         }),
+    tool("poscom-render", unusable_files("--out out --background ", "png"),
+         {
+             {"--out out --size 0x0", "size", kUsage},
+             {"--out out --frames abc", "frames", kUsage},
+             {"--bogus", "--bogus", kUsage},
+         }),
+});
 
 INSTANTIATE_TEST_SUITE_P(Tools, ToolErrors, ::testing::ValuesIn(kCases));
 
