@@ -11,6 +11,8 @@
 // the rig's orientation noise alone (positions do not see it), where OpenCV
 // is near the bound too.
 //   bench_handeye [TRIALS]   (default 20)
+#include "handeye_fixture.h"
+
 #include "poscom/cell/closed_form.h"
 #include "poscom/cell/handeye_simulation.h"
 #include "poscom/cell/handeye_solver.h"
@@ -30,19 +32,18 @@ using namespace poscom;
 
 namespace {
 
+using test::angle_deg;
+
 struct Errors {
   double x_mm = 0, x_deg = 0, y_mm = 0, y_deg = 0;
 };
 
 Errors errors(const HandEyeSim &sim, const Eigen::Isometry3d &X,
               const Eigen::Isometry3d &Y) {
-  auto deg = [](const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
-    return rotation_angle(a * b.transpose()) * 180 / M_PI;
-  };
   return {(X.translation() - sim.X_true.translation()).norm(),
-          deg(X.linear(), sim.X_true.linear()),
+          angle_deg(X.linear(), sim.X_true.linear()),
           (Y.translation() - sim.Y_true.translation()).norm(),
-          deg(Y.linear(), sim.Y_true.linear())};
+          angle_deg(Y.linear(), sim.Y_true.linear())};
 }
 
 void split(const Eigen::Isometry3d &T, std::vector<cv::Mat> &R,
@@ -125,14 +126,9 @@ void bench(HandEyeSetup setup, int outliers, int trials) {
   Errors predicted; // the solver's own standard deviations (norms), squared
 
   for (int k = 0; k < trials; ++k) {
-    HandEyeSimOptions so;
-    so.setup = setup;
-    so.seed = 1000 + k;
-    so.outlier_stations = outliers;
-    const HandEyeSim sim = simulate_handeye(so);
-    HandEyeOptions o;
-    o.setup = setup;
-    const HandEyeResult r = solve_handeye(sim.stations, o);
+    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k);
+    const HandEyeSim &sim = t.sim;
+    const HandEyeResult &r = t.result;
     predicted.x_mm += r.X_sigma_mm.squaredNorm();
     predicted.x_deg += r.X_sigma_deg.squaredNorm();
     predicted.y_mm += r.Y_sigma_mm.squaredNorm();

@@ -3,6 +3,8 @@
 // from the rig, robot noise 0.03 mm / 0.005 deg, rig noise 0.03 mm /
 // 0.03 deg, 8 of 20 stations in the other half-turn labelling. Errors are
 // rms over 20 seeds; the solver's own standard deviations predict them.
+#include "handeye_fixture.h"
+
 #include "poscom/cell/handeye_result.h"
 #include "poscom/cell/handeye_simulation.h"
 #include "poscom/cell/handeye_solver.h"
@@ -24,22 +26,15 @@ struct Figures {
   int wrong_flags = 0, wrong_half_turns = 0;
 };
 
-double angle_deg(const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
-  return rotation_angle(a * b.transpose()) * 180 / M_PI;
-}
+using test::angle_deg;
 
 Figures run(HandEyeSetup setup, int outliers, int seeds = 20) {
   Figures f;
   std::vector<double> rig;
   for (int k = 0; k < seeds; ++k) {
-    HandEyeSimOptions so;
-    so.setup = setup;
-    so.seed = 1000 + k;
-    so.outlier_stations = outliers;
-    const HandEyeSim sim = simulate_handeye(so);
-    HandEyeOptions o;
-    o.setup = setup;
-    const HandEyeResult r = solve_handeye(sim.stations, o);
+    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k);
+    const HandEyeSim &sim = t.sim;
+    const HandEyeResult &r = t.result;
     const bool e2h = setup == HandEyeSetup::EyeToHand;
     // The rig's transform: base<-rig (eye-to-hand) or flange<-rig.
     const auto &rig_est = e2h ? r.Y : r.X,
