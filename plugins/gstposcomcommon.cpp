@@ -39,6 +39,10 @@ std::string locked_string(GstObject *obj, gchar *const *field) {
   return s;
 }
 
+std::string str_or(const gchar *s, const char *fallback) {
+  return s ? s : fallback;
+}
+
 void replace_string(gchar **field, const GValue *value) {
   g_free(*field);
   *field = g_value_dup_string(value);
@@ -48,6 +52,15 @@ void set_locked_string(GstObject *obj, gchar **field, const GValue *value) {
   GST_OBJECT_LOCK(obj);
   replace_string(field, value);
   GST_OBJECT_UNLOCK(obj);
+}
+
+void install_counter(GObjectClass *oc, guint id, const char *name,
+                     const char *blurb, const char *nick) {
+  g_object_class_install_property(
+      oc, id,
+      g_param_spec_uint64(
+          name, nick ? nick : name, blurb, 0, G_MAXUINT64, 0,
+          GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 }
 
 void set_detection_box(GstStructure *detection, guint x, guint y, guint w,

@@ -32,11 +32,20 @@ std::shared_ptr<const StereoModel> load_calibration(const char *path,
 /// A string property value copied under the object lock ("" for NULL).
 std::string locked_string(GstObject *obj, gchar *const *field);
 
+/// `s` as a string, `fallback` for NULL (the caller holds the lock that
+/// guards `s`).
+std::string str_or(const gchar *s, const char *fallback = "");
+
 /// Replace a string property; the caller holds the object lock.
 void replace_string(gchar **field, const GValue *value);
 
 /// Replace a string property under the object lock.
 void set_locked_string(GstObject *obj, gchar **field, const GValue *value);
+
+/// Installs a read-only guint64 counter property (0 at start; `nick`:
+/// the name when NULL).
+void install_counter(GObjectClass *oc, guint id, const char *name,
+                     const char *blurb, const char *nick = nullptr);
 
 /// Passthrough elements still attach metas: the input when writable, else a
 /// shallow copy (metadata writable, GstMemory shared). For
