@@ -210,7 +210,8 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
     self->view = static_cast<GstPoscomView>(g_value_get_enum(value));
     break;
   case PROP_RESPONSE:
-    self->response = static_cast<GstPoscomResponseMode>(g_value_get_enum(value));
+    self->response =
+        static_cast<GstPoscomResponseMode>(g_value_get_enum(value));
     break;
   // A response given by hand is an override: it selects response=fixed.
   case PROP_GAMMA:
@@ -411,9 +412,9 @@ static void note_response(GstPoscomDetect *self,
   const poscom::CameraResponse &r = tracker.current();
   GST_OBJECT_LOCK(self);
   const bool was = self->response_established;
-  const bool moved = std::abs(r.gamma - self->estimated_gamma) >= 0.01 ||
-                     std::abs(r.black_level_dn - self->estimated_black_level) >=
-                         1.0;
+  const bool moved =
+      std::abs(r.gamma - self->estimated_gamma) >= 0.01 ||
+      std::abs(r.black_level_dn - self->estimated_black_level) >= 1.0;
   const bool post = tracker.established() && (!was || moved);
   self->response_established = tracker.established();
   if (post || !tracker.established()) {
@@ -429,10 +430,10 @@ static void note_response(GstPoscomDetect *self,
       GST_ELEMENT(self),
       gst_message_new_element(
           GST_OBJECT(self),
-          gst_structure_new("poscom-response", "gamma", G_TYPE_DOUBLE,
-                            r.gamma, "black-level", G_TYPE_DOUBLE,
-                            r.black_level_dn, "frames", G_TYPE_INT,
-                            tracker.frames_used(), nullptr)));
+          gst_structure_new("poscom-response", "gamma", G_TYPE_DOUBLE, r.gamma,
+                            "black-level", G_TYPE_DOUBLE, r.black_level_dn,
+                            "frames", G_TYPE_INT, tracker.frames_used(),
+                            nullptr)));
 }
 
 static GstFlowReturn
@@ -488,8 +489,6 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->last_detect_ms = stats.total_ms;
   self->unidentified += dets.unidentified.size();
   GST_OBJECT_UNLOCK(self);
-  if (det->automatic)
-    note_response(self, det->automatic->tracker());
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
     gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",
@@ -498,6 +497,8 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
+  if (det->automatic) // after the frame's own message
+    note_response(self, det->automatic->tracker());
   return GST_FLOW_OK;
 }
 
@@ -728,8 +729,8 @@ static void install_properties(GObjectClass *oc) {
   g_object_class_install_property(
       oc, PROP_ESTIMATED_BLACK_LEVEL,
       g_param_spec_double("estimated-black-level", "Estimated black level",
-                          "response=auto: the black level estimated (DN)",
-                          0.0, 65535.0, DEFAULT_BLACK_LEVEL, ro));
+                          "response=auto: the black level estimated (DN)", 0.0,
+                          65535.0, DEFAULT_BLACK_LEVEL, ro));
   g_object_class_install_property(
       oc, PROP_RESPONSE_ESTABLISHED,
       g_param_spec_boolean("response-established", "Response established",

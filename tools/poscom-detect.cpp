@@ -59,7 +59,8 @@ std::vector<Option> options(Args &a) {
            throw UsageError("--view: '" + a.view + "' is not left or right");
        }},
       {"--calibration", "FILE",
-       "stereo calibration, pinhole or dlt (docs/calibration-files.md); the --view "
+       "stereo calibration, pinhole or dlt (docs/calibration-files.md); the "
+       "--view "
        "camera's intrinsics undistort the edges, as poscomdetect's "
        "calibration property does, and the images must have the calibrated "
        "size (default: none, edges in raw pixels)",
@@ -82,7 +83,8 @@ std::vector<Option> options(Args &a) {
          a.options.response.gamma = r.number();
          a.auto_response = false;
        }},
-      {"--black", "DN", "black level in DN (selects --response fixed; "
+      {"--black", "DN",
+       "black level in DN (selects --response fixed; "
        "default 0)",
        [&](ArgReader &r) {
          a.options.response.black_level_dn = r.number();

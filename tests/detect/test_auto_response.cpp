@@ -97,8 +97,8 @@ void print(const char *what, const Tally &t) {
   std::printf("%s: %d of %d targets found (%d with the response given), %d "
               "wrong ids, %d unidentified, gamma error <= %.4f, black error "
               "<= %.2f DN\n",
-              what, t.found, t.targets, t.found_given, t.wrong,
-              t.unidentified, t.worst_gamma_error, t.worst_black_error_dn);
+              what, t.found, t.targets, t.found_given, t.wrong, t.unidentified,
+              t.worst_gamma_error, t.worst_black_error_dn);
 }
 
 } // namespace
@@ -139,13 +139,12 @@ TEST(AutoResponse, LinearCameraAsIfTheResponseWereGiven) {
       for (const auto &tb : b.targets)
         if (ta.id == tb.id)
           for (int i = 0; i < 8; ++i)
-            worst_px = std::max(
-                worst_px, (ta.vertices_px[i] - tb.vertices_px[i]).norm());
+            worst_px = std::max(worst_px,
+                                (ta.vertices_px[i] - tb.vertices_px[i]).norm());
   }
   std::printf("linear camera: auto %d, gamma 1 given %d found; vertices "
               "differ <= %.5f px; gamma estimate %.4f\n",
-              found_auto, found_fixed, worst_px,
-              det.tracker().current().gamma);
+              found_auto, found_fixed, worst_px, det.tracker().current().gamma);
   EXPECT_EQ(found_auto, found_fixed);
   EXPECT_LE(worst_px, 0.002);
 }
@@ -157,7 +156,9 @@ TEST(AutoResponse, OneIdAloneIsNeverNamed) {
   int alone = 0, named_alone = 0, pairs = 0, named_pairs = 0, wrong = 0,
       reported = 0;
   for (int k = 0; k < 60 / kInstrumentedDivisor; ++k) {
-    const Camera cam{k % 3 == 0 ? 0.45 : k % 3 == 1 ? 0.6 : 1.0,
+    const Camera cam{k % 3 == 0   ? 0.45
+                     : k % 3 == 1 ? 0.6
+                                  : 1.0,
                      k % 2 ? 8.0 : 0.0};
     for (int n : {1, 2}) {
       AutoResponseDetector det(Catalog::thesis_default(), DetectorOptions{});

@@ -238,6 +238,8 @@ TEST(Detect, Gray16AndI420) {
 TEST(Detect, MessagesAndStatistics) {
   gst_setup();
   GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  // The library's default response (gamma 1 given), as the checks assume.
+  gst_util_set_object_arg(G_OBJECT(e), "response", "fixed");
   gst_util_set_object_arg(G_OBJECT(e), "view", "right");
   g_object_set(e, "post-messages", TRUE, nullptr);
   GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
@@ -287,6 +289,8 @@ cv::Mat stripe_texture(int w, int h) {
 TEST(Detect, TruncatedFramesCounted) {
   gst_setup();
   GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  // The library's default response (gamma 1 given), as the checks assume.
+  gst_util_set_object_arg(G_OBJECT(e), "response", "fixed");
   g_object_set(e, "post-messages", TRUE, nullptr);
   GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
   gst_harness_set_src_caps_str(h, gray_caps(width(), height()).c_str());
@@ -349,6 +353,8 @@ TEST(Detect, CatalogChangeWhilePlaying) {
                        dir + "/only4.json");
   gst_setup();
   GstElement *det = gst_element_factory_make("poscomdetect", nullptr);
+  // A one-id catalog can never fix an unknown response: gamma 1 given.
+  gst_util_set_object_arg(G_OBJECT(det), "response", "fixed");
   GstHarness *h = gst_harness_new_with_element(det, "sink", "src");
   gst_harness_set_src_caps_str(h, gray_caps(width(), height()).c_str());
   GstBuffer *out = nullptr;
@@ -438,4 +444,56 @@ TEST(Detect, DltCalibrationStraightensEdges) {
   EXPECT_EQ(found[1], found[0]);
   EXPECT_LT(worst[1], 0.1);
   EXPECT_LT(worst[1], worst[0]);
+}
+
+// response=auto (the default) on a camera in video mode: the first frame
+// fixes the response from its seven ids and names every target as a
+// detector told gamma 0.45 does; the estimate is a property and a message.
+TEST(Detect, AutoResponseOfAVideoModeCamera) {
+  gst_setup();
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.conditions.gamma = 0.45;
+  const poscom::RenderedView view = poscom::render_view(scene, 0);
+  poscom::DetectorOptions given;
+  given.response.gamma = 0.45;
+  const auto truth =
+      poscom::Detector(poscom::Catalog::thesis_default(), given)
+          .detect(view.image);
+  ASSERT_EQ(truth.targets.size(), 7u);
+  GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_harness_set_src_caps_str(
+      h, gray_caps(view.image.cols, view.image.rows).c_str());
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  ASSERT_EQ(gst_harness_push(h, buffer_from_mat(view.image, 0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_detection_meta(out);
+  ASSERT_NE(m, nullptr);
+  ASSERT_EQ(m->detections.n_targets, 7u);
+  for (guint i = 0; i < 7; ++i)
+    EXPECT_EQ(m->detections.targets[i].id, truth.targets[i].id);
+  gst_buffer_unref(out);
+  gdouble gamma = 0;
+  gboolean established = FALSE;
+  g_object_get(e, "estimated-gamma", &gamma, "response-established",
+               &established, nullptr);
+  EXPECT_TRUE(established);
+  EXPECT_NEAR(gamma, 0.45, 0.02);
+  GstMessage *msg = nullptr;
+  bool seen = false;
+  while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT))) {
+    const GstStructure *s = gst_message_get_structure(msg);
+    if (gst_structure_has_name(s, "poscom-response")) {
+      double g = 0;
+      EXPECT_TRUE(gst_structure_get_double(s, "gamma", &g));
+      EXPECT_NEAR(g, 0.45, 0.02);
+      seen = true;
+    }
+    gst_message_unref(msg);
+  }
+  EXPECT_TRUE(seen);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
 }

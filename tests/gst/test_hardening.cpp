@@ -63,6 +63,8 @@ TEST(Hardening, DetectCatalogFlipsOnFrameBoundaries) {
   poscom::save_catalog(poscom::Catalog({*all.find(4)}, "test"), only4);
   gst_setup();
   GstElement *det = gst_element_factory_make("poscomdetect", nullptr);
+  // A one-id catalog can never fix an unknown response: gamma 1 given.
+  gst_util_set_object_arg(G_OBJECT(det), "response", "fixed");
   GstHarness *h = gst_harness_new_with_element(det, "sink", "src");
   const auto &img = default_pair().left.image;
   gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
@@ -332,6 +334,8 @@ TEST(Hardening, OddFramesGiveEmptyOrCorrectResults) {
   std::string worst_name;
   for (const OddFrame &f : odd_frames()) {
     GstElement *det = gst_element_factory_make("poscomdetect", nullptr);
+  // A one-id catalog can never fix an unknown response: gamma 1 given.
+  gst_util_set_object_arg(G_OBJECT(det), "response", "fixed");
     if (f.white_level > 0)
       g_object_set(det, "white-level", f.white_level, nullptr);
     GstHarness *h = gst_harness_new_with_element(det, "sink", "src");

@@ -105,10 +105,10 @@ TEST(Pipelines, IssueLineEqualsLibrary) {
   const std::string dir = sequence();
   const std::string line =
       "multifilesrc location=left_%04d.png caps=image/png,framerate=10/1 ! "
-      "pngdec ! videoconvert ! video/x-raw,format=GRAY8 ! poscomdetect ! "
+      "pngdec ! videoconvert ! video/x-raw,format=GRAY8 ! poscomdetect response=fixed ! "
       "s.sink_0 multifilesrc location=right_%04d.png "
       "caps=image/png,framerate=10/1 ! pngdec ! videoconvert ! "
-      "video/x-raw,format=GRAY8 ! poscomdetect ! s.sink_1 poscomstereo name=s "
+      "video/x-raw,format=GRAY8 ! poscomdetect response=fixed ! s.sink_1 poscomstereo name=s "
       "! poscomlocate calibration=calib.yml ! poscomjson ! filesink "
       "location=poses.jsonl";
   std::vector<std::string> argv = {"gst-launch-1.0", "-q"};

@@ -72,9 +72,9 @@ void AutoResponseDetector::reset() {
 void AutoResponseDetector::relinearise() {
   const CameraResponse &want = tracker_.current();
   const CameraResponse &have = named_->options().response;
-  const bool start = std::abs(have.gamma - options_.response.gamma) < 1e-12 &&
-                     std::abs(have.black_level_dn -
-                              options_.response.black_level_dn) < 1e-12;
+  const bool start =
+      std::abs(have.gamma - options_.response.gamma) < 1e-12 &&
+      std::abs(have.black_level_dn - options_.response.black_level_dn) < 1e-12;
   const double tolerance = start ? 0.003 : 0.0015;
   if (response_disagreement(want, have, white_dn_) <= tolerance)
     return;
@@ -96,9 +96,9 @@ ViewDetections AutoResponseDetector::detect(const cv::Mat &image,
     d = deferred_->detect(image, stats, &ev);
     white_dn_ = ev.white_dn;
     const auto levels = all_levels(ev);
-    as.frame = estimate_frame_response(levels, ev.white_dn, catalog_,
-                                       tracker_.current().black_level_dn,
-                                       estimate_);
+    as.frame =
+        estimate_frame_response(levels, ev.white_dn, catalog_,
+                                tracker_.current().black_level_dn, estimate_);
     tracker_.update(as.frame, levels, ev.white_dn);
     if (tracker_.established()) {
       relinearise();

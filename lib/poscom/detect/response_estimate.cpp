@@ -85,8 +85,8 @@ int distinct_ids(const std::vector<int> &a) {
 }
 
 int fitted(const std::vector<int> &a) {
-  return static_cast<int>(std::count_if(a.begin(), a.end(),
-                                        [](int id) { return id >= 0; }));
+  return static_cast<int>(
+      std::count_if(a.begin(), a.end(), [](int id) { return id >= 0; }));
 }
 
 // The gammas at which some target enters or leaves some id's tolerance:
@@ -129,8 +129,8 @@ struct Best {
 
 // The assignments that fit the most targets over the whole (gamma, black)
 // search. A black level other than the prior needs three ids to be fixed.
-Best best_assignments(const std::vector<const TargetLevels *> &ts,
-                      double white, const Catalog &cat, double black_prior,
+Best best_assignments(const std::vector<const TargetLevels *> &ts, double white,
+                      const Catalog &cat, double black_prior,
                       const ResponseEstimateOptions &o) {
   Best best;
   const LogBounds lb(cat, o.match_tolerance);
@@ -194,11 +194,19 @@ Fit fit_at_black(const std::vector<const TargetLevels *> &ts, double white,
   return f;
 }
 
+// Ratio RMS below which a fit is as good as the measurement (the edge
+// points' median ratio is good to ~0.001 at noise 1 DN).
+constexpr double kNoiseRms = 0.0015;
+
 Fit refine(const std::vector<const TargetLevels *> &ts, double white,
-           const std::vector<int> &ids, const Catalog &cat,
-           double black_prior, const ResponseEstimateOptions &o) {
-  if (distinct_ids(ids) < 3)
-    return fit_at_black(ts, white, black_prior, ids, cat);
+           const std::vector<int> &ids, const Catalog &cat, double black_prior,
+           const ResponseEstimateOptions &o) {
+  const Fit at_prior = fit_at_black(ts, white, black_prior, ids, cat);
+  // The black level moves only when the prior does not explain the
+  // targets: fitted freely on a camera of black 0 it wanders by 1-3 DN
+  // with the noise, which shifts dim ratios by up to 0.02.
+  if (distinct_ids(ids) < 3 || at_prior.rms_ratio <= kNoiseRms)
+    return at_prior;
   // A coarse then a fine pass over the black level (the fit is smooth in it).
   Fit best;
   for (double b = 0; b <= o.black_max + 1e-12; b += kBlackStep) {
@@ -215,7 +223,9 @@ Fit refine(const std::vector<const TargetLevels *> &ts, double white,
     if (f.sse < best.sse)
       best = f;
   }
-  return best;
+  // A free black level must explain the targets clearly better (half the
+  // RMS), not just absorb noise.
+  return best.rms_ratio < 0.5 * at_prior.rms_ratio ? best : at_prior;
 }
 
 } // namespace
@@ -261,7 +271,8 @@ estimate_frame_response(const std::vector<const TargetLevels *> &targets,
   r.response.white_level_dn = white_dn;
   // The refined response decides which targets fit.
   const auto lq = logs_of(ratios_at_black(targets, white_dn, f.black));
-  r.ids = assignment_at(lq, f.gamma, LogBounds(catalog, options.match_tolerance));
+  r.ids =
+      assignment_at(lq, f.gamma, LogBounds(catalog, options.match_tolerance));
   for (int &id : r.ids)
     id = std::max(id, -1);
   r.distinct_ids = distinct_ids(r.ids);

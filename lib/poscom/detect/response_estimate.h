@@ -49,10 +49,11 @@ struct FrameResponse {
 /// Estimate the response from the side levels of verified targets (raw DN,
 /// relative to white_dn). With fewer than three distinct ids the black
 /// level stays at black_prior_dn.
-FrameResponse estimate_frame_response(
-    const std::vector<const TargetLevels *> &targets, double white_dn,
-    const Catalog &catalog, double black_prior_dn,
-    const ResponseEstimateOptions &options = {});
+FrameResponse
+estimate_frame_response(const std::vector<const TargetLevels *> &targets,
+                        double white_dn, const Catalog &catalog,
+                        double black_prior_dn,
+                        const ResponseEstimateOptions &options = {});
 
 /// Largest difference between the ratios two responses read from the same
 /// targets (ratio units): how much two estimates disagree where it matters.
