@@ -62,6 +62,8 @@ struct _GstPoscomDetectState : EngineState<DetectEngine> {
   /// The caps say limited-range luma (16-235): the camera response's black
   /// and white levels are mapped onto that range. Under the object lock.
   bool limited_range = false;
+  /// Monotonic time (us) of the last exposure warning; streaming thread.
+  gint64 last_exposure_warning_us = 0;
 };
 
 enum {
@@ -86,6 +88,8 @@ enum {
   PROP_ESTIMATED_GAMMA,
   PROP_ESTIMATED_BLACK_LEVEL,
   PROP_RESPONSE_ESTABLISHED,
+  PROP_SATURATED,
+  PROP_DIM,
 };
 
 #define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
@@ -313,6 +317,12 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
   case PROP_RESPONSE_ESTABLISHED:
     g_value_set_boolean(value, self->response_established);
     break;
+  case PROP_SATURATED:
+    g_value_set_uint64(value, self->saturated);
+    break;
+  case PROP_DIM:
+    g_value_set_uint64(value, self->dim);
+    break;
   case PROP_PROCESSING_LATENCY:
     g_value_set_int64(value, self->processing_latency);
     break;
@@ -331,6 +341,7 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
       [self] {
         self->frames = self->targets = self->rejections = 0;
         self->truncated_frames = self->unidentified = 0;
+        self->saturated = self->dim = 0;
         self->response_established = FALSE;
       },
       "detector", "check the catalog / calibration properties");
@@ -436,6 +447,29 @@ static void note_response(GstPoscomDetect *self,
                             nullptr)));
 }
 
+// Targets lost to a clipped white card say what to change, at most every
+// 5 s (a warning per frame would flood the bus at 60 fps); the counts of
+// every frame are in its message and the counters.
+static constexpr gint64 kExposureWarningPeriodUs = 5 * G_USEC_PER_SEC;
+
+static void warn_exposure(GstPoscomDetect *self,
+                          const poscom::DetectorStats &stats) {
+  if (stats.saturated_targets == 0)
+    return;
+  const gint64 now = g_get_monotonic_time();
+  gint64 &last = self->state->last_exposure_warning_us;
+  if (last != 0 && now - last < kExposureWarningPeriodUs)
+    return;
+  last = now;
+  GST_ELEMENT_WARNING(self, STREAM, FAILED,
+                      ("%d target%s saturated: lower exposure or gain",
+                       stats.saturated_targets,
+                       stats.saturated_targets == 1 ? "" : "s"),
+                      ("the white card clips, so its brightness ratio "
+                       "cannot name it (%d found and named)",
+                       stats.targets));
+}
+
 static GstFlowReturn
 gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
@@ -488,12 +522,17 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->truncated_frames += truncated;
   self->last_detect_ms = stats.total_ms;
   self->unidentified += dets.unidentified.size();
+  self->saturated += guint64(stats.saturated_targets);
+  self->dim += guint64(stats.dim_targets);
   GST_OBJECT_UNLOCK(self);
+  warn_exposure(self, stats);
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
     gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",
                       G_TYPE_BOOLEAN, gboolean(truncated), "unidentified",
-                      G_TYPE_UINT, guint(dets.unidentified.size()), nullptr);
+                      G_TYPE_UINT, guint(dets.unidentified.size()), "saturated",
+                      G_TYPE_UINT, guint(stats.saturated_targets), "dim",
+                      G_TYPE_UINT, guint(stats.dim_targets), nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
@@ -601,6 +640,7 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->processing_latency = DEFAULT_PROCESSING_LATENCY;
   self->frames = self->targets = self->rejections = 0;
   self->truncated_frames = self->unidentified = 0;
+  self->saturated = self->dim = 0;
   self->last_detect_ms = 0.0;
   self->estimated_gamma = DEFAULT_GAMMA;
   self->estimated_black_level = DEFAULT_BLACK_LEVEL;
@@ -719,6 +759,20 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_uint64("unidentified", "Unidentified",
                           "Targets found whose ratio names no id under the "
                           "response the evidence supports (never located)",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_SATURATED,
+      g_param_spec_uint64("saturated", "Saturated",
+                          "Targets whose white card clipped, over all frames "
+                          "(found by shape, never named: lower exposure or "
+                          "gain); a warning says so at most every 5 s",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_DIM,
+      g_param_spec_uint64("dim", "Dim",
+                          "Targets found whose card was below 8 % of full "
+                          "scale (linear), over all frames: more light or "
+                          "exposure gives steadier ids and vertices",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
       oc, PROP_ESTIMATED_GAMMA,

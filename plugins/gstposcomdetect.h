@@ -48,6 +48,8 @@ struct _GstPoscomDetect {
   guint64 truncated_frames;
   gdouble last_detect_ms;
   guint64 unidentified;
+  guint64 saturated;
+  guint64 dim;
   gdouble estimated_gamma;       /* response=auto */
   gdouble estimated_black_level; /* DN */
   gboolean response_established;

@@ -168,8 +168,15 @@ int run(int argc, char **argv) {
       const int64_t named = frame_of_name(path);
       stamp.frame = named >= 0 ? named : static_cast<int64_t>(k);
       stamp.source = {path};
+      DetectorStats st;
       const ViewDetections dets =
-          a.auto_response ? automatic.detect(img) : fixed.detect(img);
+          a.auto_response ? automatic.detect(img, &st) : fixed.detect(img, &st);
+      if (st.saturated_targets > 0)
+        std::cerr << "poscom-detect: " << path << ": " << st.saturated_targets
+                  << " target(s) saturated: lower exposure or gain\n";
+      if (st.dim_targets > 0)
+        std::cerr << "poscom-detect: " << path << ": " << st.dim_targets
+                  << " target(s) dim: more light or exposure helps\n";
       std::cout << detections_json_line(stamp, a.view, dets) << "\n";
       const ResponseTracker &t = automatic.tracker();
       if (a.auto_response && t.established() &&

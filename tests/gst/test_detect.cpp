@@ -497,3 +497,47 @@ TEST(Detect, AutoResponseOfAVideoModeCamera) {
   gst_object_unref(bus);
   gst_harness_teardown(h);
 }
+
+// Too much exposure: the cards clip, nothing is named, the counter and one
+// warning (not one per frame) say what to change.
+TEST(Detect, SaturatedTargetsWarnOnce) {
+  gst_setup();
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.conditions.lighting_gain = 1.3;
+  const poscom::RenderedView view = poscom::render_view(scene, 0);
+  GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_harness_set_src_caps_str(
+      h, gray_caps(view.image.cols, view.image.rows).c_str());
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(gst_harness_push(h, buffer_from_mat(view.image, i)),
+              GST_FLOW_OK);
+    GstBuffer *out = gst_harness_pull(h);
+    auto *m = gst_buffer_get_poscom_detection_meta(out);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->detections.n_targets, 0u);
+    gst_buffer_unref(out);
+  }
+  guint64 saturated = 0;
+  g_object_get(e, "saturated", &saturated, nullptr);
+  EXPECT_GE(saturated, 3u * 6u); // six or seven targets in each frame
+  int warnings = 0;
+  GstMessage *msg = nullptr;
+  while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING))) {
+    GError *err = nullptr;
+    gst_message_parse_warning(msg, &err, nullptr);
+    EXPECT_NE(std::string(err->message).find("saturated: lower exposure or "
+                                             "gain"),
+              std::string::npos)
+        << err->message;
+    g_error_free(err);
+    gst_message_unref(msg);
+    ++warnings;
+  }
+  EXPECT_EQ(warnings, 1);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+}

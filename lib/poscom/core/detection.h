@@ -37,6 +37,9 @@ struct ViewDetections {
   /// names no catalog entry under the camera response the evidence
   /// supports (id -1, `ratio` as measured): never guessed, never located.
   std::vector<TargetDetection> unidentified;
+  /// Targets whose white card is saturated: found by their shape, never
+  /// named (a clipped card gives no ratio). Lower the exposure or gain.
+  std::vector<TargetDetection> saturated;
 };
 
 } // namespace poscom

@@ -82,6 +82,21 @@ std::string poses_json_line(int64_t frame, int64_t pts_ns,
   return poses_json_line(s, poses);
 }
 
+// Targets without an id (unidentified, saturated): what was measured.
+static json unnamed_targets(const std::vector<TargetDetection> &ts) {
+  json out = json::array();
+  for (const auto &t : ts) {
+    json verts = json::array();
+    for (const auto &v : t.vertices_px)
+      verts.push_back(point(v));
+    out.push_back({{"ratio", r4(t.ratio)},
+                   {"vertices_px", verts},
+                   {"center_px", point(t.center_px)},
+                   {"score", r4(t.score)}});
+  }
+  return out;
+}
+
 std::string detections_json_line(const LineStamp &stamp,
                                  const std::string &view,
                                  const ViewDetections &dets) {
@@ -100,19 +115,10 @@ std::string detections_json_line(const LineStamp &stamp,
   }
   j["targets"] = targets;
   // Only when there are any: lines of named targets keep their layout.
-  if (!dets.unidentified.empty()) {
-    json unnamed = json::array();
-    for (const auto &t : dets.unidentified) {
-      json verts = json::array();
-      for (const auto &v : t.vertices_px)
-        verts.push_back(point(v));
-      unnamed.push_back({{"ratio", r4(t.ratio)},
-                         {"vertices_px", verts},
-                         {"center_px", point(t.center_px)},
-                         {"score", r4(t.score)}});
-    }
-    j["unidentified"] = unnamed;
-  }
+  if (!dets.unidentified.empty())
+    j["unidentified"] = unnamed_targets(dets.unidentified);
+  if (!dets.saturated.empty())
+    j["saturated"] = unnamed_targets(dets.saturated);
   return j.dump();
 }
 

@@ -10,6 +10,7 @@
 #include "poscom/detect/target_graph.h"
 #include "poscom/detect/verification.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -40,6 +41,10 @@ const char *to_string(DetectorRejection r) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// 0.03 % of the frame clipped: about one white card of 20 x 20 px in
+// 1280 x 1024.
+constexpr double kClippedToLook = 0.0003;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -228,6 +233,96 @@ TargetLevels raw_levels(const CameraResponse &r, double white_dn,
   return l;
 }
 
+// Coarse search, fine search, target graph and verification: the targets
+// of one image, named by the catalog unless identification is deferred.
+std::vector<Accepted> find_targets(const Catalog &catalog,
+                                   const DetectorOptions &o,
+                                   const LinearImage &img, DetectorStats &st) {
+  // An unknown response: gamma 0.3-1.6 and black levels to 8 % of full
+  // scale carry the thesis catalog's 0.116-0.846 to 0.046-0.95.
+  const double ratio_lo = o.defer_identification ? 0.04 : catalog.ratio_floor();
+  const double ratio_hi =
+      o.defer_identification ? 0.95 : catalog.ratio_ceiling();
+  auto t = Clock::now();
+  const auto seeds = coarse_search(img, o, ratio_lo, ratio_hi, st);
+  st.coarse_ms = ms_since(t);
+  t = Clock::now();
+  const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
+  st.fine_ms = ms_since(t);
+  t = Clock::now();
+  const auto stripes = find_stripe_candidates(segs, o, &st.graph_truncated);
+  st.stripe_candidates = static_cast<int>(stripes.size());
+  st.graph_ms = ms_since(t);
+  t = Clock::now();
+  std::vector<Accepted> accepted;
+  for (int i = 0;
+       i < static_cast<int>(stripes.size()) && !st.hypotheses_truncated; ++i) {
+    const Eigen::Vector2d c =
+        0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
+                stripes[i].corners[2] + stripes[i].corners[3]);
+    bool dup = false;
+    for (const auto &a : accepted)
+      dup = dup || covers(a, c);
+    if (dup) {
+      st.reject(DetectorRejection::kDuplicate);
+      continue;
+    }
+    if (auto best = verify_stripe(catalog, o, stripes, i, segs, img, st))
+      accepted.push_back(std::move(*best));
+  }
+  st.verify_ms = ms_since(t);
+  return accepted;
+}
+
+// Fraction of pixels (sampled every 8th row, every 4th column) at or
+// above the saturation level: the saturated-target pass runs only where
+// there is something clipped.
+double clipped_fraction(const LinearImage &img, double level) {
+  long n = 0, clipped = 0;
+  for (int y = 4; y < img.height; y += 8)
+    for (int x = 2; x < img.width; x += 4, ++n)
+      clipped += img.at(x, y) >= level;
+  return n ? double(clipped) / n : 0.0;
+}
+
+double median_of(std::vector<float> v) {
+  if (v.empty())
+    return 0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+// Targets whose card clips: searched again with no saturation limit, kept
+// when a third of their edge points have a saturated bright side and no
+// reported target covers them.
+std::vector<TargetDetection>
+find_saturated(const Catalog &catalog, const DetectorOptions &o,
+               const LinearImage &img, const cv::Mat &image,
+               const std::vector<Accepted> &reported) {
+  DetectorOptions so = o;
+  so.saturation_level = 2.0;
+  so.defer_identification = true;
+  so.report_saturated = false;
+  DetectorStats ignored;
+  std::vector<TargetDetection> out;
+  for (const Accepted &c : find_targets(catalog, so, img, ignored)) {
+    const auto &b = c.target.point_bright;
+    const long clipped = std::count_if(
+        b.begin(), b.end(), [&](float v) { return v >= o.saturation_level; });
+    const Eigen::Vector2d centre =
+        apply_homography(c.target.H, Eigen::Vector2d::Zero());
+    bool known = false;
+    for (const Accepted &r : reported)
+      known = known || covers(r, centre);
+    if (known || clipped * 3 < static_cast<long>(b.size()))
+      continue;
+    if (auto d = to_detection(c, image, o))
+      out.push_back(*d);
+  }
+  return out;
+}
+
 } // namespace
 
 Detector::Detector(Catalog catalog, DetectorOptions options)
@@ -264,39 +359,8 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   const DetectorOptions &o = options_;
   const LinearImage img(image,
                         image.depth() == CV_8U ? lut8_.data() : lut16_.data());
-  // An unknown response: gamma 0.3-1.6 and black levels to 8 % of full
-  // scale carry the thesis catalog's 0.116-0.846 to 0.046-0.95.
-  const double ratio_lo =
-      o.defer_identification ? 0.04 : catalog_.ratio_floor();
-  const double ratio_hi =
-      o.defer_identification ? 0.95 : catalog_.ratio_ceiling();
-  auto t = Clock::now();
-  const auto seeds = coarse_search(img, o, ratio_lo, ratio_hi, st);
-  st.coarse_ms = ms_since(t);
-  t = Clock::now();
-  const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
-  st.fine_ms = ms_since(t);
-  t = Clock::now();
-  const auto stripes = find_stripe_candidates(segs, o, &st.graph_truncated);
-  st.stripe_candidates = static_cast<int>(stripes.size());
-  st.graph_ms = ms_since(t);
-  t = Clock::now();
-  std::vector<Accepted> accepted;
-  for (int i = 0;
-       i < static_cast<int>(stripes.size()) && !st.hypotheses_truncated; ++i) {
-    const Eigen::Vector2d c =
-        0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
-                stripes[i].corners[2] + stripes[i].corners[3]);
-    bool dup = false;
-    for (const auto &a : accepted)
-      dup = dup || covers(a, c);
-    if (dup) {
-      st.reject(DetectorRejection::kDuplicate);
-      continue;
-    }
-    if (auto best = verify_stripe(catalog_, o, stripes, i, segs, img, st))
-      accepted.push_back(std::move(*best));
-  }
+  std::vector<Accepted> accepted = find_targets(catalog_, o, img, st);
+  const auto t = Clock::now();
   for (const auto &a : accepted) {
     auto d = to_detection(a, image, o);
     if (!d) {
@@ -308,8 +372,17 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
       (a.entry ? evidence->targets : evidence->unidentified)
           .push_back(raw_levels(o.response, white_dn, a.target));
   }
+  for (const auto &a : accepted)
+    st.dim_targets += median_of(a.target.point_bright) < o.dim_level;
+  if (o.report_saturated &&
+      clipped_fraction(img, o.saturation_level) >= kClippedToLook) {
+    out.saturated = find_saturated(catalog_, o, img, image, accepted);
+    st.saturated_targets = static_cast<int>(out.saturated.size());
+    for (int i = 0; i < st.saturated_targets; ++i)
+      st.reject(DetectorRejection::kSaturated);
+  }
   st.targets = static_cast<int>(out.targets.size());
-  st.verify_ms = ms_since(t);
+  st.verify_ms += ms_since(t);
   st.total_ms = ms_since(t0);
   if (stats)
     *stats = st;

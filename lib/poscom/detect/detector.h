@@ -104,6 +104,14 @@ struct DetectorOptions {
   int level_smoothing_points = 20;
   /// Linear level above which a pixel counts as saturated (no ratio).
   double saturation_level = 0.985;
+  /// Look for targets whose card is saturated (they give no ratio and are
+  /// never named) and report them in ViewDetections::saturated, so that a
+  /// user hears "lower exposure or gain" instead of seeing targets vanish.
+  /// Costs a second pass only on frames with clipped pixels.
+  bool report_saturated = true;
+  /// A found target whose card is darker than this (linear) is counted as
+  /// dim: identification and vertices get noisy, more light would help.
+  double dim_level = 0.08;
 
   // Target graph and verification.
   /// Lines of one set may differ this much in direction (perspective).
@@ -165,6 +173,10 @@ struct DetectorStats {
   bool hypotheses_truncated = false;
   std::array<int, kDetectorRejectionCount> rejections{};
   int targets = 0;
+  /// Targets whose card is saturated (ViewDetections::saturated).
+  int saturated_targets = 0;
+  /// Targets found (named or not) whose card is below dim_level.
+  int dim_targets = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;
 
   int rejected(DetectorRejection r) const {
