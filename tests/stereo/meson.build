@@ -9,6 +9,7 @@ stereo_test_deps = {
   'test_bad_files' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
   'test_continuity' : [poscom_dep],
+  'test_board_calibration' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps
   test(t, executable(t, t + '.cpp', dependencies : deps + [gtest_dep],

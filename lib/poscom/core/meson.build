@@ -1,6 +1,7 @@
 # Sources of this area (each file one idea); lib/meson.build makes the
 # library.
 poscom_core_sources = files(
+  'board.cpp',
   'catalog.cpp',
   'facing_pose.cpp',
   'gray_image.cpp',

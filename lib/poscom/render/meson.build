@@ -2,6 +2,7 @@
 # lib/meson.build makes the library.
 poscom_render_sources = files(
   'background.cpp',
+  'board_raster.cpp',
   'calibration_file.cpp',
   'corner_grid.cpp',
   'default_cell.cpp',

@@ -1,5 +1,6 @@
 #include "poscom/core/error.h"
 #include "poscom/render/background.h"
+#include "poscom/render/board_raster.h"
 #include "poscom/render/image_polygon_paint.h"
 #include "poscom/render/scene.h"
 #include "poscom/render/sensor.h"
@@ -84,17 +85,23 @@ RenderedView render_view(const Scene &scene, int view) {
   background_reflectance(c, view, w, h, refl);
   depth.create(h, w, CV_32F);
   depth.setTo(std::numeric_limits<float>::infinity());
-  // Far to near, so a nearer card's edge pixels blend over the farther one.
-  std::vector<size_t> order(scene.targets.size());
+  // Far to near, so a nearer card's edge pixels blend over the farther one;
+  // boards are numbered after the targets.
+  const size_t nt = scene.targets.size();
+  std::vector<size_t> order(nt + scene.boards.size());
   std::iota(order.begin(), order.end(), 0);
   std::vector<double> z(order.size());
   for (size_t i = 0; i < order.size(); ++i)
-    z[i] = target_depth_mm(scene.targets[i], cam);
+    z[i] = i < nt ? target_depth_mm(scene.targets[i], cam)
+                  : board_depth_mm(scene.boards[i - nt], cam);
   std::stable_sort(order.begin(), order.end(),
                    [&](size_t a, size_t b) { return z[a] > z[b]; });
   for (size_t i : order)
-    rasterize_target(scene.targets[i], cam, c.supersampling, refl, depth,
-                     out.stats);
+    if (i < nt)
+      rasterize_target(scene.targets[i], cam, c.supersampling, refl, depth,
+                       out.stats);
+    else
+      rasterize_board(scene.boards[i - nt], cam, refl, depth, out.stats);
   for (const auto &o : c.occluders)
     if (o.view == view)
       paint_polygon(refl, o.vertices_px, o.factor, PaintMode::kReplace);

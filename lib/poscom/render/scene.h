@@ -4,6 +4,7 @@
 // them on a noise-free render).
 #pragma once
 
+#include "poscom/core/board.h"
 #include "poscom/core/catalog.h"
 #include "poscom/core/detection.h"
 #include "poscom/core/pinhole.h"
@@ -47,6 +48,16 @@ struct RenderTarget {
   /// mm per texel; 0 = stretch the texture's width over the card's width
   /// (stripes + margins).
   double texture_mm_per_px = 0.0;
+};
+
+/// A calibration board (poscom/core/board.h) printed black on white with a
+/// white margin of one square, placed in the world.
+struct RenderBoard {
+  BoardSpec spec;
+  /// Board frame in the world: X_world = T_world_board * X_board.
+  Eigen::Isometry3d T_world_board = Eigen::Isometry3d::Identity();
+  double white_reflectance = 0.85;
+  double black_reflectance = 0.05;
 };
 
 /// A polygon in image pixels of one view that multiplies brightness (shadow)
@@ -93,6 +104,8 @@ struct RenderConditions {
 struct Scene {
   std::vector<RenderCamera> cameras; // 0 = left, 1 = right
   std::vector<RenderTarget> targets;
+  /// Drawn with the targets, far to near.
+  std::vector<RenderBoard> boards;
   RenderConditions conditions;
 };
 
@@ -161,9 +174,9 @@ constexpr int kEffectorTargetId = 10;
 Eigen::Isometry3d right_from_left(const Scene &scene);
 
 /// Write the rig's true calibration as OpenCV FileStorage (YAML or JSON by
-/// extension) in the pinhole layout of docs/calibration-files.md (model, image_width,
-/// image_height, K1, D1, K2, D2, R, T in mm, world_from_left). Throws
-/// poscom::Error naming the file when it cannot be written.
+/// extension) in the pinhole layout of docs/calibration-files.md (model,
+/// image_width, image_height, K1, D1, K2, D2, R, T in mm, world_from_left).
+/// Throws poscom::Error naming the file when it cannot be written.
 void save_calibration(const Scene &scene, const std::string &path);
 
 /// Ground truth JSON: cameras, target ids, poses, 3D vertices and the

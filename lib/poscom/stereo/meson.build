@@ -2,6 +2,7 @@
 # lib/meson.build makes the library.
 poscom_stereo_sources = files(
   'calibration_io.cpp',
+  'board_calibration.cpp',
   'calibration_report.cpp',
   'camera_fit.cpp',
   'collect.cpp',

@@ -51,8 +51,9 @@ cv::Mat dlt_intrinsics(const std::vector<Correspondence> &c, int view,
   return K;
 }
 
-// theta = fx fy cx cy k1 k2 p1 p2 k3 rvec(3) tvec(3): camera from world.
-CameraFunction pinhole_function(int w, int h) {
+} // namespace
+
+CameraFunction pinhole_camera_function(int w, int h) {
   return [w, h](const Eigen::VectorXd &th,
                 const Eigen::Vector3d &X) -> std::optional<Eigen::Vector2d> {
     PinholeCamera c;
@@ -68,8 +69,8 @@ CameraFunction pinhole_function(int w, int h) {
   };
 }
 
-Eigen::VectorXd pack(const cv::Mat &K, const cv::Mat &D, const cv::Mat &R,
-                     const cv::Mat &t) {
+Eigen::VectorXd pack_pinhole_theta(const cv::Mat &K, const cv::Mat &D,
+                                   const cv::Mat &R, const cv::Mat &t) {
   Eigen::VectorXd th(15);
   th << K.at<double>(0, 0), K.at<double>(1, 1), K.at<double>(0, 2),
       K.at<double>(1, 2), 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0;
@@ -84,7 +85,8 @@ Eigen::VectorXd pack(const cv::Mat &K, const cv::Mat &D, const cv::Mat &R,
   return th;
 }
 
-PinholeCamera to_camera(const cv::Mat &K, const cv::Mat &D, int w, int h) {
+PinholeCamera pinhole_camera_from_cv(const cv::Mat &K, const cv::Mat &D, int w,
+                                     int h) {
   PinholeCamera c;
   c.width = w;
   c.height = h;
@@ -95,8 +97,6 @@ PinholeCamera to_camera(const cv::Mat &K, const cv::Mat &D, int w, int h) {
     c.D[k] = D.at<double>(k);
   return c;
 }
-
-} // namespace
 
 PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
                                      const CalibrationOptions &opts,
@@ -134,8 +134,8 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
     cv::Rodrigues(rv1, R1);
     PinholeCalibration out;
     PinholeStereo &p = out.params;
-    p.left = to_camera(K[0], D[0], size.width, size.height);
-    p.right = to_camera(K[1], D[1], size.width, size.height);
+    p.left = pinhole_camera_from_cv(K[0], D[0], size.width, size.height);
+    p.right = pinhole_camera_from_cv(K[1], D[1], size.width, size.height);
     Eigen::Isometry3d T_left_world = Eigen::Isometry3d::Identity();
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < 3; ++k) {
@@ -148,8 +148,8 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
     p.world_from_left = T_left_world.inverse();
     // Report on the stereo-consistent model, camera 2 placed through R, T.
     const cv::Mat R2 = R * R1, t2 = R * t1 + T;
-    const Eigen::VectorXd th[2] = {pack(K[0], D[0], R1, t1),
-                                   pack(K[1], D[1], R2, t2)};
+    const Eigen::VectorXd th[2] = {pack_pinhole_theta(K[0], D[0], R1, t1),
+                                   pack_pinhole_theta(K[1], D[1], R2, t2)};
     CalibrationReport &rep = out.report;
     rep.model = "pinhole";
     rep.points = int(c.size());
@@ -168,7 +168,7 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
       std::vector<Eigen::Vector2d> px;
       for (const auto &q : c)
         px.push_back(q.px[v]);
-      fns[v] = pinhole_function(size.width, size.height);
+      fns[v] = pinhole_camera_function(size.width, size.height);
       CameraReport &cr = rep.cameras[v];
       fill_camera_report(fns[v], ths[v], X, px, opts.outlier_sigma, cr);
       cr.staged_rms_px = cr.rms_px;
