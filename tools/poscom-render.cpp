@@ -2,6 +2,7 @@
 // ground truth (truth.json) and the rig's true calibration (calib.yml).
 #include "cli_args.h"
 #include "poscom/core/error.h"
+#include "poscom/render/board_raster.h"
 #include "poscom/render/scene.h"
 #include "progress.h"
 
@@ -27,7 +28,11 @@ const poscom::ToolInfo kInfo = {
     "per view, in_view) and calib.yml (the true calibration, OpenCV "
     "FileStorage, the pinhole layout of docs/calibration-files.md; world = "
     "left camera frame). Shows the frames done on stderr when it is a "
-    "terminal.",
+    "terminal.\n\n"
+    "With --board the frames show a calibration board instead of the "
+    "targets, one pose per frame from a sequence that covers the common "
+    "view at 850..1150 mm with tilts of 25..40 deg (input for "
+    "poscom-calibrate --board; docs/board-calibration.md).",
     "poscom-render --out cell --frames 10 --noise 1 --clutter 20", ""};
 
 struct Options {
@@ -37,6 +42,7 @@ struct Options {
   double noise = 2, shot = 0, blur = 0.7, gamma = 1, black = 0, gain = 1;
   double gradient_x = 0, gradient_y = 0;
   std::string background;
+  std::string board; // empty: the targets
   int clutter = 0, bit_depth = 8, width = 1280, height = 1024;
 };
 
@@ -124,6 +130,19 @@ std::vector<poscom::Option> options(Options &o) {
            usage_fail("--bit-depth: '" + v + "' is not 8 or 16");
          o.bit_depth = v == "8" ? 8 : 16;
        }},
+      {"--board", "SPEC",
+       "render a board instead of the targets: chessboard:COLSxROWS:SQUARE_MM"
+       " or charuco:COLSxROWS:SQUARE_MM:MARKER_MM:DICT as poscom-calibrate "
+       "takes it (default: the targets)",
+       [&](ArgReader &a) {
+         o.board = a.value();
+         try {
+           poscom::parse_board_spec(o.board);
+         } catch (const poscom::Error &e) {
+           const std::string m = e.what(); // "board: '<spec>': ..."
+           usage_fail("--board: " + m.substr(m.find('\'')));
+         }
+       }},
       {"--size", "WxH",
        "image size in pixels, 16..16384 each; the intrinsics scale with it "
        "(default: 1280x1024)",
@@ -198,9 +217,20 @@ void run(const Options &o) {
   std::ofstream out(truth_path);
   out << "{\"poscom_truth\": 1, \"frames\": [\n";
   poscom::Progress progress("poscom-render", "frames", o.frames);
+  std::vector<Eigen::Isometry3d> board_poses;
+  poscom::RenderBoard board;
+  if (!o.board.empty()) {
+    board.spec = poscom::parse_board_spec(o.board);
+    board_poses = poscom::board_calibration_poses(board.spec, o.frames);
+  }
   for (int f = 0; f < o.frames; ++f) {
     progress.update(f);
-    const poscom::Scene s = poscom::cell_at_frame(base, f);
+    poscom::Scene s = poscom::cell_at_frame(base, f);
+    if (!o.board.empty()) {
+      s.targets.clear();
+      board.T_world_board = board_poses[size_t(f)]; // world = left camera
+      s.boards = {board};
+    }
     write_png((dir / frame_name("left", f)).string(),
               poscom::render_view(s, 0).image);
     write_png((dir / frame_name("right", f)).string(),

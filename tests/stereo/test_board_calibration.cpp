@@ -35,36 +35,6 @@ Scene board_scene(const BoardSpec &spec, const Eigen::Isometry3d &T,
   return s;
 }
 
-/// Board poses in the left camera frame as a user would be told to hold
-/// them: centres on a 4 x 3 grid over the common view at 850 and 1150 mm,
-/// each tilted by 25..40 deg about an axis that turns by the golden angle
-/// from pose to pose (every tilt direction once in a few poses), turned in
-/// plane by up to 10 deg; `seed` jitters the centres by +-20 mm.
-std::vector<Eigen::Isometry3d> board_poses(const BoardSpec &spec, int n,
-                                           unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  const Eigen::Vector3d centre(0.5 * spec.squares_x() * spec.square_mm,
-                               0.5 * spec.squares_y() * spec.square_mm, 0);
-  const double deg = M_PI / 180;
-  std::vector<Eigen::Isometry3d> out;
-  for (int i = 0; i < n; ++i) {
-    const double phi = i * 137.5 * deg, tilt = (25 + 7.5 * (i % 3)) * deg;
-    const Eigen::Vector3d axis(std::cos(phi), std::sin(phi), 0);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() =
-        (Eigen::AngleAxisd(tilt, axis) *
-         Eigen::AngleAxisd(10 * deg * std::sin(i), Eigen::Vector3d::UnitZ()))
-            .toRotationMatrix();
-    const Eigen::Vector3d p(-120 + 80 * (i % 4) + 20 * u(rng),
-                            -90 + 90 * ((i / 4) % 3) + 20 * u(rng),
-                            (i / 2) % 2 ? 850 : 1150);
-    T.translation() = p - T.linear() * centre;
-    out.push_back(T);
-  }
-  return out;
-}
-
 struct CornerError {
   double ss = 0;
   long n = 0;
@@ -196,7 +166,7 @@ BoardCalibrationOptions options_for(const BoardSpec &spec) {
 // 20 pairs of a 9x6 board of 40 mm squares (60 px at 1 m).
 TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
-  const auto T = board_poses(spec, 20, 3);
+  const auto T = board_calibration_poses(spec, 20, 3);
   CornerError vs_truth;
   const auto pairs = rendered_pairs(spec, T, vs_truth);
   const double noise = two_seed_noise_px(spec, T, 4);
@@ -234,7 +204,7 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
 // (measured 0.030 px, 0.08..0.12 mm worst with 14..20 pairs).
 TEST(BoardCalibration, CharucoRoute) {
   const BoardSpec spec = parse_board_spec("charuco:9x6:50:30:DICT_5X5_100");
-  const auto T = board_poses(spec, 16, 7);
+  const auto T = board_calibration_poses(spec, 16, 7);
   CornerError vs_truth;
   const auto pairs = rendered_pairs(spec, T, vs_truth);
   const BoardCalibration cal =
@@ -281,14 +251,14 @@ TEST(BoardCalibration, NoBoardAndTooFewPairs) {
   const cv::Mat blank(256, 320, CV_8UC1, cv::Scalar(90));
   EXPECT_FALSE(detect_board(blank, spec).found);
   const Scene other = board_scene(parse_board_spec("chessboard:7x5:40"),
-                                  board_poses(spec, 1, 1)[0], 1);
+                                  board_calibration_poses(spec, 1, 1)[0], 1);
   EXPECT_FALSE(detect_board(render_view(other, 0).image, spec).found);
   EXPECT_FALSE(
       detect_board(blank, parse_board_spec("charuco:5x4:40:30:DICT_5X5_100"))
           .found);
 
   CornerError e;
-  auto pairs = rendered_pairs(spec, board_poses(spec, 4, 2), e);
+  auto pairs = rendered_pairs(spec, board_calibration_poses(spec, 4, 2), e);
   try {
     calibrate_boards(pairs, options_for(spec), "four pairs");
     ADD_FAILURE() << "calibrated from 4 pairs";

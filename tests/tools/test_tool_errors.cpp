@@ -7,6 +7,7 @@
 #include "test_env.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <array>
 #include <cstdio>
@@ -65,6 +66,10 @@ protected:
       std::ofstream f(kTmp + "/" + name, std::ios::binary);
       f << "\x01\x02{[: \xff\xfe garbage \"\n,,,\n%YAML";
     }
+    // Images without a board, for poscom-calibrate --board.
+    for (int i = 0; i < 3; ++i)
+      cv::imwrite(kTmp + "/blank_" + std::to_string(i) + ".png",
+                  cv::Mat(48, 64, CV_8UC1, cv::Scalar(90 + 20 * i)));
   }
 };
 
@@ -104,6 +109,49 @@ const Case kCases[] = {
      "--order", kUsage},
     {"poscom-calibrate", "--width 768 --height 494 missing.csv", "--out",
      kUsage},
+    // poscom-calibrate --board
+    {"poscom-calibrate",
+     "--board chessboard:9x6 --left 'blank_*.png' --right 'blank_*.png' "
+     "--out o.yml",
+     "--board", kUsage},
+    {"poscom-calibrate",
+     "--board charuco:5x4:40:30:DICT_1X1 --left 'blank_*.png' --right "
+     "'blank_*.png' --out o.yml",
+     "DICT_1X1", kUsage},
+    {"poscom-calibrate",
+     "--model dlt --board chessboard:9x6:40 --left 'blank_*.png' --right "
+     "'blank_*.png' --out o.yml",
+     "--board", kUsage},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left 'blank_*.png' --out o.yml", "--right",
+     kUsage},
+    {"poscom-calibrate",
+     "--left 'blank_*.png' --right 'blank_*.png' --out o.yml", "--board",
+     kUsage},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left 'blank_*.png' --right 'blank_*.png' "
+     "--out o.yml garbage.csv",
+     "garbage.csv", kUsage},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left 'nothing_*.png' --right "
+     "'blank_*.png' --out o.yml",
+     "nothing_*.png: no file matches", kFile},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left 'blank_*.png' --right 'blank_0.png' "
+     "--out o.yml",
+     "pairs must match", kFile},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left garbage.png --right garbage.png "
+     "--out o.yml",
+     "garbage.png", kFile},
+    {"poscom-calibrate",
+     "--board chessboard:9x6:40 --left 'blank_*.png' --right 'blank_*.png' "
+     "--out o.yml",
+     "camera 1: board found in 0 images, need at least 5", kFile},
+    {"poscom-calibrate",
+     "--board charuco:5x4:40:30:DICT_5X5_100 --left 'blank_*.png' --right "
+     "'blank_*.png' --min-pairs 3 --out o.yml",
+     "camera 1: board found in 0 images, need at least 3", kFile},
     // poscom-locate
     {"poscom-locate", "--calibration missing.yml a.png b.png", "missing.yml",
      kFile},

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 namespace poscom {
 
@@ -226,6 +227,31 @@ void rasterize_board(const RenderBoard &board, const RenderCamera &camera,
         zrow[i] = std::min(zrow[i], z);
     }
   }
+}
+
+std::vector<Eigen::Isometry3d> board_calibration_poses(const BoardSpec &spec,
+                                                       int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d centre(0.5 * spec.squares_x() * spec.square_mm,
+                               0.5 * spec.squares_y() * spec.square_mm, 0);
+  const double deg = M_PI / 180;
+  std::vector<Eigen::Isometry3d> out;
+  for (int i = 0; i < n; ++i) {
+    const double phi = i * 137.5 * deg, tilt = (25 + 7.5 * (i % 3)) * deg;
+    const Eigen::Vector3d axis(std::cos(phi), std::sin(phi), 0);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() =
+        (Eigen::AngleAxisd(tilt, axis) *
+         Eigen::AngleAxisd(10 * deg * std::sin(i), Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
+    const Eigen::Vector3d p(-120 + 80 * (i % 4) + 20 * u(rng),
+                            -90 + 90 * ((i / 4) % 3) + 20 * u(rng),
+                            (i / 2) % 2 ? 850 : 1150);
+    T.translation() = p - T.linear() * centre;
+    out.push_back(T);
+  }
+  return out;
 }
 
 } // namespace poscom

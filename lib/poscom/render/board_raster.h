@@ -24,4 +24,13 @@ double board_depth_mm(const RenderBoard &board, const RenderCamera &camera);
 std::vector<Eigen::Vector2d> board_corners_px(const RenderBoard &board,
                                               const RenderCamera &camera);
 
+/// Board poses (T_left_board, mm) as a user would be told to hold the board
+/// before the default cell's rig: centres on a 4 x 3 grid over the common
+/// view at 850 and 1150 mm, each tilted by 25..40 deg about an axis that
+/// turns by the golden angle from pose to pose (every tilt direction once
+/// in a few poses), turned in plane by up to 10 deg; `seed` jitters the
+/// centres by +-20 mm.
+std::vector<Eigen::Isometry3d>
+board_calibration_poses(const BoardSpec &spec, int n, unsigned seed = 1);
+
 } // namespace poscom
