@@ -2,7 +2,8 @@
 # test_doc_examples.sh: the example files shown in the reference pages load
 # with the tools: the catalog of docs/catalog.md and the calibration file of
 # docs/calibration-files.md (which must also locate the rendered cell it
-# describes: all 7 targets, positions within 0.1 mm of the truth).
+# describes: all 7 targets, positions within 0.1 mm of the truth), and the
+# board route of docs/board-calibration.md (rendered pairs, RMS < 0.03 px).
 #   POSCOM_SOURCE_DIR, POSCOM_BUILD_DIR   set by meson (tests/docs/meson.build)
 set -euo pipefail
 src=${POSCOM_SOURCE_DIR:?set by meson test}
@@ -37,4 +38,16 @@ echo "$line" | awk '{ for (i = 1; i <= NF; i++) if ($i == "error") rms = $(i + 1
   echo "test_doc_examples: expected 7 located within 0.1 mm RMS" >&2
   exit 1
 }
+block "$src/docs/board-calibration.md" sh 1 > board.sh
+[ -s board.sh ] || { echo "test_doc_examples: no sh block in board-calibration.md" >&2; exit 1; }
+bash -e board.sh > board.out 2> board.err
+for cam in 1 2; do
+  rms=$(awk -v c="camera $cam:" 'index($0, c) == 1 { print $4 }' board.out)
+  echo "test_doc_examples: board-calibration.md example: camera $cam rms $rms px" >&2
+  awk -v r="$rms" 'BEGIN { exit !(r != "" && r + 0 < 0.03) }' || {
+    echo "test_doc_examples: expected a board calibration rms < 0.03 px" >&2
+    exit 1
+  }
+done
+[ -s board.yml ] && [ -s residuals.png ]
 echo "test_doc_examples: ok" >&2
