@@ -26,6 +26,7 @@ if is_variable('gst_test_plugin_dir')
     timeout : 180, depends : [gstposcom_plugin, gst_test_plugins])
 endif
 
-# The example files of the reference pages (catalog, calibration) load.
+# The example files of the reference pages (catalog, calibration) load, and
+# the board example renders and calibrates 20 pairs (~5 s; 6x under ASan).
 test('test_doc_examples', find_program('test_doc_examples.sh'), suite : 'docs',
-  env : test_env, timeout : 60)
+  env : test_env, timeout : 180)
