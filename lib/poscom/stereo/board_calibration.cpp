@@ -299,9 +299,14 @@ void check_options(const BoardCalibrationOptions &o,
 BoardDetection detect_board(const cv::Mat &gray, const BoardSpec &board,
                             int min_corners) {
   const cv::Mat g8 = to_8bit(gray);
-  return board.kind == BoardSpec::Kind::kChessboard
-             ? detect_chessboard(g8, board)
-             : detect_charuco(g8, board, min_corners);
+  try {
+    return board.kind == BoardSpec::Kind::kChessboard
+               ? detect_chessboard(g8, board)
+               : detect_charuco(g8, board, min_corners);
+  } catch (const cv::Exception &e) {
+    throw Error("image: board detection: OpenCV failed (" + std::string(e.err) +
+                ")");
+  }
 }
 
 BoardCalibration calibrate_boards(const std::vector<BoardPair> &pairs,
