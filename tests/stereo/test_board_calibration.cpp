@@ -200,8 +200,8 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
 
 // ChArUco 9x6 squares of 50 mm, 30 mm markers: the same route. The corner
 // window must stay inside the 10 mm (15 px) margin to the markers, half the
-// chessboard's, so corners and poses are about 2x and 3x less accurate
-// (measured 0.030 px, 0.08..0.12 mm worst with 14..20 pairs).
+// chessboard's, so corners are about 2x less accurate (measured 0.032 px;
+// poses 0.058 mm worst).
 TEST(BoardCalibration, CharucoRoute) {
   const BoardSpec spec = parse_board_spec("charuco:9x6:50:30:DICT_5X5_100");
   const auto T = board_calibration_poses(spec, 16, 7);
@@ -226,7 +226,7 @@ TEST(BoardCalibration, CharucoRoute) {
   std::printf("[ figures  ] charuco: default cell, position difference rms "
               "%.4f mm, worst %.4f mm (%d poses)\n",
               std::sqrt(d.ss / std::max(1, d.n)), d.worst, d.n);
-  EXPECT_LE(d.worst, 0.15);
+  EXPECT_LE(d.worst, 0.1);
 }
 
 TEST(BoardCalibration, BadBoardStrings) {

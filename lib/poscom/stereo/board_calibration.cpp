@@ -24,14 +24,54 @@ cv::Mat to_8bit(const cv::Mat &gray) {
   return out;
 }
 
-/// Sub-pixel corners by cv::cornerSubPix on a blurred copy. Its bilinear
-/// resampling of the window biases a corner with the corner's sub-pixel
-/// phase; on the rendered 9x6 board (blur 0.6 px, 1 DN noise, 60 px
-/// squares) the error against the true corners is 0.049 px with a 5x5
-/// window and no blur, 0.011 px with a 23x23 window after a 2.5 px blur.
-/// `free_fraction` of the corner spacing is how far from a corner the image
-/// shows only its four squares (a chessboard: half; ChArUco: the margin to
-/// the markers): window and blur stay inside it.
+/// Sub-pixel corner as cv::cornerSubPix finds it (the point every
+/// gradient in the window is orthogonal to: sum w g g^T (p - q) = 0), but on
+/// the image's own pixels, with Gaussian weights centred on the estimate,
+/// instead of a bilinearly resampled window. `start` if it does not
+/// converge within `half` px.
+cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
+                            cv::Point2f start, int half) {
+  Eigen::Vector2d q(start.x, start.y);
+  const double s2 = 2 * (0.5 * half) * (0.5 * half);
+  for (int it = 0; it < 30; ++it) {
+    const int cx = int(std::lround(q.x())), cy = int(std::lround(q.y()));
+    Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (int y = std::max(1, cy - half); y <= std::min(gx.rows - 2, cy + half);
+         ++y)
+      for (int x = std::max(1, cx - half);
+           x <= std::min(gx.cols - 2, cx + half); ++x) {
+        const Eigen::Vector2d g(gx.at<float>(y, x), gy.at<float>(y, x));
+        const Eigen::Vector2d p(x, y);
+        const double w = std::exp(-(p - q).squaredNorm() / s2);
+        const Eigen::Matrix2d G = w * g * g.transpose();
+        A += G;
+        b += G * p;
+      }
+    if (!(std::abs(A.determinant()) > 1e-12 * A.squaredNorm()))
+      return start;
+    const Eigen::Vector2d qn = A.inverse() * b;
+    if (!qn.allFinite() ||
+        (qn - Eigen::Vector2d(start.x, start.y)).norm() > half)
+      return start;
+    const double step = (qn - q).norm();
+    q = qn;
+    if (step < 1e-5)
+      break;
+  }
+  return {float(q.x()), float(q.y())};
+}
+
+/// Sub-pixel corners on a blurred copy by gradient_corner(). Measured on
+/// the 20 rendered pairs of test_board_calibration (blur 0.6 px, 1 DN noise,
+/// 60 px squares): cv::cornerSubPix with a 5x5 window is 0.049 px off the
+/// true corners (its bilinear resampling biases a corner with its sub-pixel
+/// phase); after a 2.5 px blur with a 23x23 window 0.013 px, but the poses
+/// located with that calibration are still 0.030 mm off; gradient_corner()
+/// on the same blur and window 0.014 px and 0.009 mm. `free_fraction` of
+/// the corner spacing is how far from a corner the image shows only its
+/// four squares (a chessboard: half; ChArUco: the margin to the markers):
+/// window and blur stay inside it.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
@@ -47,10 +87,11 @@ void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
   g8.convertTo(smooth, CV_32F);
   if (sigma >= 0.3)
     cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), sigma);
-  cv::cornerSubPix(
-      smooth, px, cv::Size(half, half), cv::Size(-1, -1),
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100,
-                       1e-4));
+  cv::Mat gx, gy;
+  cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);
+  cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
+  for (cv::Point2f &p : px)
+    p = gradient_corner(gx, gy, p, half);
 }
 
 BoardDetection detect_chessboard(const cv::Mat &g8, const BoardSpec &b) {
