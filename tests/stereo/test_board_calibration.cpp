@@ -46,10 +46,10 @@ struct CornerError {
 };
 
 /// Renders and detects every pair; adds each detected corner's distance
-/// from its true projection to `vs_truth`.
+/// from its true projection to `vs_truth` of its view.
 std::vector<BoardPair> rendered_pairs(const BoardSpec &spec,
                                       const std::vector<Eigen::Isometry3d> &T,
-                                      CornerError &vs_truth) {
+                                      CornerError *vs_truth) {
   std::vector<BoardPair> pairs;
   for (size_t i = 0; i < T.size(); ++i) {
     const Scene s = board_scene(spec, T[i], 500 + i);
@@ -59,8 +59,8 @@ std::vector<BoardPair> rendered_pairs(const BoardSpec &spec,
       p.view[v] = detect_board(render_view(s, v).image, spec);
       const auto truth = board_corners_px(s.boards[0], s.cameras[v]);
       for (size_t k = 0; k < p.view[v].ids.size(); ++k)
-        vs_truth.add(Eigen::Vector2d(p.view[v].px[k].x, p.view[v].px[k].y) -
-                     truth[size_t(p.view[v].ids[k])]);
+        vs_truth[v].add(Eigen::Vector2d(p.view[v].px[k].x, p.view[v].px[k].y) -
+                        truth[size_t(p.view[v].ids[k])]);
     }
     pairs.push_back(p);
   }
@@ -161,13 +161,31 @@ BoardCalibrationOptions options_for(const BoardSpec &spec) {
   return o;
 }
 
+/// Per camera: the calibration RMS within 1.2x of the corner error the
+/// calibration sees (the detector's whole error against the true corners:
+/// sensor noise and the corner finder's bias, which differs from corner to
+/// corner). Returns the larger RMS.
+double check_rms(const char *what, const BoardCalibration &cal,
+                 const CornerError *vs_truth) {
+  double worst = 0;
+  for (int v = 0; v < 2; ++v) {
+    const double rms = cal.report.cameras[v].rms_px, e = vs_truth[v].rms();
+    std::printf("[ figures  ] %s camera %d: corner error vs truth %.4f px, "
+                "calibration rms %.4f px = %.2fx\n",
+                what, v + 1, e, rms, rms / e);
+    EXPECT_LE(rms, 1.2 * e) << what << " camera " << v + 1;
+    worst = std::max(worst, rms);
+  }
+  return worst;
+}
+
 } // namespace
 
 // 20 pairs of a 9x6 board of 40 mm squares (60 px at 1 m).
 TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
   const auto T = board_calibration_poses(spec, 20, 3);
-  CornerError vs_truth;
+  CornerError vs_truth[2];
   const auto pairs = rendered_pairs(spec, T, vs_truth);
   const double noise = two_seed_noise_px(spec, T, 4);
   const BoardCalibration cal =
@@ -175,17 +193,12 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const auto truth = std::static_pointer_cast<const PinholeStereoModel>(
       true_model(make_default_cell()));
   print_calibration("chessboard 9x6", cal, truth->params());
-  const double rms =
-      std::max(cal.report.cameras[0].rms_px, cal.report.cameras[1].rms_px);
-  std::printf("[ figures  ] corner error vs truth %.4f px, of it noise (two "
-              "seeds) %.4f px (vector rms); calibration rms %.4f px = %.2fx "
-              "the corner error, %.2fx the noise alone\n",
-              vs_truth.rms(), noise, rms, rms / vs_truth.rms(), rms / noise);
+  const double rms = check_rms("chessboard", cal, vs_truth);
+  std::printf("[ figures  ] chessboard: of the corner error, sensor noise "
+              "(two seeds) %.4f px; calibration rms %.4f px = %.2fx the noise "
+              "alone (vector rms)\n",
+              noise, rms, rms / noise);
   EXPECT_EQ(cal.stats.pairs_used, 20);
-  // The corner error the calibration sees is the detector's whole error
-  // against the true corners: the sensor noise and cornerSubPix's
-  // phase-dependent bias, which differs from corner to corner.
-  EXPECT_LE(rms, 1.2 * vs_truth.rms());
   EXPECT_LE(rms, 0.03);
 
   const PoseDiff d = compare_poses(cal.params, 3);
@@ -200,25 +213,20 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
 
 // ChArUco 9x6 squares of 50 mm, 30 mm markers: the same route. The corner
 // window must stay inside the 10 mm (15 px) margin to the markers, half the
-// chessboard's, so corners are about 2x less accurate (measured 0.032 px;
-// poses 0.058 mm worst).
+// chessboard's, so corners are about 2x less accurate (measured 0.032 px)
+// and poses 3x (0.058..0.140 mm worst over pose sets 7..10).
 TEST(BoardCalibration, CharucoRoute) {
   const BoardSpec spec = parse_board_spec("charuco:9x6:50:30:DICT_5X5_100");
   const auto T = board_calibration_poses(spec, 16, 7);
-  CornerError vs_truth;
+  CornerError vs_truth[2];
   const auto pairs = rendered_pairs(spec, T, vs_truth);
   const BoardCalibration cal =
       calibrate_boards(pairs, options_for(spec), "rendered charuco");
   const auto truth = std::static_pointer_cast<const PinholeStereoModel>(
       true_model(make_default_cell()));
   print_calibration("charuco 9x6", cal, truth->params());
-  const double rms =
-      std::max(cal.report.cameras[0].rms_px, cal.report.cameras[1].rms_px);
-  std::printf("[ figures  ] charuco corner error vs truth %.4f px, "
-              "calibration rms %.4f px (%.2fx)\n",
-              vs_truth.rms(), rms, rms / vs_truth.rms());
+  const double rms = check_rms("charuco", cal, vs_truth);
   EXPECT_GE(cal.stats.pairs_used, 14);
-  EXPECT_LE(rms, 1.2 * vs_truth.rms());
   EXPECT_LE(rms, 0.05);
   EXPECT_NEAR(cal.params.left.K(0, 0), 1500, 1.0);
   EXPECT_NEAR(cal.params.T.norm(), 300, 0.1);
@@ -226,7 +234,7 @@ TEST(BoardCalibration, CharucoRoute) {
   std::printf("[ figures  ] charuco: default cell, position difference rms "
               "%.4f mm, worst %.4f mm (%d poses)\n",
               std::sqrt(d.ss / std::max(1, d.n)), d.worst, d.n);
-  EXPECT_LE(d.worst, 0.1);
+  EXPECT_LE(d.worst, 0.15);
 }
 
 TEST(BoardCalibration, BadBoardStrings) {
@@ -257,7 +265,7 @@ TEST(BoardCalibration, NoBoardAndTooFewPairs) {
       detect_board(blank, parse_board_spec("charuco:5x4:40:30:DICT_5X5_100"))
           .found);
 
-  CornerError e;
+  CornerError e[2];
   auto pairs = rendered_pairs(spec, board_calibration_poses(spec, 4, 2), e);
   try {
     calibrate_boards(pairs, options_for(spec), "four pairs");

@@ -62,16 +62,15 @@ cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
   return {float(q.x()), float(q.y())};
 }
 
-/// Sub-pixel corners on a blurred copy by gradient_corner(). Measured on
-/// the 20 rendered pairs of test_board_calibration (blur 0.6 px, 1 DN noise,
-/// 60 px squares): cv::cornerSubPix with a 5x5 window is 0.049 px off the
-/// true corners (its bilinear resampling biases a corner with its sub-pixel
-/// phase); after a 2.5 px blur with a 23x23 window 0.013 px, but the poses
-/// located with that calibration are still 0.030 mm off; gradient_corner()
-/// on the same blur and window 0.014 px and 0.009 mm. `free_fraction` of
-/// the corner spacing is how far from a corner the image shows only its
-/// four squares (a chessboard: half; ChArUco: the margin to the markers):
-/// window and blur stay inside it.
+/// Sub-pixel corners on a blurred copy by gradient_corner(). On the
+/// rendered pairs of test_board_calibration (blur 0.6 px, 1 DN noise, 60 px
+/// squares) cv::cornerSubPix with a 5x5 window is 0.049 px off the true
+/// corners (its bilinear resampling biases a corner with its sub-pixel
+/// phase); gradient_corner() after a 2.5 px blur with a 31x31 window is
+/// 0.013 px off, 0.0067 px of it sensor noise. `free_fraction` of the
+/// corner spacing is how far from a corner the image shows only its four
+/// squares (a chessboard: half; ChArUco: the margin to the markers): window
+/// and blur stay inside it.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
@@ -81,7 +80,7 @@ void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
     for (size_t b = a + 1; b < px.size(); ++b)
       spacing = std::min(spacing, double(cv::norm(px[a] - px[b])));
   const double free_px = spacing * free_fraction;
-  const int half = std::clamp(int(free_px / 2), 2, 11);
+  const int half = std::clamp(int(free_px / 2), 2, 15);
   const double sigma = std::min(2.5, free_px / 12);
   cv::Mat smooth;
   g8.convertTo(smooth, CV_32F);
