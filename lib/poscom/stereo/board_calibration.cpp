@@ -138,6 +138,7 @@ BoardDetection detect_charuco(const cv::Mat &g8, const BoardSpec &b,
 struct ViewPoints {
   std::vector<std::vector<cv::Point3f>> obj;
   std::vector<std::vector<cv::Point2f>> img[2];
+  std::vector<std::vector<int>> ids; ///< corner ids (stereo_views only)
   std::vector<int> pair_index;
 };
 
@@ -167,11 +168,13 @@ ViewPoints stereo_views(const std::vector<BoardPair> &pairs,
     const BoardDetection &l = pairs[i].view[0], &r = pairs[i].view[1];
     std::vector<cv::Point3f> obj;
     std::vector<cv::Point2f> pl, pr;
+    std::vector<int> ids;
     for (size_t a = 0; l.found && r.found && a < l.ids.size(); ++a) {
       const auto it = std::find(r.ids.begin(), r.ids.end(), l.ids[a]);
       if (it == r.ids.end())
         continue;
       obj.push_back(X.at(size_t(l.ids[a])));
+      ids.push_back(l.ids[a]);
       pl.push_back(l.px[a]);
       pr.push_back(r.px[size_t(it - r.ids.begin())]);
     }
@@ -182,6 +185,7 @@ ViewPoints stereo_views(const std::vector<BoardPair> &pairs,
     out.obj.push_back(obj);
     out.img[0].push_back(pl);
     out.img[1].push_back(pr);
+    out.ids.push_back(ids);
     out.pair_index.push_back(int(i));
   }
   return out;
@@ -349,6 +353,76 @@ BoardDetection detect_board(const cv::Mat &gray, const BoardSpec &board,
   }
 }
 
+namespace {
+
+/// Stage 1: each camera alone from every image it found the board in.
+void calibrate_cameras(const std::vector<BoardPair> &pairs,
+                       const std::vector<cv::Point3f> &X,
+                       const BoardCalibrationOptions &o, int dist_flags,
+                       const std::string &source, cv::Mat K[2], cv::Mat D[2],
+                       BoardCalibrationStats &st) {
+  for (int v = 0; v < 2; ++v) {
+    const ViewPoints m = mono_views(pairs, v, X);
+    st.views_found[v] = int(m.obj.size());
+    if (st.views_found[v] < o.min_pairs)
+      throw Error(source + ": camera " + std::to_string(v + 1) +
+                  ": board found in " + std::to_string(st.views_found[v]) +
+                  " images, need at least " + std::to_string(o.min_pairs));
+    std::vector<cv::Mat> rv, tv;
+    st.mono_rms_px[v] = cv::calibrateCamera(
+        m.obj, m.img[0], cv::Size(o.image_width, o.image_height), K[v], D[v],
+        rv, tv, dist_flags, tight(100));
+  }
+}
+
+/// Stage 2: both cameras and the extrinsics jointly, from stage 1.
+PinholeStereo calibrate_pair(const ViewPoints &s,
+                             const BoardCalibrationOptions &o, int dist_flags,
+                             const std::string &source, cv::Mat K[2],
+                             cv::Mat D[2], BoardCalibrationStats &st) {
+  cv::Mat R, T, E, F;
+  st.stereo_rms_px = cv::stereoCalibrate(
+      s.obj, s.img[0], s.img[1], K[0], D[0], K[1], D[1],
+      cv::Size(o.image_width, o.image_height), R, T, E, F,
+      cv::CALIB_USE_INTRINSIC_GUESS | dist_flags, tight(200));
+  PinholeStereo p;
+  p.left = pinhole_camera_from_cv(K[0], D[0], o.image_width, o.image_height);
+  p.right = pinhole_camera_from_cv(K[1], D[1], o.image_width, o.image_height);
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k)
+      p.R(r, k) = R.at<double>(r, k);
+    p.T[r] = T.at<double>(r);
+  }
+  PinholeStereoModel check(p, source);
+  return p;
+}
+
+/// Stage 3: every board's pose on both views; its corners in the left
+/// camera frame for the report.
+void place_corners(const ViewPoints &s, const cv::Mat K[2], const cv::Mat D[2],
+                   BoardCalibration &out) {
+  for (size_t i = 0; i < s.obj.size(); ++i) {
+    cv::Mat rv, tv;
+    cv::solvePnP(s.obj[i], s.img[0][i], K[0], D[0], rv, tv);
+    const std::vector<cv::Point2f> img[2] = {s.img[0][i], s.img[1][i]};
+    const Eigen::Isometry3d T =
+        refine_board_pose(out.params, isometry(rv, tv), s.obj[i], img);
+    out.left_from_board.push_back(T);
+    for (size_t k = 0; k < s.obj[i].size(); ++k) {
+      Correspondence c;
+      const cv::Point3f &q = s.obj[i][k];
+      c.world_mm = T * Eigen::Vector3d(q.x, q.y, q.z);
+      c.px[0] = {s.img[0][i][k].x, s.img[0][i][k].y};
+      c.px[1] = {s.img[1][i][k].x, s.img[1][i][k].y};
+      c.frame = s.pair_index[i];
+      c.id = s.ids[i][k];
+      out.corners.push_back(c);
+    }
+  }
+}
+
+} // namespace
+
 BoardCalibration calibrate_boards(const std::vector<BoardPair> &pairs,
                                   const BoardCalibrationOptions &o,
                                   const std::string &source) {
@@ -357,58 +431,19 @@ BoardCalibration calibrate_boards(const std::vector<BoardPair> &pairs,
   BoardCalibrationStats &st = out.stats;
   st.pairs_given = int(pairs.size());
   const std::vector<cv::Point3f> X = board_corners_mm(o.board);
-  const cv::Size size(o.image_width, o.image_height);
   const int dist_flags = o.fit_k3 ? 0 : cv::CALIB_FIX_K3;
   cv::Mat K[2], D[2];
   try {
-    for (int v = 0; v < 2; ++v) {
-      const ViewPoints m = mono_views(pairs, v, X);
-      st.views_found[v] = int(m.obj.size());
-      if (st.views_found[v] < o.min_pairs)
-        throw Error(source + ": camera " + std::to_string(v + 1) +
-                    ": board found in " + std::to_string(st.views_found[v]) +
-                    " images, need at least " + std::to_string(o.min_pairs));
-      std::vector<cv::Mat> rv, tv;
-      st.mono_rms_px[v] = cv::calibrateCamera(m.obj, m.img[0], size, K[v], D[v],
-                                              rv, tv, dist_flags, tight(100));
-    }
+    calibrate_cameras(pairs, X, o, dist_flags, source, K, D, st);
     const ViewPoints s = stereo_views(pairs, X, o.min_corners, st);
     st.pairs_used = int(s.obj.size());
     if (st.pairs_used < o.min_pairs)
       throw Error(source + ": pairs: board found in both views of " +
                   std::to_string(st.pairs_used) + " pairs, need at least " +
                   std::to_string(o.min_pairs));
-    cv::Mat R, T, E, F;
-    st.stereo_rms_px = cv::stereoCalibrate(
-        s.obj, s.img[0], s.img[1], K[0], D[0], K[1], D[1], size, R, T, E, F,
-        cv::CALIB_USE_INTRINSIC_GUESS | dist_flags, tight(200));
-    PinholeStereo &p = out.params;
-    p.left = pinhole_camera_from_cv(K[0], D[0], size.width, size.height);
-    p.right = pinhole_camera_from_cv(K[1], D[1], size.width, size.height);
-    for (int r = 0; r < 3; ++r) {
-      for (int k = 0; k < 3; ++k)
-        p.R(r, k) = R.at<double>(r, k);
-      p.T[r] = T.at<double>(r);
-    }
-    PinholeStereoModel check(p, source);
-    for (size_t i = 0; i < s.obj.size(); ++i) {
-      cv::Mat rv, tv;
-      cv::solvePnP(s.obj[i], s.img[0][i], K[0], D[0], rv, tv);
-      const std::vector<cv::Point2f> img[2] = {s.img[0][i], s.img[1][i]};
-      const Eigen::Isometry3d Tlb =
-          refine_board_pose(p, isometry(rv, tv), s.obj[i], img);
-      out.left_from_board.push_back(Tlb);
-      for (size_t k = 0; k < s.obj[i].size(); ++k) {
-        Correspondence c;
-        const cv::Point3f &q = s.obj[i][k];
-        c.world_mm = Tlb * Eigen::Vector3d(q.x, q.y, q.z);
-        c.px[0] = {s.img[0][i][k].x, s.img[0][i][k].y};
-        c.px[1] = {s.img[1][i][k].x, s.img[1][i][k].y};
-        c.frame = s.pair_index[i];
-        out.corners.push_back(c);
-      }
-    }
-    out.report = board_report(p, K, D, out.corners, o);
+    out.params = calibrate_pair(s, o, dist_flags, source, K, D, st);
+    place_corners(s, K, D, out);
+    out.report = board_report(out.params, K, D, out.corners, o);
     for (int v = 0; v < 2; ++v)
       out.report.cameras[v].staged_rms_px = st.mono_rms_px[v];
   } catch (const cv::Exception &e) {
