@@ -7,6 +7,7 @@ stereo_test_deps = {
   'test_locator' : [poscom_stereo_dep],
   'test_locator_checks' : [poscom_stereo_dep],
   'test_bad_files' : [poscom_stereo_dep],
+  'test_foreign_calibration' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
   'test_continuity' : [poscom_dep],
 }

@@ -9,6 +9,8 @@ poscom_stereo_sources = files(
   'dlt_calibration.cpp',
   'dlt_model.cpp',
   'file_storage_fields.cpp',
+  'file_storage_open.cpp',
+  'foreign_calibration.cpp',
   'locator.cpp',
   'pinhole_calibration.cpp',
   'pinhole_model.cpp',

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/calib3d.hpp>
 
 namespace poscom {
@@ -13,9 +14,11 @@ namespace {
 
 constexpr double kMaxFocalPx = 1e7;
 
-void validate_camera(const PinholeCamera &c, const std::string &source,
-                     const std::string &name) {
-  if (!c.K.allFinite() || !c.D.allFinite())
+} // namespace
+
+void validate_pinhole_camera(const PinholeCamera &c, const std::string &source,
+                             const std::string &name) {
+  if (!c.K.allFinite() || !c.D.allFinite() || !c.D_more.allFinite())
     throw Error(source + ": " + name + ": not finite");
   if (!(c.K(0, 0) > 0) || !(c.K(1, 1) > 0) || c.K(1, 0) != 0 ||
       c.K(2, 0) != 0 || c.K(2, 1) != 0 || c.K(2, 2) != 1)
@@ -30,8 +33,67 @@ void validate_camera(const PinholeCamera &c, const std::string &source,
                 ": focal length or centre out of range (" + "> 1e7 px)");
 }
 
-PinholeCamera read_camera(const cv::FileStorage &fs, int index, int width,
-                          int height, const std::string &source) {
+void set_distortion(PinholeCamera &c, const std::vector<double> &d,
+                    const std::string &source, const std::string &field) {
+  if (c.set_distortion_coefficients(d))
+    return;
+  // Another count whose coefficients past k3 are all zero is the 5-term
+  // model (files padded with zeros have always loaded).
+  bool extra_zero = d.size() > 5;
+  for (size_t i = 5; i < d.size(); ++i)
+    extra_zero = extra_zero && d[i] == 0;
+  if (!extra_zero)
+    throw Error(source + ": " + field +
+                ": expected 4, 5, 8, 12 or 14 coefficients (OpenCV's k1 k2 "
+                "p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tau_x tau_y]]]]), got " +
+                std::to_string(d.size()));
+  c.set_distortion_coefficients({d.begin(), d.begin() + 5});
+}
+
+namespace {
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+} // namespace
+
+double units_to_mm(const std::optional<std::string> &units,
+                   Metres default_metres, const Eigen::Vector3d &T,
+                   const std::string &source, const std::string &field,
+                   const std::string &units_source) {
+  const double baseline = T.norm();
+  if (units) {
+    if (*units == "mm")
+      return 1.0;
+    if (*units == "m")
+      return 1000.0;
+    throw Error(units_source + ": units: '" + *units + "' is not m or mm");
+  }
+  if (default_metres == Metres::yes) {
+    // A metre format holding millimetres: 10 m is no stereo rig.
+    if (baseline > 10)
+      throw Error(source + ": " + field + ": baseline " +
+                  format_number(baseline) +
+                  " m looks like millimetres; if it is, add the line "
+                  "'units: mm' to " +
+                  units_source);
+    return 1000.0;
+  }
+  if (baseline < kMetreLikeBaseline)
+    throw Error(source + ": " + field + ": baseline " +
+                format_number(baseline) +
+                " looks like metres (POSCOM works in mm); if it is metres, "
+                "add the line 'units: m' to " +
+                units_source + ", if it really is mm, 'units: mm'");
+  return 1.0;
+}
+
+PinholeCamera read_pinhole_camera(const cv::FileStorage &fs, int index,
+                                  int width, int height,
+                                  const std::string &source) {
   const std::string kname = "K" + std::to_string(index);
   const std::string mname = "M" + std::to_string(index);
   const std::string key =
@@ -44,19 +106,9 @@ PinholeCamera read_camera(const cv::FileStorage &fs, int index, int width,
     c.K(i / 3, i % 3) = k[i];
   const std::string dname = "D" + std::to_string(index);
   const cv::Mat d = detail::read_mat(fs, dname, source);
-  if (d.total() != 4 && d.total() != 5) {
-    bool extra_zero = d.total() > 5;
-    for (size_t i = 5; i < d.total(); ++i)
-      extra_zero = extra_zero && d.at<double>(static_cast<int>(i)) == 0;
-    if (!extra_zero)
-      throw Error(source + ": " + dname +
-                  ": expected 4 or 5 coefficients "
-                  "(k1 k2 p1 p2 k3), got " +
-                  std::to_string(d.total()));
-  }
-  for (int i = 0; i < 5 && i < static_cast<int>(d.total()); ++i)
-    c.D[i] = d.at<double>(i);
-  validate_camera(c, source, key);
+  set_distortion(c, std::vector<double>(d.begin<double>(), d.end<double>()),
+                 source, dname);
+  validate_pinhole_camera(c, source, key);
   return c;
 }
 
@@ -77,8 +129,8 @@ Eigen::Matrix3d read_rotation(const cv::FileStorage &fs,
   return R;
 }
 
-void image_size(const cv::FileStorage &fs, const std::string &source, int &w,
-                int &h) {
+void read_image_size(const cv::FileStorage &fs, const std::string &source,
+                     int &w, int &h) {
   if (!detail::has_key(fs, "image_width") &&
       detail::has_key(fs, "image_size")) {
     const auto s = detail::read_values(fs, "image_size", 2, source);
@@ -95,15 +147,24 @@ void image_size(const cv::FileStorage &fs, const std::string &source, int &w,
     throw Error(source + ": image_width: image size must be positive");
 }
 
-} // namespace
+std::optional<std::string> read_units(const cv::FileStorage &fs,
+                                      const std::string &source) {
+  if (!detail::has_key(fs, "units"))
+    return std::nullopt;
+  if (!fs["units"].isString())
+    throw Error(source + ": units: not a string (m or mm)");
+  return static_cast<std::string>(fs["units"]);
+}
 
 PinholeStereoModel::PinholeStereoModel(PinholeStereo params,
                                        const std::string &source)
     : p_(std::move(params)) {
   source_ = source;
-  validate_camera(p_.left, source, "K1");
-  validate_camera(p_.right, source, "K2");
-  check_image_size_range(p_.left.width, p_.left.height, source);
+  validate_pinhole_camera(p_.left, source, "K1");
+  validate_pinhole_camera(p_.right, source, "K2");
+  // 0 x 0: the file gives no size (OpenCV's stereo_calib sample files).
+  if (p_.left.width != 0 || p_.left.height != 0)
+    check_image_size_range(p_.left.width, p_.left.height, source);
   if (p_.left.width != p_.right.width || p_.left.height != p_.right.height)
     throw Error(source + ": image_width: left and right image sizes differ");
   if (!p_.R.allFinite() || !p_.T.allFinite())
@@ -157,13 +218,15 @@ PinholeStereoModel::projection_matrix(int view) const {
 PinholeStereo read_pinhole_stereo(const cv::FileStorage &fs,
                                   const std::string &source) {
   int w = 0, h = 0;
-  image_size(fs, source, w, h);
+  read_image_size(fs, source, w, h);
   PinholeStereo p;
-  p.left = read_camera(fs, 1, w, h, source);
-  p.right = read_camera(fs, 2, w, h, source);
+  p.left = read_pinhole_camera(fs, 1, w, h, source);
+  p.right = read_pinhole_camera(fs, 2, w, h, source);
   p.R = read_rotation(fs, source);
   const auto t = detail::read_values(fs, "T", 3, source);
   p.T = Eigen::Vector3d(t[0], t[1], t[2]);
+  p.T *=
+      units_to_mm(read_units(fs, source), Metres::no, p.T, source, "T", source);
   if (detail::has_key(fs, "world_from_left")) {
     const auto m = detail::read_values(fs, "world_from_left", 16, source);
     Eigen::Matrix4d M;
@@ -181,11 +244,14 @@ PinholeStereo read_pinhole_stereo(const cv::FileStorage &fs,
 void write_pinhole_stereo(cv::FileStorage &fs, const PinholeStereo &p) {
   fs << "model"
      << "pinhole";
-  fs << "image_width" << p.left.width << "image_height" << p.left.height;
+  if (p.left.width > 0) // a model that does not know it writes no size
+    fs << "image_width" << p.left.width << "image_height" << p.left.height;
+  fs << "units"
+     << "mm";
   fs << "K1" << detail::to_cv(p.left.K);
-  fs << "D1" << detail::to_cv(p.left.D.transpose());
+  fs << "D1" << detail::to_cv(p.left.distortion_coefficients().transpose());
   fs << "K2" << detail::to_cv(p.right.K);
-  fs << "D2" << detail::to_cv(p.right.D.transpose());
+  fs << "D2" << detail::to_cv(p.right.distortion_coefficients().transpose());
   fs << "R" << detail::to_cv(p.R);
   fs << "T" << detail::to_cv(p.T);
   if (p.world_from_left)

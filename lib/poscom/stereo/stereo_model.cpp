@@ -24,7 +24,8 @@ void check_image_size_range(int width_px, int height_px,
 
 void StereoModel::check_image_size(int width_px, int height_px,
                                    const std::string &what) const {
-  if (width_px == image_width() && height_px == image_height())
+  if (!image_size_known() ||
+      (width_px == image_width() && height_px == image_height()))
     return;
   throw Error(source_ + ": image_width: calibrated for " +
               std::to_string(image_width()) + "x" +

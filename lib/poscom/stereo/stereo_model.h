@@ -47,8 +47,15 @@ public:
 
   /// "pinhole" | "dlt".
   virtual std::string model_name() const = 0;
+  /// The calibrated image size (px); 0 x 0 when the file gives none.
   virtual int image_width() const = 0;
   virtual int image_height() const = 0;
+  /// False for a calibration whose file does not give its image size
+  /// (OpenCV's stereo_calib sample files): the user of the model takes it
+  /// from the stream, and holds later frames to that first size.
+  bool image_size_known() const {
+    return image_width() > 0 && image_height() > 0;
+  }
   /// Frame of all 3D results: "left-camera" for pinhole (X_right = R X_left
   /// + T), "world" for dlt (the calibration's world, mm).
   virtual std::string reference_frame() const = 0;
@@ -104,7 +111,8 @@ public:
   /// The calibration is valid only for the image size it was made at: an
   /// element calls this with the stream size before locating. Throws
   /// poscom::Error("<calibration source>: image_width: calibrated for WxH,
-  /// <what> is wxh") when they differ.
+  /// <what> is wxh") when they differ. A model whose size is not known
+  /// accepts any size (the caller holds the stream to its first one).
   void check_image_size(int width_px, int height_px,
                         const std::string &what = "image") const;
   /// The file (or description) the model was loaded from, for messages.
