@@ -32,6 +32,75 @@ std::shared_ptr<const StereoModel> load_calibration(const char *path,
   return load_stereo_calibration(path);
 }
 
+namespace {
+
+// The size a stream was held to, per element (GObject data, so that no
+// element struct needs a field for it).
+struct HeldState {
+  std::mutex lock;
+  std::weak_ptr<const void> engine;
+  HeldSize size;
+};
+
+HeldState &held_state(GstElement *el) {
+  static const GQuark quark = g_quark_from_static_string("poscom-held-size");
+  GST_OBJECT_LOCK(el);
+  auto *st = static_cast<HeldState *>(g_object_get_qdata(G_OBJECT(el), quark));
+  if (!st) {
+    st = new HeldState;
+    g_object_set_qdata_full(G_OBJECT(el), quark, st, [](gpointer p) {
+      delete static_cast<HeldState *>(p);
+    });
+  }
+  GST_OBJECT_UNLOCK(el);
+  return *st;
+}
+
+} // namespace
+
+HeldSize held_image_size(GstElement *el,
+                         const std::shared_ptr<const void> &engine,
+                         int calibrated_width, int calibrated_height, int width,
+                         int height) {
+  if (calibrated_width > 0 && calibrated_height > 0)
+    return {calibrated_width, calibrated_height, false};
+  HeldState &st = held_state(el);
+  std::lock_guard<std::mutex> guard(st.lock);
+  if (st.engine.lock() != engine) { // a new calibration: adopt afresh
+    st.engine = engine;
+    st.size = {width, height, true};
+    GST_INFO_OBJECT(el,
+                    "the calibration gives no image size: %dx%d from the "
+                    "stream",
+                    width, height);
+  }
+  return st.size;
+}
+
+gboolean caps_fit_calibration(GstElement *el,
+                              const std::shared_ptr<const void> &engine,
+                              int calibrated_width, int calibrated_height,
+                              const std::string &calibration,
+                              const GstVideoInfo *info) {
+  if (calibration.empty())
+    return TRUE;
+  const HeldSize held =
+      held_image_size(el, engine, calibrated_width, calibrated_height,
+                      info->width, info->height);
+  if (held.fits(info->width, info->height))
+    return TRUE;
+  GST_ELEMENT_ERROR(el, CORE, NEGOTIATION,
+                    ("%s: image_width/image_height: %s %dx%d, the stream is "
+                     "%dx%d",
+                     calibration.c_str(),
+                     held.from_stream ? "the file gives no size, taken as "
+                                        "the first stream's"
+                                      : "calibrated for",
+                     held.width, held.height, info->width, info->height),
+                    (nullptr));
+  return FALSE;
+}
+
 std::string locked_string(GstObject *obj, gchar *const *field) {
   GST_OBJECT_LOCK(obj);
   std::string s = *field ? *field : "";

@@ -7,6 +7,7 @@
 #include <gst/base/gstbasetransform.h>
 #include <gst/gst.h>
 #include <gst/poscom/poscom.h>
+#include <gst/video/video.h>
 
 #include "poscom/core/catalog.h"
 #include "poscom/stereo/stereo_model.h"
@@ -28,6 +29,33 @@ Catalog catalog_or_default(const char *path);
 /// The stereo calibration at `path` (must be non-empty).
 std::shared_ptr<const StereoModel> load_calibration(const char *path,
                                                     const char *property);
+
+/// The image size an element holds its stream to with the calibration of
+/// `engine`: the calibration's own (calibrated_width x calibrated_height),
+/// or, when the file gives none (0 x 0: OpenCV's stereo_calib files), the
+/// first width x height asked about with this engine (the first caps or
+/// frame). Kept on the element until its engine changes (a restart or a new
+/// calibration), so later caps of another size are refused as for a file
+/// that gives its size.
+struct HeldSize {
+  int width = 0, height = 0;
+  /// True when taken from the stream, not from the file.
+  bool from_stream = false;
+  bool fits(int w, int h) const { return w == width && h == height; }
+};
+HeldSize held_image_size(GstElement *el,
+                         const std::shared_ptr<const void> &engine,
+                         int calibrated_width, int calibrated_height, int width,
+                         int height);
+
+/// For set_info of an element with a calibration file (`calibration`, ""
+/// for none): TRUE when the caps' size fits the held size, else an element
+/// error naming the file and both sizes, and FALSE.
+gboolean caps_fit_calibration(GstElement *el,
+                              const std::shared_ptr<const void> &engine,
+                              int calibrated_width, int calibrated_height,
+                              const std::string &calibration,
+                              const GstVideoInfo *info);
 
 /// A string property value copied under the object lock ("" for NULL).
 std::string locked_string(GstObject *obj, gchar *const *field);

@@ -473,20 +473,13 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
   if (!det)
     return TRUE;
   const poscom::DetectorOptions &o = det->options();
-  int width = 0, height = 0; // calibrated size; 0: no calibration
+  int width = 0, height = 0; // calibrated size; 0: no file, or no size in it
   if (o.camera)
     width = o.camera->width, height = o.camera->height;
   else if (o.lens)
     width = o.lens->image_width(), height = o.lens->image_height();
-  if (width == 0 || (width == in_info->width && height == in_info->height))
-    return TRUE;
-  GST_ELEMENT_ERROR(self, CORE, NEGOTIATION,
-                    ("%s: image_width/image_height: calibrated for %dx%d, "
-                     "the stream is %dx%d",
-                     calib.c_str(), width, height, in_info->width,
-                     in_info->height),
-                    (nullptr));
-  return FALSE;
+  return caps_fit_calibration(GST_ELEMENT(self), det, width, height, calib,
+                              in_info);
 }
 
 static void gst_poscom_detect_init(GstPoscomDetect *self) {

@@ -328,14 +328,17 @@ static GstPoscomPoseMeta *attach_poses(GstBuffer *buf, guint64 frame,
 }
 
 // Detections of another image size than the calibration's would
-// triangulate to a wrong pose: no pose, a counted reason instead.
-static bool views_match_calibration(const poscom::Locator &loc,
-                                    const GstPoscomStereoMeta &m) {
-  const int w = loc.model().image_width(), h = loc.model().image_height();
-  if (w <= 0 || h <= 0)
-    return true; // the model does not know its image size
+// triangulate to a wrong pose: no pose, a counted reason instead. A
+// calibration without a size takes the first frame's.
+static bool
+views_match_calibration(GstPoscomLocate *self,
+                        const std::shared_ptr<const poscom::Locator> &loc,
+                        const GstPoscomStereoMeta &m) {
+  const HeldSize held = held_image_size(
+      GST_ELEMENT(self), loc, loc->model().image_width(),
+      loc->model().image_height(), m.views[0].width, m.views[0].height);
   for (const GstPoscomViewDetections &v : m.views)
-    if (v.width != w || v.height != h)
+    if (!held.fits(v.width, v.height))
       return false;
   return true;
 }
@@ -352,7 +355,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   poscom::FramePoses poses;
   poscom::LocateStats stats;
   guint64 frame = 0;
-  const bool size_ok = !stereo || views_match_calibration(*loc, *stereo);
+  const bool size_ok = !stereo || views_match_calibration(self, loc, *stereo);
   if (stereo)
     frame = stereo->frame;
   if (stereo && size_ok) {
