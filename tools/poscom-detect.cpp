@@ -39,6 +39,7 @@ struct Args {
   std::string catalog, calibration, view = "left";
   DetectorOptions options;
   int calibrated_width = 0, calibrated_height = 0; // 0: no calibration
+  std::string size_from_image; // the image that gave the size, if it did
   std::vector<std::string> images;
 };
 
@@ -56,10 +57,12 @@ std::vector<Option> options(Args &a) {
            throw UsageError("--view: '" + a.view + "' is not left or right");
        }},
       {"--calibration", "FILE",
-       "stereo calibration, pinhole or dlt (docs/calibration-files.md); the --view "
+       "stereo calibration, pinhole or dlt (docs/calibration-files.md; "
+       "other tools' files as one comma-separated list); the --view "
        "camera's intrinsics undistort the edges, as poscomdetect's "
        "calibration property does, and the images must have the calibrated "
-       "size (default: none, edges in raw pixels)",
+       "size (the first image's when the file gives none; default: none, "
+       "edges in raw pixels)",
        [&](ArgReader &r) { a.calibration = r.value(); }},
       {"--gamma", "G",
        "camera gamma: 0.45 for a camera in video mode (default: 1, a linear "
@@ -102,12 +105,23 @@ void use_calibration(Args &a) {
   a.calibrated_height = model->image_height();
 }
 
-void check_size(const cv::Mat &img, const std::string &path, const Args &a) {
+// A calibration whose file gives no size (OpenCV's stereo_calib files)
+// takes the first image's; the later ones must have it too.
+void check_size(const cv::Mat &img, const std::string &path, Args &a) {
+  if (!a.calibration.empty() && a.calibrated_width == 0) {
+    a.calibrated_width = img.cols;
+    a.calibrated_height = img.rows;
+    a.size_from_image = path;
+  }
   if (a.calibrated_width > 0 &&
       (img.cols != a.calibrated_width || img.rows != a.calibrated_height))
     throw Error(path + ": image size " + std::to_string(img.cols) + "x" +
-                std::to_string(img.rows) + " differs from " + a.calibration +
-                "'s " + std::to_string(a.calibrated_width) + "x" +
+                std::to_string(img.rows) + " differs from " +
+                (a.size_from_image.empty()
+                     ? a.calibration + "'s "
+                     : "the first image's (" + a.size_from_image +
+                           "; the calibration gives no size) ") +
+                std::to_string(a.calibrated_width) + "x" +
                 std::to_string(a.calibrated_height));
 }
 

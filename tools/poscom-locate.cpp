@@ -52,8 +52,9 @@ std::vector<Option> options(Args &a) {
   return {
       {"--calibration", "FILE",
        "stereo calibration, DLT or pinhole (docs/calibration-files.md; "
-       "required); with a pinhole model the edges are undistorted before "
-       "the line fit",
+       "required), or other tools' files as one comma-separated list, e.g. "
+       "OpenCV's intrinsics.yml,extrinsics.yml; with a pinhole model the "
+       "edges are undistorted before the line fit",
        [&](ArgReader &r) { a.calibration = r.value(); }},
       {"--catalog", "FILE",
        "target catalog, JSON (default: the thesis's seven targets)",
@@ -111,14 +112,19 @@ int run(int argc, char **argv) {
         a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
     const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
     ViewDetections det[2];
+    // A calibration whose file gives no size takes the left image's.
+    int width = model->image_width(), height = model->image_height();
     for (int v = 0; v < 2; ++v) {
       const cv::Mat img = load_gray_image(a.images[v]);
-      if (img.cols != model->image_width() || img.rows != model->image_height())
+      if (!model->image_size_known() && v == 0)
+        width = img.cols, height = img.rows;
+      if (img.cols != width || img.rows != height)
         throw Error(a.images[v] + ": image size " + std::to_string(img.cols) +
-                    "x" + std::to_string(img.rows) +
-                    " differs from the calibration's " +
-                    std::to_string(model->image_width()) + "x" +
-                    std::to_string(model->image_height()));
+                    "x" + std::to_string(img.rows) + " differs from " +
+                    (model->image_size_known()
+                         ? "the calibration's "
+                         : "the left image's (the calibration gives none) ") +
+                    std::to_string(width) + "x" + std::to_string(height));
       DetectorOptions o;
       o.response.gamma = a.gamma;
       // Edges are straight only in undistorted coordinates: pinhole inline,
