@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <opencv2/calib3d.hpp>
 #include <sstream>
 #include <sys/stat.h>
@@ -86,9 +87,16 @@ std::string write_opencv_sample(const PinholeStereo &p, const std::string &tag,
   return in + "," + ex;
 }
 
+// Full precision; camera_calibration writes 5 decimals (ros_decimals = 5),
+// too few for 1e-6 mm.
+int ros_decimals = -1;
+
 std::string numbers(const cv::Mat &m) {
   std::ostringstream s;
-  s.precision(17); // camera_calibration writes 8 digits: too few for 1e-6 mm
+  if (ros_decimals < 0)
+    s.precision(17);
+  else
+    s << std::fixed << std::setprecision(ros_decimals);
   for (int i = 0; i < int(m.total()); ++i)
     s << (i ? ", " : "") << m.at<double>(i);
   return s.str();
@@ -338,6 +346,16 @@ TEST(RosCameraInfo, PairSamePosesAsThePinholeFile) {
   // rational_polynomial: 8 coefficients.
   const PinholeStereo r = rig(true);
   EXPECT_LT(pose_difference_mm(write_ros(r, "ros8"), r), 1e-6);
+}
+
+// As camera_calibration writes them, 5 decimals: rectification matrices
+// are rotations to 1e-5 only, and the poses move by a few micrometres.
+TEST(RosCameraInfo, FiveDecimalsAsCameraCalibrationWritesThem) {
+  const PinholeStereo p = rig(false);
+  ros_decimals = 5;
+  const std::string spec = write_ros(p, "ros5");
+  ros_decimals = -1;
+  EXPECT_LT(pose_difference_mm(spec, p), 0.05);
 }
 
 TEST(RosCameraInfo, WithExtrinsicsAsAThirdFile) {

@@ -121,6 +121,20 @@ void check_rotation(const Eigen::Matrix3d &R, const std::string &source,
     throw Error(source + ": " + field + ": not a rotation matrix");
 }
 
+// camera_calibration writes 5 decimals: its rectification matrices are
+// rotations to ~1e-5 only. The nearest rotation (SVD) replaces them, so
+// that R = R2^T R1 passes the model's 1e-6 check; further off is an error.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d &R,
+                                 const std::string &source,
+                                 const std::string &field) {
+  if ((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() > 1e-3 ||
+      R.determinant() < 0)
+    throw Error(source + ": " + field + ": not a rotation matrix");
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R, Eigen::ComputeFullU |
+                                                     Eigen::ComputeFullV);
+  return svd.matrixU() * svd.matrixV().transpose();
+}
+
 void check_size(int w, int h, const std::string &source) {
   if ((w == 0) != (h == 0))
     throw Error(source + ": " +
@@ -197,7 +211,8 @@ CameraInfo read_camera_info(const std::string &path) {
     if (present(fs["rectification_matrix"]))
       info.rectification = matrix3(node_values(fs["rectification_matrix"], 9,
                                                path, "rectification_matrix"));
-    check_rotation(info.rectification, path, "rectification_matrix");
+    info.rectification =
+        nearest_rotation(info.rectification, path, "rectification_matrix");
     const auto P =
         node_values(fs["projection_matrix"], 12, path, "projection_matrix");
     for (int i = 0; i < 12; ++i)
