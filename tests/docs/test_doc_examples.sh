@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # test_doc_examples.sh: the example files shown in the reference pages load
-# with the tools: the catalog of docs/catalog.md and the calibration file of
-# docs/calibration-files.md (which must also locate the rendered cell it
-# describes: all 7 targets, positions within 0.1 mm of the truth).
+# with the tools: the catalog of docs/catalog.md and the calibration files of
+# docs/calibration-files.md (POSCOM's and those of other tools, which must
+# all locate the rendered cell they describe: all 7 targets, positions
+# within 0.1 mm of the truth).
 #   POSCOM_SOURCE_DIR, POSCOM_BUILD_DIR   set by meson (tests/docs/meson.build)
 set -euo pipefail
 src=${POSCOM_SOURCE_DIR:?set by meson test}
@@ -26,15 +27,34 @@ block "$src/docs/catalog.md" json 1 > catalog.json
 poscom-target --catalog catalog.json --svg catalog.svg > catalog.out
 grep -q 'target 20 ratio 0.300' catalog.out
 
-block "$src/docs/calibration-files.md" yaml 1 > calib.yml
+# locates CALIBRATION NAME: the rendered cell located with the calibration
+# of the page: all 7 targets, within 0.1 mm RMS of the truth.
+locates() {
+  poscom-locate --calibration "$1" cell/left_0000.png cell/right_0000.png > poses.jsonl
+  line=$(poscom-demo cell/truth.json poses.jsonl | grep '^all:')
+  echo "test_doc_examples: calibration-files.md $2: $line" >&2
+  echo "$line" | awk '{ for (i = 1; i <= NF; i++) if ($i == "error") rms = $(i + 1) }
+    END { exit !($2 == 7 && rms + 0 <= 0.1) }' || {
+    echo "test_doc_examples: $2: expected 7 located within 0.1 mm RMS" >&2
+    exit 1
+  }
+}
+
+md=$src/docs/calibration-files.md
+block "$md" yaml 1 > calib.yml
 [ -s calib.yml ] || { echo "test_doc_examples: no yaml block in calibration-files.md" >&2; exit 1; }
 poscom-render --out cell --frames 1 > /dev/null
-poscom-locate --calibration calib.yml cell/left_0000.png cell/right_0000.png > poses.jsonl
-line=$(poscom-demo cell/truth.json poses.jsonl | grep '^all:')
-echo "test_doc_examples: calibration-files.md example: $line" >&2
-echo "$line" | awk '{ for (i = 1; i <= NF; i++) if ($i == "error") rms = $(i + 1) }
-  END { exit !($2 == 7 && rms + 0 <= 0.1) }' || {
-  echo "test_doc_examples: expected 7 located within 0.1 mm RMS" >&2
-  exit 1
-}
+locates calib.yml "example"
+# The same rig as other tools write it (blocks 2-6, in the page's order).
+block "$md" yaml 2 > intrinsics.yml
+block "$md" yaml 3 > extrinsics.yml
+block "$md" yaml 4 > left.yaml
+block "$md" yaml 5 > right.yaml
+block "$md" yaml 6 > camchain.yaml
+for f in intrinsics.yml extrinsics.yml left.yaml right.yaml camchain.yaml; do
+  [ -s "$f" ] || { echo "test_doc_examples: no yaml block for $f" >&2; exit 1; }
+done
+locates intrinsics.yml,extrinsics.yml "stereo_calib example"
+locates left.yaml,right.yaml "ROS camera_info example"
+locates camchain.yaml "Kalibr example"
 echo "test_doc_examples: ok" >&2

@@ -127,11 +127,18 @@ protected:
 void check_image_size_range(int width_px, int height_px,
                             const std::string &source);
 
-/// Load by extension: .yml/.yaml/.json -> cv::FileStorage with `model:
+/// Load a calibration (docs/calibration-files.md). `path` is one file,
+/// read by extension: .yml/.yaml/.json/.xml -> cv::FileStorage with `model:
 /// pinhole|dlt` (pinhole keys as cv::stereoCalibrate writes them; a file
-/// without `model` but with K1..T is taken as pinhole); .txt -> the thesis
-/// 15-row coefficient file (appendix C, see dlt_model.h). Throws
-/// poscom::Error("<path>: <field>: <problem>").
+/// without `model` but with K1..T is taken as pinhole) or Kalibr's
+/// camchain.yaml (cam0, cam1); .txt -> the thesis 15-row coefficient file
+/// (appendix C, see dlt_model.h). Or a comma-separated list of other tools'
+/// files (foreign_calibration.h): "intrinsics.yml,extrinsics.yml" (OpenCV's
+/// stereo_calib sample; no image size: image_size_known() is false),
+/// "left.yaml,right.yaml[,extrinsics.yml]" (ROS camera_info). Lengths come
+/// out in mm: a file's `units: m|mm` says its unit; Kalibr and ROS are
+/// metres; a baseline under 5 in a file that does not say is refused as
+/// looking like metres. Throws poscom::Error("<file>: <field>: <problem>").
 std::shared_ptr<const StereoModel>
 load_stereo_calibration(const std::string &path);
 
