@@ -332,7 +332,8 @@ TEST(OpenCvSample, RefusalsNameFileAndField) {
             std::string::npos);
   EXPECT_NE(load_error(in + ",,").find(in + ",,: an empty file name"),
             std::string::npos);
-  EXPECT_NE(load_error(in).find("image_width: missing"), std::string::npos);
+  // One file of a pair alone: the message says what to give.
+  expect_names(load_error(in), in, "R", "give both files");
 }
 
 // -------------------------------------------------------------- ROS
@@ -389,6 +390,7 @@ TEST(RosCameraInfo, RefusalsNameFileAndField) {
   // The files swapped: the "right" one is left of the other.
   expect_names(load_error(right + "," + left), left, "projection_matrix",
                "give the left camera's file first");
+  expect_names(load_error(left), left, "camera_matrix", "left.yaml,right.yaml");
   // A monocular camera_info as the right camera: no baseline.
   expect_names(load_error(left + "," + left), left, "projection_matrix",
                "no baseline");

@@ -33,6 +33,10 @@ std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
 std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   if (is_kalibr_camchain(path))
     return load_kalibr_camchain(path);
+  if (is_camera_info(path))
+    throw Error(path + ": camera_matrix: a ROS camera_info holds one camera; "
+                       "give the left and the right camera's files as "
+                       "left.yaml,right.yaml");
   const cv::FileStorage fs = detail::open_file_storage(path);
   std::shared_ptr<const StereoModel> model;
   detail::with_read_errors(path, [&] {
@@ -52,6 +56,11 @@ std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
     model = static_cast<std::string>(fs["model"]);
   } else if (detail::has_key(fs, "K1") || detail::has_key(fs, "M1")) {
     model = "pinhole";
+    if (!detail::has_key(fs, "R") && !detail::has_key(fs, "T"))
+      throw Error(path +
+                  ": R: missing; OpenCV's stereo_calib writes R and T "
+                  "to extrinsics.yml: give both files, " +
+                  path + ",extrinsics.yml");
   } else {
     throw Error(path + ": model: missing (expected pinhole or dlt)");
   }

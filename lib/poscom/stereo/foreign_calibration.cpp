@@ -402,13 +402,26 @@ load_calibration_list(const std::string &spec) {
   return finish(read_list(split_list(spec), spec), spec);
 }
 
-bool is_kalibr_camchain(const std::string &path) {
+namespace {
+
+// A plain YAML file (no OpenCV header) with the top-level field `key:`.
+bool plain_yaml_with(const std::string &path, const std::string &key) {
   const std::string text = detail::read_text_file(path);
   if (text.rfind("%YAML", 0) == 0 || text.rfind("{", 0) == 0 ||
       text.rfind("<?xml", 0) == 0)
     return false;
-  return text.rfind("cam0:", 0) == 0 ||
-         text.find("\ncam0:") != std::string::npos;
+  return text.rfind(key + ":", 0) == 0 ||
+         text.find("\n" + key + ":") != std::string::npos;
+}
+
+} // namespace
+
+bool is_kalibr_camchain(const std::string &path) {
+  return plain_yaml_with(path, "cam0");
+}
+
+bool is_camera_info(const std::string &path) {
+  return plain_yaml_with(path, "camera_matrix");
 }
 
 std::shared_ptr<const StereoModel>

@@ -30,6 +30,9 @@ load_calibration_list(const std::string &spec);
 bool is_kalibr_camchain(const std::string &path);
 std::shared_ptr<const StereoModel>
 load_kalibr_camchain(const std::string &path);
+/// True when `path` is a plain YAML file with a top-level `camera_matrix:`
+/// (one ROS camera_info: half of a list form).
+bool is_camera_info(const std::string &path);
 /// The same from an already open file (a camchain given an OpenCV header).
 std::shared_ptr<const StereoModel>
 read_kalibr_camchain(const cv::FileStorage &fs, const std::string &path);
