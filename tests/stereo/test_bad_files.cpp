@@ -2,6 +2,7 @@
 // duplicate ids, non-invertible matrices, image sizes that do not match.
 // Each must throw poscom::Error whose message names the file, the field and
 // the problem; nothing else may escape (cv::Exception, json::exception).
+#include "error_of.h"
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/stereo/collect.h"
@@ -19,6 +20,7 @@
 #include <sys/stat.h>
 
 using namespace poscom;
+using poscom::test::error_of;
 
 namespace {
 
@@ -38,20 +40,6 @@ std::string replace(std::string s, const std::string &from,
   if (at != std::string::npos)
     s.replace(at, from.size(), to);
   return s;
-}
-
-// Runs f and returns the poscom::Error message; fails on any other outcome.
-std::string error_of(const std::function<void()> &f) {
-  try {
-    f();
-  } catch (const Error &e) {
-    return e.what();
-  } catch (const std::exception &e) {
-    ADD_FAILURE() << "non-poscom exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "accepted";
-  return "";
 }
 
 void expect_message(const std::string &msg, const std::string &file,

@@ -3,6 +3,7 @@
 // must give the same poses as POSCOM's own file of that rig. Also the units
 // rule, the refusals (each naming file and field) and OpenCV's 8, 12 and
 // 14 distortion coefficients.
+#include "error_of.h"
 #include "poscom/core/error.h"
 #include "poscom/core/facing_pose.h"
 #include "poscom/stereo/locator.h"
@@ -19,6 +20,7 @@
 #include <sys/stat.h>
 
 using namespace poscom;
+using poscom::test::error_of;
 
 namespace {
 
@@ -166,19 +168,6 @@ std::string kalibr_text(const PinholeStereo &p, double t_scale = 1e-3) {
 }
 
 // ------------------------------------------------------------ the checks
-
-std::string error_of(const std::function<void()> &f) {
-  try {
-    f();
-  } catch (const Error &e) {
-    return e.what();
-  } catch (const std::exception &e) {
-    ADD_FAILURE() << "non-poscom exception: " << e.what();
-    return "";
-  }
-  ADD_FAILURE() << "accepted";
-  return "";
-}
 
 std::string load_error(const std::string &spec) {
   return error_of([&] { load_stereo_calibration(spec); });
