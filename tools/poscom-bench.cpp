@@ -282,6 +282,13 @@ int run(int argc, char **argv) {
     Progress progress("poscom-bench", "timing poscom", 0);
     t_ours = time_ours(det, s.ours, "poscom on photographs", &progress);
     time_ours(det, s.plain, "poscom on plain background", &progress);
+    // The cost of looking for saturated targets (a second pass on frames
+    // with clipped pixels), side by side in the same run.
+    DetectorOptions no_saturated;
+    no_saturated.report_saturated = false;
+    time_ours(Detector(Catalog::thesis_default(), no_saturated), s.ours,
+              "poscom on photographs, saturated targets not sought",
+              &progress);
   }
   if (!a.only_ours)
     time_others(s, t_ours);

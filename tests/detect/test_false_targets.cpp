@@ -33,7 +33,7 @@ const char *const kPhotos[] = {"aero1.jpg",        "aero3.jpg",
 
 TEST(FalseTargets, RealPhotographs) {
   const Detector det(Catalog::thesis_default());
-  int images = 0, false_targets = 0;
+  int images = 0, false_targets = 0, false_saturated = 0, unidentified = 0;
   for (const char *name : kPhotos) {
     const std::string path = photo_dir() + "/" + name;
     cv::Mat img;
@@ -49,10 +49,20 @@ TEST(FalseTargets, RealPhotographs) {
     for (const auto &t : d.targets)
       ADD_FAILURE() << name << ": false target id " << t.id << " at "
                     << t.center_px.transpose();
+    // A "saturated target" warning on a photograph would send the user to
+    // the exposure for nothing.
+    false_saturated += static_cast<int>(d.saturated.size());
+    for (const auto &t : d.saturated)
+      ADD_FAILURE() << name << ": false saturated target at "
+                    << t.center_px.transpose();
+    unidentified += static_cast<int>(d.unidentified.size());
   }
-  printf("false targets: %d on %d photographs\n", false_targets, images);
+  printf("false targets: %d, false saturated targets: %d, unidentified "
+         "target shapes: %d, on %d photographs\n",
+         false_targets, false_saturated, unidentified, images);
   EXPECT_GE(images, 20);
   EXPECT_EQ(false_targets, 0);
+  EXPECT_EQ(false_saturated, 0);
 }
 
 TEST(FalseTargets, ClutterBackgrounds) {

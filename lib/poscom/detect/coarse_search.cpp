@@ -11,7 +11,10 @@ namespace poscom {
 namespace {
 
 struct ScanLimits {
-  float min_gradient, min_contrast, ratio_lo, ratio_hi, saturation;
+  float min_gradient, min_contrast, ratio_lo, ratio_hi;
+  /// Bright-side limit of the flag pass, and of a seed: the flag pass lets
+  /// saturated sides through when saturated seeds are collected.
+  float flag_saturation, saturation;
   float flat_fraction, flat_floor;
   int half_window, probe;
   /// The gradient-maximum test runs in flag_gradient_maxima: its window
@@ -82,8 +85,9 @@ void flag_candidates(const float *v, int n, const ScanLimits &lim, float *grad,
     const float s2 = 0.5f * (v[i + p] + v[i + p + 1]);
     const float dark = std::min(s1, s2), bright = std::max(s1, s2);
     cand[i] = (grad[i] >= lim.min_gradient) &
-              (bright - dark >= lim.min_contrast) & (bright < lim.saturation) &
-              (dark >= lim.ratio_lo * bright) & (dark <= lim.ratio_hi * bright);
+              (bright - dark >= lim.min_contrast) &
+              (bright < lim.flag_saturation) & (dark >= lim.ratio_lo * bright) &
+              (dark <= lim.ratio_hi * bright);
   }
   if (lim.max_in_flags)
     flag_gradient_maxima(grad, n, lim, cand);
@@ -92,7 +96,7 @@ void flag_candidates(const float *v, int n, const ScanLimits &lim, float *grad,
 // One scan line of n linear values; grad and cand are scratch of size n.
 void scan_line(const float *v, int n, float *grad, uint8_t *cand,
                const ScanLimits &lim, int axis, int b,
-               std::vector<EdgeSeed> &seeds) {
+               std::vector<EdgeSeed> &seeds, std::vector<EdgeSeed> *saturated) {
   if (n < 2 * lim.probe + 6)
     return;
   flag_candidates(v, n, lim, grad, cand);
@@ -130,7 +134,10 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
     s.y = axis == 0 ? b : i;
     s.scan_axis = axis;
     s.ratio = dark / bright;
-    seeds.push_back(s);
+    if (bright < lim.saturation)
+      seeds.push_back(s);
+    else if (saturated && dark < lim.saturation)
+      saturated->push_back(s);
     i += lim.half_window; // the next maximum is at least a window away
   }
 }
@@ -170,13 +177,15 @@ constexpr int kColumnBlock = 16;
 
 template <typename T, size_t PS = sizeof(T)>
 void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
-              std::vector<EdgeSeed> &seeds, DetectorStats &stats) {
+              std::vector<EdgeSeed> &seeds, DetectorStats &stats,
+              std::vector<EdgeSeed> *saturated) {
   const int n = std::max(img.width, img.height);
   std::vector<float> v(img.width), grad(n);
   std::vector<uint8_t> cand(n);
   for (int y = k / 2; y < img.height; y += k) {
     load_row<T, PS>(img, y, v);
-    scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y, seeds);
+    scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y, seeds,
+              saturated);
     ++stats.scan_lines;
   }
   const size_t stride = size_t(img.height) + 16;
@@ -186,7 +195,7 @@ void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
     load_columns<T, PS>(img, x0, k, ncols, stride, cols.data());
     for (int j = 0; j < ncols; ++j) {
       scan_line(cols.data() + j * stride, img.height, grad.data(), cand.data(),
-                lim, 1, x0 + j * k, seeds);
+                lim, 1, x0 + j * k, seeds, saturated);
       ++stats.scan_lines;
     }
   }
@@ -196,7 +205,8 @@ void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
 
 std::vector<EdgeSeed> coarse_search(const LinearImage &img,
                                     const DetectorOptions &o, double ratio_lo,
-                                    double ratio_hi, DetectorStats &stats) {
+                                    double ratio_hi, DetectorStats &stats,
+                                    std::vector<EdgeSeed> *saturated) {
   ScanLimits lim;
   lim.min_gradient = static_cast<float>(o.min_gradient);
   lim.min_contrast = static_cast<float>(o.min_contrast);
@@ -204,6 +214,7 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
       static_cast<float>(std::max(0.0, ratio_lo - o.seed_ratio_slack));
   lim.ratio_hi = static_cast<float>(ratio_hi + o.seed_ratio_slack);
   lim.saturation = static_cast<float>(o.saturation_level);
+  lim.flag_saturation = saturated ? 2.0f : lim.saturation;
   lim.flat_fraction = static_cast<float>(o.seed_flat_fraction);
   lim.flat_floor = static_cast<float>(o.seed_flat_floor);
   lim.half_window = std::max(1, o.gradient_window_px / 2);
@@ -212,11 +223,11 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
   const int k = std::max(1, o.scan_spacing_px);
   std::vector<EdgeSeed> seeds;
   if (img.is16)
-    scan_all<uint16_t>(img, lim, k, seeds, stats);
+    scan_all<uint16_t>(img, lim, k, seeds, stats, saturated);
   else if (img.pixel_step == 2) // packed 4:2:2 luma
-    scan_all<uint8_t, 2>(img, lim, k, seeds, stats);
+    scan_all<uint8_t, 2>(img, lim, k, seeds, stats, saturated);
   else
-    scan_all<uint8_t>(img, lim, k, seeds, stats);
+    scan_all<uint8_t>(img, lim, k, seeds, stats, saturated);
   stats.seeds += static_cast<int>(seeds.size());
   return seeds;
 }

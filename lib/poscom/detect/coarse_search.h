@@ -19,10 +19,13 @@ struct EdgeSeed {
 };
 
 /// Seeds in scan order (rows first). Ratios outside [ratio_lo, ratio_hi]
-/// widened by options.seed_ratio_slack are dropped.
+/// widened by options.seed_ratio_slack are dropped. With `saturated`, the
+/// seeds that pass every test but have a saturated bright side go there
+/// (the edges of a clipped white card); the others are the same either way.
 std::vector<EdgeSeed> coarse_search(const LinearImage &img,
                                     const DetectorOptions &options,
                                     double ratio_lo, double ratio_hi,
-                                    DetectorStats &stats);
+                                    DetectorStats &stats,
+                                    std::vector<EdgeSeed> *saturated = nullptr);
 
 } // namespace poscom

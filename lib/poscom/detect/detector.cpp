@@ -42,9 +42,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// 0.03 % of the frame clipped: about one white card of 20 x 20 px in
-// 1280 x 1024.
-constexpr double kClippedToLook = 0.0003;
+// A clipped card's six edges give at least this many saturated seeds (two
+// scan lines each); fewer are stray bright edges.
+constexpr int kMinSaturatedSeeds = 6;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -233,20 +233,26 @@ TargetLevels raw_levels(const CameraResponse &r, double white_dn,
   return l;
 }
 
-// Coarse search, fine search, target graph and verification: the targets
-// of one image, named by the catalog unless identification is deferred.
-std::vector<Accepted> find_targets(const Catalog &catalog,
-                                   const DetectorOptions &o,
-                                   const LinearImage &img, DetectorStats &st) {
-  // An unknown response: gamma 0.3-1.6 and black levels to 8 % of full
-  // scale carry the thesis catalog's 0.116-0.846 to 0.046-0.95.
-  const double ratio_lo = o.defer_identification ? 0.04 : catalog.ratio_floor();
-  const double ratio_hi =
-      o.defer_identification ? 0.95 : catalog.ratio_ceiling();
+// The ratio span the searches keep. An unknown response: gamma 0.3-1.6 and
+// black levels to 8 % of full scale carry the thesis catalog's 0.116-0.846
+// to 0.046-0.95.
+std::pair<double, double> ratio_span(const Catalog &catalog,
+                                     const DetectorOptions &o) {
+  if (o.defer_identification)
+    return {0.04, 0.95};
+  return {catalog.ratio_floor(), catalog.ratio_ceiling()};
+}
+
+// Fine search, target graph and verification from the coarse search's
+// seeds: the targets, named by the catalog unless identification is
+// deferred.
+std::vector<Accepted> targets_from_seeds(const Catalog &catalog,
+                                         const DetectorOptions &o,
+                                         const LinearImage &img,
+                                         const std::vector<EdgeSeed> &seeds,
+                                         DetectorStats &st) {
+  const auto [ratio_lo, ratio_hi] = ratio_span(catalog, o);
   auto t = Clock::now();
-  const auto seeds = coarse_search(img, o, ratio_lo, ratio_hi, st);
-  st.coarse_ms = ms_since(t);
-  t = Clock::now();
   const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
@@ -274,17 +280,6 @@ std::vector<Accepted> find_targets(const Catalog &catalog,
   return accepted;
 }
 
-// Fraction of pixels (sampled every 8th row, every 4th column) at or
-// above the saturation level: the saturated-target pass runs only where
-// there is something clipped.
-double clipped_fraction(const LinearImage &img, double level) {
-  long n = 0, clipped = 0;
-  for (int y = 4; y < img.height; y += 8)
-    for (int x = 2; x < img.width; x += 4, ++n)
-      clipped += img.at(x, y) >= level;
-  return n ? double(clipped) / n : 0.0;
-}
-
 double median_of(std::vector<float> v) {
   if (v.empty())
     return 0;
@@ -293,20 +288,22 @@ double median_of(std::vector<float> v) {
   return v[mid];
 }
 
-// Targets whose card clips: searched again with no saturation limit, kept
-// when a third of their edge points have a saturated bright side and no
-// reported target covers them.
+// Targets whose card clips: traced from the seeds of saturated edges with
+// no saturation limit, kept when a third of their edge points have a
+// saturated bright side and no reported target covers them. Costs time
+// only where the coarse search met such edges.
 std::vector<TargetDetection>
 find_saturated(const Catalog &catalog, const DetectorOptions &o,
                const LinearImage &img, const cv::Mat &image,
+               const std::vector<EdgeSeed> &seeds,
                const std::vector<Accepted> &reported) {
   DetectorOptions so = o;
   so.saturation_level = 2.0;
   so.defer_identification = true;
-  so.report_saturated = false;
   DetectorStats ignored;
   std::vector<TargetDetection> out;
-  for (const Accepted &c : find_targets(catalog, so, img, ignored)) {
+  for (const Accepted &c :
+       targets_from_seeds(catalog, so, img, seeds, ignored)) {
     const auto &b = c.target.point_bright;
     const long clipped = std::count_if(
         b.begin(), b.end(), [&](float v) { return v >= o.saturation_level; });
@@ -359,8 +356,16 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   const DetectorOptions &o = options_;
   const LinearImage img(image,
                         image.depth() == CV_8U ? lut8_.data() : lut16_.data());
-  std::vector<Accepted> accepted = find_targets(catalog_, o, img, st);
-  const auto t = Clock::now();
+  const auto [ratio_lo, ratio_hi] = ratio_span(catalog_, o);
+  std::vector<EdgeSeed> saturated_seeds;
+  auto t = Clock::now();
+  const auto seeds =
+      coarse_search(img, o, ratio_lo, ratio_hi, st,
+                    o.report_saturated ? &saturated_seeds : nullptr);
+  st.coarse_ms = ms_since(t);
+  std::vector<Accepted> accepted =
+      targets_from_seeds(catalog_, o, img, seeds, st);
+  t = Clock::now();
   for (const auto &a : accepted) {
     auto d = to_detection(a, image, o);
     if (!d) {
@@ -374,9 +379,9 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   }
   for (const auto &a : accepted)
     st.dim_targets += median_of(a.target.point_bright) < o.dim_level;
-  if (o.report_saturated &&
-      clipped_fraction(img, o.saturation_level) >= kClippedToLook) {
-    out.saturated = find_saturated(catalog_, o, img, image, accepted);
+  if (static_cast<int>(saturated_seeds.size()) >= kMinSaturatedSeeds) {
+    out.saturated =
+        find_saturated(catalog_, o, img, image, saturated_seeds, accepted);
     st.saturated_targets = static_cast<int>(out.saturated.size());
     for (int i = 0; i < st.saturated_targets; ++i)
       st.reject(DetectorRejection::kSaturated);

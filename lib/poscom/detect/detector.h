@@ -107,7 +107,8 @@ struct DetectorOptions {
   /// Look for targets whose card is saturated (they give no ratio and are
   /// never named) and report them in ViewDetections::saturated, so that a
   /// user hears "lower exposure or gain" instead of seeing targets vanish.
-  /// Costs a second pass only on frames with clipped pixels.
+  /// Costs time only where the coarse search meets edges with a saturated
+  /// bright side (the fine search and verification of those).
   bool report_saturated = true;
   /// A found target whose card is darker than this (linear) is counted as
   /// dim: identification and vertices get noisy, more light would help.
