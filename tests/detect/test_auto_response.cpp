@@ -7,6 +7,7 @@
 #include "poscom/detect/auto_response.h"
 #include "poscom/render/scene.h"
 
+#include <chrono>
 #include <cstdio>
 #include <gtest/gtest.h>
 
@@ -128,10 +129,18 @@ TEST(AutoResponse, LinearCameraAsIfTheResponseWereGiven) {
   const Detector fixed(Catalog::thesis_default());
   AutoResponseDetector det(Catalog::thesis_default(), DetectorOptions{});
   int found_fixed = 0, found_auto = 0;
-  double worst_px = 0;
+  double worst_px = 0, ms_auto = 0, ms_fixed = 0;
   for (int f = 0; f < 40 / kInstrumentedDivisor; ++f) {
     const RenderedView v = render_view(scene_for({1, 0}, 500 + f, 7), 0);
-    const ViewDetections a = det.detect(v.image), b = fixed.detect(v.image);
+    const auto t0 = std::chrono::steady_clock::now();
+    const ViewDetections a = det.detect(v.image);
+    const auto t1 = std::chrono::steady_clock::now();
+    const ViewDetections b = fixed.detect(v.image);
+    const auto t2 = std::chrono::steady_clock::now();
+    if (f > 0) { // the first frame is detected twice, by design
+      ms_auto += std::chrono::duration<double, std::milli>(t1 - t0).count();
+      ms_fixed += std::chrono::duration<double, std::milli>(t2 - t1).count();
+    }
     found_fixed += score(v, b).found;
     found_auto += score(v, a).found;
     EXPECT_EQ(score(v, a).wrong, 0);
@@ -143,8 +152,10 @@ TEST(AutoResponse, LinearCameraAsIfTheResponseWereGiven) {
                                 (ta.vertices_px[i] - tb.vertices_px[i]).norm());
   }
   std::printf("linear camera: auto %d, gamma 1 given %d found; vertices "
-              "differ <= %.5f px; gamma estimate %.4f\n",
-              found_auto, found_fixed, worst_px, det.tracker().current().gamma);
+              "differ <= %.5f px; gamma estimate %.4f; time auto / given "
+              "%.2f (printed, not asserted)\n",
+              found_auto, found_fixed, worst_px, det.tracker().current().gamma,
+              ms_auto / ms_fixed);
   EXPECT_EQ(found_auto, found_fixed);
   EXPECT_LE(worst_px, 0.002);
 }

@@ -120,9 +120,13 @@ ViewDetections AutoResponseDetector::detect_named(const cv::Mat &image,
   DetectionEvidence ev;
   ViewDetections d = named_->detect(image, stats, &ev);
   const auto levels = all_levels(ev);
-  const FrameResponse fr =
-      estimate_frame_response(levels, ev.white_dn, catalog_,
-                              tracker_.current().black_level_dn, estimate_);
+  // The black level is searched again every 10th frame; in between the
+  // frame is checked at the kept one: auto costs 1.1-1.2x a given response
+  // on the plain cell (2 ms frames), 1.2-1.45x when every frame searched.
+  ResponseEstimateOptions eo = estimate_;
+  eo.search_black = estimate_.search_black && frames_named_++ % 10 == 0;
+  const FrameResponse fr = estimate_frame_response(
+      levels, ev.white_dn, catalog_, tracker_.current().black_level_dn, eo);
   const bool contradicts =
       fr.found && !tracker_.agrees(fr, levels, ev.white_dn);
   std::vector<TargetDetection> kept;

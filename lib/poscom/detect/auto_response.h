@@ -55,6 +55,7 @@ private:
   std::unique_ptr<Detector> deferred_; // start response, no identification
   std::unique_ptr<Detector> named_;    // the tracker's response
   double white_dn_ = 255;              // of the images seen
+  long frames_named_ = 0;              // frames detected with named_
 };
 
 } // namespace poscom

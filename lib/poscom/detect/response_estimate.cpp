@@ -135,7 +135,7 @@ Best best_assignments(const std::vector<const TargetLevels *> &ts, double white,
   Best best;
   const LogBounds lb(cat, o.match_tolerance);
   const int steps = static_cast<int>(std::floor(o.black_max / kBlackStep));
-  for (int k = -1; k <= steps; ++k) {
+  for (int k = -1; k <= (o.search_black ? steps : -1); ++k) {
     const double black = k < 0 ? black_prior : k * kBlackStep;
     if (k >= 0 && std::abs(black - black_prior) < 0.5 * kBlackStep)
       continue;
@@ -205,7 +205,8 @@ Fit refine(const std::vector<const TargetLevels *> &ts, double white,
   // The black level moves only when the prior does not explain the
   // targets: fitted freely on a camera of black 0 it wanders by 1-3 DN
   // with the noise, which shifts dim ratios by up to 0.02.
-  if (distinct_ids(ids) < 3 || at_prior.rms_ratio <= kNoiseRms)
+  if (!o.search_black || distinct_ids(ids) < 3 ||
+      at_prior.rms_ratio <= kNoiseRms)
     return at_prior;
   // A coarse then a fine pass over the black level (the fit is smooth in it).
   Fit best;

@@ -30,6 +30,9 @@ struct ResponseEstimateOptions {
   /// tests are exact to 0.003; the catalog's own tolerance (0.03) is wider
   /// than the gaps that separate one assignment from another.
   double match_tolerance = 0.012;
+  /// Search the black level too (with three ids); without, the black level
+  /// stays at the prior: a check of a known response costs a fifth.
+  bool search_black = true;
 };
 
 /// One frame's evidence.
