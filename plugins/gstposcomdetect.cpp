@@ -29,6 +29,8 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
+#include "gstposcomdetectframe.h"
+#include "gstposcomdetectproperties.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/auto_response.h"
 #include "poscom/detect/detector.h"
@@ -66,42 +68,6 @@ struct _GstPoscomDetectState : EngineState<DetectEngine> {
   gint64 last_exposure_warning_us = 0;
 };
 
-enum {
-  PROP_0,
-  PROP_CATALOG,
-  PROP_CALIBRATION,
-  PROP_VIEW,
-  PROP_RESPONSE,
-  PROP_GAMMA,
-  PROP_BLACK_LEVEL,
-  PROP_WHITE_LEVEL,
-  PROP_SCAN_SPACING,
-  PROP_MIN_GRADIENT,
-  PROP_POST_MESSAGES,
-  PROP_FRAMES,
-  PROP_TARGETS,
-  PROP_REJECTIONS,
-  PROP_TRUNCATED_FRAMES,
-  PROP_LAST_DETECT_MS,
-  PROP_PROCESSING_LATENCY,
-  PROP_UNIDENTIFIED,
-  PROP_ESTIMATED_GAMMA,
-  PROP_ESTIMATED_BLACK_LEVEL,
-  PROP_RESPONSE_ESTABLISHED,
-  PROP_SATURATED,
-  PROP_DIM,
-};
-
-#define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
-#define DEFAULT_RESPONSE GST_POSCOM_RESPONSE_AUTO
-#define DEFAULT_GAMMA (poscom::CameraResponse{}.gamma)
-#define DEFAULT_BLACK_LEVEL (poscom::CameraResponse{}.black_level_dn)
-#define DEFAULT_WHITE_LEVEL (poscom::CameraResponse{}.white_level_dn)
-#define DEFAULT_SCAN_SPACING (poscom::DetectorOptions{}.scan_spacing_px)
-#define DEFAULT_MIN_GRADIENT (poscom::DetectorOptions{}.min_gradient)
-#define DEFAULT_POST_MESSAGES FALSE
-#define DEFAULT_PROCESSING_LATENCY (-1)
-
 /* Automatic latency budget (processing-latency=-1). poscom-bench at
  * 1280x1024 on the shared 2-core machine: p99 29 ms plain, 65 ms on photo
  * texture; with a parallel build the two-view 640x512 pipeline at 60 fps
@@ -119,20 +85,6 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
     GST_STATIC_CAPS(GST_VIDEO_CAPS_MAKE(DETECT_FORMATS)));
 
-GType gst_poscom_response_mode_get_type(void) {
-  static GType type = 0;
-  static const GEnumValue values[] = {
-      {GST_POSCOM_RESPONSE_AUTO,
-       "Estimated from the targets in view, kept across frames", "auto"},
-      {GST_POSCOM_RESPONSE_FIXED, "gamma, black-level and white-level as set",
-       "fixed"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type))
-    g_once_init_leave(&type,
-                      g_enum_register_static("GstPoscomResponseMode", values));
-  return type;
-}
-
 G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
                         GST_TYPE_VIDEO_FILTER,
                         GST_DEBUG_CATEGORY_INIT(gst_poscom_detect_debug,
@@ -140,17 +92,6 @@ G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
                                                 "POSCOM target detector"));
 GST_ELEMENT_REGISTER_DEFINE(poscomdetect, "poscomdetect", GST_RANK_NONE,
                             GST_TYPE_POSCOM_DETECT);
-
-// Limited-range 8-bit luma (16 = black, 235 = white, as a camera's YUV
-// output and videoconvert's I420 give it): the response's levels, given in
-// full-range DN, moved onto that scale, so the ratios are those of full
-// range without converting a pixel.
-static poscom::CameraResponse limited_range_response(poscom::CameraResponse r) {
-  const double white = r.white_level_dn > 0 ? r.white_level_dn : 255.0;
-  r.black_level_dn = 16.0 + r.black_level_dn * 219.0 / 255.0;
-  r.white_level_dn = 16.0 + white * 219.0 / 255.0;
-  return r;
-}
 
 // Detector from the current properties; throws poscom::Error naming the
 // file and the problem.
@@ -350,69 +291,6 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
 static gboolean gst_poscom_detect_stop(GstBaseTransform *trans) {
   GST_POSCOM_DETECT(trans)->state->stop(GST_OBJECT(trans));
   return TRUE;
-}
-
-// The "detection" parameters GStreamer analytics readers (DL Streamer's
-// gvametaconvert, gvawatermark) take from a region of interest.
-static GstStructure *detection_params(const GstPoscomTarget &t,
-                                      GstPoscomView view) {
-  gchar *label = g_strdup_printf("poscom-%d", t.id);
-  GstStructure *s = gst_structure_new(
-      "detection", "label", G_TYPE_STRING, label, "label_id", G_TYPE_INT, t.id,
-      "confidence", G_TYPE_DOUBLE, t.score, "view", G_TYPE_STRING,
-      view == GST_POSCOM_VIEW_RIGHT ? "right" : "left", nullptr);
-  g_free(label);
-  return s;
-}
-
-// One region of interest per target: id = target id, a "detection"
-// structure (label poscom-<id>, confidence = score, normalised box) and the
-// full "poscom-target" structure.
-static void attach_roi_metas(GstBuffer *buf,
-                             const std::vector<GstPoscomTarget> &targets,
-                             GstPoscomView view, int width, int height) {
-  for (const GstPoscomTarget &t : targets) {
-    double x0 = t.vertices_px[0][0], x1 = x0, y0 = t.vertices_px[0][1], y1 = y0;
-    for (const auto &v : t.vertices_px) {
-      x0 = std::min(x0, v[0]), x1 = std::max(x1, v[0]);
-      y0 = std::min(y0, v[1]), y1 = std::max(y1, v[1]);
-    }
-    // The box covers the pixels whose centres span the vertices.
-    const int bx = std::max(0, int(std::floor(x0 + 0.5)));
-    const int by = std::max(0, int(std::floor(y0 + 0.5)));
-    const guint bw = guint(std::ceil(x1 + 0.5)) - bx;
-    const guint bh = guint(std::ceil(y1 + 0.5)) - by;
-    auto *roi = gst_buffer_add_video_region_of_interest_meta(
-        buf, "poscom-target", bx, by, bw, bh);
-    if (!roi) // a buffer someone else holds a reference to takes no meta
-      return;
-    roi->id = t.id;
-    GstStructure *det = detection_params(t, view);
-    set_detection_box(det, guint(bx), guint(by), bw, bh, width, height);
-    gst_video_region_of_interest_meta_add_param(roi, det);
-    gst_video_region_of_interest_meta_add_param(
-        roi, gst_poscom_target_to_structure(&t));
-  }
-}
-
-// The gray or luma samples of a frame as the detector reads them, without a
-// copy: plane 0 of gray and planar YUV; for packed 4:2:2 (YUY2, UYVY) a
-// two-byte pixel step from the luma byte (the detector reads channel 0).
-static cv::Mat luma_view(GstVideoFrame *frame) {
-  const int width = GST_VIDEO_FRAME_WIDTH(frame);
-  const int height = GST_VIDEO_FRAME_HEIGHT(frame);
-  auto *data = static_cast<guint8 *>(GST_VIDEO_FRAME_PLANE_DATA(frame, 0));
-  const size_t stride = size_t(GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0));
-  switch (GST_VIDEO_FRAME_FORMAT(frame)) {
-  case GST_VIDEO_FORMAT_GRAY16_LE:
-    return cv::Mat(height, width, CV_16UC1, data, stride);
-  case GST_VIDEO_FORMAT_YUY2:
-  case GST_VIDEO_FORMAT_UYVY:
-    return cv::Mat(height, width, CV_8UC2,
-                   data + GST_VIDEO_FRAME_COMP_POFFSET(frame, 0), stride);
-  default:
-    return cv::Mat(height, width, CV_8UC1, data, stride);
-  }
 }
 
 // The response estimate as properties, and a poscom-response element
@@ -651,147 +529,6 @@ static void gst_poscom_detect_finalize(GObject *object) {
   G_OBJECT_CLASS(gst_poscom_detect_parent_class)->finalize(object);
 }
 
-static void install_properties(GObjectClass *oc) {
-  const auto rw = GParamFlags(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                              GST_PARAM_MUTABLE_PLAYING);
-  const auto ro = GParamFlags(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
-  g_object_class_install_property(
-      oc, PROP_CATALOG,
-      g_param_spec_string("catalog", "Catalog",
-                          "Target catalog JSON file (empty: the thesis's "
-                          "seven targets, table 4.3)",
-                          nullptr, rw));
-  g_object_class_install_property(
-      oc, PROP_CALIBRATION,
-      g_param_spec_string("calibration", "Calibration",
-                          "Optional pinhole stereo calibration "
-                          "(OpenCV YAML/JSON): edges are fitted undistorted",
-                          nullptr, rw));
-  g_object_class_install_property(
-      oc, PROP_VIEW,
-      g_param_spec_enum("view", "View",
-                        "Which camera this stream is (picks the calibration's "
-                        "camera and labels the meta)",
-                        GST_TYPE_POSCOM_VIEW, DEFAULT_VIEW, rw));
-  g_object_class_install_property(
-      oc, PROP_RESPONSE,
-      g_param_spec_enum("response", "Response",
-                        "Camera response: estimated from the targets (a "
-                        "target is named only once two ids in view fix it) "
-                        "or as gamma / black-level / white-level say",
-                        GST_TYPE_POSCOM_RESPONSE_MODE, DEFAULT_RESPONSE, rw));
-  g_object_class_install_property(
-      oc, PROP_GAMMA,
-      g_param_spec_double("gamma", "Gamma",
-                          "Camera response gamma (0.45 for video mode, 1 "
-                          "linear); setting it selects response=fixed",
-                          0.1, 10.0, DEFAULT_GAMMA, rw));
-  g_object_class_install_property(
-      oc, PROP_BLACK_LEVEL,
-      g_param_spec_double("black-level", "Black level",
-                          "Pixel value of no light (DN); setting it selects "
-                          "response=fixed",
-                          0.0, 65535.0, DEFAULT_BLACK_LEVEL, rw));
-  g_object_class_install_property(
-      oc, PROP_WHITE_LEVEL,
-      g_param_spec_double("white-level", "White level",
-                          "Pixel value of full scale (DN; 0 = "
-                          "255 or 65535 by format); setting it selects "
-                          "response=fixed (with auto, set response after it)",
-                          0.0, 65535.0, DEFAULT_WHITE_LEVEL, rw));
-  g_object_class_install_property(
-      oc, PROP_SCAN_SPACING,
-      g_param_spec_int(
-          "scan-spacing", "Scan spacing",
-          "Coarse search scans every n-th row "
-          "and column (px): smaller finds smaller targets, larger is faster",
-          1, 64, DEFAULT_SCAN_SPACING, rw));
-  g_object_class_install_property(
-      oc, PROP_MIN_GRADIENT,
-      g_param_spec_double("min-gradient", "Minimum gradient",
-                          "Smallest edge gradient of a seed "
-                          "(linear intensity, full scale 1)",
-                          0.0, 1.0, DEFAULT_MIN_GRADIENT, rw));
-  g_object_class_install_property(
-      oc, PROP_POST_MESSAGES,
-      g_param_spec_boolean("post-messages", "Post messages",
-                           "Post a poscom-detections element "
-                           "message per frame (with pts and truncated)",
-                           DEFAULT_POST_MESSAGES, rw));
-  g_object_class_install_property(
-      oc, PROP_PROCESSING_LATENCY,
-      g_param_spec_int64(
-          "processing-latency", "Processing latency",
-          "Latency reported to the pipeline: the longest a frame may take "
-          "here (ns; -1: from the frame size, covering the slowest frame "
-          "measured)",
-          -1, G_MAXINT64, DEFAULT_PROCESSING_LATENCY, rw));
-  g_object_class_install_property(oc, PROP_FRAMES,
-                                  g_param_spec_uint64("frames", "Frames",
-                                                      "Frames analysed", 0,
-                                                      G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_TARGETS,
-      g_param_spec_uint64("targets", "Targets", "Targets found over all frames",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_REJECTIONS,
-      g_param_spec_uint64("rejections", "Rejections",
-                          "Target hypotheses rejected over all "
-                          "frames",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_TRUNCATED_FRAMES,
-      g_param_spec_uint64("truncated-frames", "Truncated frames",
-                          "Frames whose detection hit a work bound (max graph "
-                          "tests or hypotheses); their results may be "
-                          "incomplete, never wrong",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_UNIDENTIFIED,
-      g_param_spec_uint64("unidentified", "Unidentified",
-                          "Targets found whose ratio names no id under the "
-                          "response the evidence supports (never located)",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_SATURATED,
-      g_param_spec_uint64("saturated", "Saturated",
-                          "Targets whose white card clipped, over all frames "
-                          "(found by shape, never named: lower exposure or "
-                          "gain); a warning says so at most every 5 s",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_DIM,
-      g_param_spec_uint64("dim", "Dim",
-                          "Targets found whose card was below 8 % of full "
-                          "scale (linear), over all frames: more light or "
-                          "exposure gives steadier ids and vertices",
-                          0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(
-      oc, PROP_ESTIMATED_GAMMA,
-      g_param_spec_double("estimated-gamma", "Estimated gamma",
-                          "response=auto: the camera gamma estimated from the "
-                          "targets (the start value until established)",
-                          0.0, 10.0, DEFAULT_GAMMA, ro));
-  g_object_class_install_property(
-      oc, PROP_ESTIMATED_BLACK_LEVEL,
-      g_param_spec_double("estimated-black-level", "Estimated black level",
-                          "response=auto: the black level estimated (DN)", 0.0,
-                          65535.0, DEFAULT_BLACK_LEVEL, ro));
-  g_object_class_install_property(
-      oc, PROP_RESPONSE_ESTABLISHED,
-      g_param_spec_boolean("response-established", "Response established",
-                           "response=auto: a frame with two or more ids in "
-                           "view has fixed the response",
-                           FALSE, ro));
-  g_object_class_install_property(
-      oc, PROP_LAST_DETECT_MS,
-      g_param_spec_double("last-detect-ms", "Last detection time",
-                          "Time the detector took on "
-                          "the last frame (ms)",
-                          0.0, G_MAXDOUBLE, 0.0, ro));
-}
-
 static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   auto *oc = G_OBJECT_CLASS(klass);
   auto *ec = GST_ELEMENT_CLASS(klass);
@@ -800,7 +537,7 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   oc->set_property = gst_poscom_detect_set_property;
   oc->get_property = gst_poscom_detect_get_property;
   oc->finalize = gst_poscom_detect_finalize;
-  install_properties(oc);
+  gst_poscom_detect_install_properties(oc);
   gst_element_class_add_static_pad_template(ec, &sink_template);
   gst_element_class_add_static_pad_template(ec, &src_template);
   gst_element_class_set_static_metadata(

@@ -287,8 +287,7 @@ int run(int argc, char **argv) {
     DetectorOptions no_saturated;
     no_saturated.report_saturated = false;
     time_ours(Detector(Catalog::thesis_default(), no_saturated), s.ours,
-              "poscom on photographs, saturated targets not sought",
-              &progress);
+              "poscom on photographs, saturated targets not sought", &progress);
   }
   if (!a.only_ours)
     time_others(s, t_ours);
