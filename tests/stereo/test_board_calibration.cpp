@@ -9,6 +9,7 @@
 #include "poscom/render/scene.h"
 #include "poscom/stereo/board_calibration.h"
 #include "poscom/stereo/locator.h"
+#include "true_model.h"
 
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <random>
 
 using namespace poscom;
+using poscom::test::true_model;
 
 namespace {
 
@@ -86,16 +88,6 @@ double two_seed_noise_px(const BoardSpec &spec,
                 std::sqrt(2.0));
     }
   return e.rms();
-}
-
-std::shared_ptr<const StereoModel> true_model(const Scene &s) {
-  PinholeStereo p;
-  p.left = s.cameras[0].intrinsics;
-  p.right = s.cameras[1].intrinsics;
-  const Eigen::Isometry3d T = right_from_left(s);
-  p.R = T.linear();
-  p.T = T.translation();
-  return std::make_shared<PinholeStereoModel>(p);
 }
 
 FramePoses locate_with(const std::shared_ptr<const PinholeStereoModel> &m,

@@ -8,6 +8,7 @@
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pinhole_calibration.h"
 #include "poscom/stereo/pinhole_model.h"
+#include "true_model.h"
 
 #include <chrono>
 #include <cstdio>
@@ -15,18 +16,9 @@
 #include <random>
 
 using namespace poscom;
+using poscom::test::true_model;
 
 namespace {
-
-std::shared_ptr<const StereoModel> true_model(const Scene &s) {
-  PinholeStereo p;
-  p.left = s.cameras[0].intrinsics;
-  p.right = s.cameras[1].intrinsics;
-  const Eigen::Isometry3d T = right_from_left(s);
-  p.R = T.linear();
-  p.T = T.translation();
-  return std::make_shared<PinholeStereoModel>(p);
-}
 
 const RenderTarget *truth_of(const Scene &s, int id) {
   for (const auto &t : s.targets)
