@@ -371,11 +371,12 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                       (nullptr));
     return GST_FLOW_ERROR;
   }
-  const auto targets = poscom::gstbridge::to_c_targets(dets);
+  const auto c_dets = poscom::gstbridge::to_c_view(dets);
+  const auto &targets = c_dets.targets;
   GstBuffer *buf = frame->buffer;
-  GstPoscomDetectionMeta *meta = gst_buffer_add_poscom_detection_meta(
-      buf, view, width, height, targets.data(), guint(targets.size()),
-      frame_no);
+  const GstPoscomViewDetections borrowed = c_dets.borrowed(view, width, height);
+  GstPoscomDetectionMeta *meta =
+      gst_buffer_add_poscom_view_detections_meta(buf, &borrowed, frame_no);
   attach_roi_metas(buf, targets, view, width, height);
   const int rejected =
       std::accumulate(stats.rejections.begin(), stats.rejections.end(), 0);

@@ -4,7 +4,11 @@
  *
  * Draws what the POSCOM elements found into the picture: the 8 vertices
  * and outline of each target, its id and measured brightness ratio, and
- * for each pose its 3D axes and fit error. With #GstPoscomOverlay:calibration
+ * for each pose its 3D axes and fit error. Targets found but not named are
+ * outlined too, so that the user sees why they give no pose: orange with
+ * "? r=RATIO" where the ratio names no id under the camera response the
+ * evidence supports, magenta with "saturated" where the white card clips
+ * (lower exposure or gain). With #GstPoscomOverlay:calibration
  * the axes are the pose projected through the stereo model; without, the x
  * and y axes come from the detection alone (the model-to-image homography).
  * Works on side-by-side stereo frames (both views), on single views, on
@@ -47,6 +51,7 @@ enum {
   PROP_FRAMES,
   PROP_TARGETS_DRAWN,
   PROP_POSES_DRAWN,
+  PROP_UNNAMED_DRAWN,
 };
 
 #define DEFAULT_AXIS_LENGTH_MM 50.0
@@ -75,7 +80,7 @@ GST_ELEMENT_REGISTER_DEFINE(poscomoverlay, "poscomoverlay", GST_RANK_NONE,
 
 namespace {
 
-enum Hue { kTarget, kText, kAxisX, kAxisY, kAxisZ };
+enum Hue { kTarget, kText, kAxisX, kAxisY, kAxisZ, kUnidentified, kSaturated };
 
 /// The plane drawn into and how colours map onto its channels.
 struct Canvas {
@@ -87,13 +92,12 @@ struct Canvas {
   bool text = true;
 
   cv::Scalar colour(Hue h) const {
-    static const double rgb[5][3] = {{255, 255, 0},
-                                     {255, 255, 255},
-                                     {255, 40, 40},
-                                     {40, 255, 40},
-                                     {60, 120, 255}};
+    static const double rgb[7][3] = {
+        {255, 255, 0},  {255, 255, 255}, {255, 40, 40}, {40, 255, 40},
+        {60, 120, 255}, {255, 140, 0},   {255, 0, 255}};
     if (gray) {
-      const double luma[5] = {255, 255, 200, 140, 80};
+      // Unnamed targets dark, so they read differently from named ones.
+      const double luma[7] = {255, 255, 200, 140, 80, 0, 0};
       return cv::Scalar(luma[h]);
     }
     cv::Scalar s(0, 0, 0, 255);
@@ -183,6 +187,31 @@ void draw_target(const Canvas &c, const GstPoscomTarget &t, double dx) {
   draw_label(c, label, to_point(t.center_px[0] + dx + 8, t.center_px[1] - 8));
 }
 
+// Outline and label only: an unnamed target has no id and no axes.
+void draw_unnamed(const Canvas &c, const GstPoscomTarget &t, double dx, Hue hue,
+                  const char *label) {
+  for (int s = 0; s < 2; ++s) {
+    std::vector<cv::Point> quad;
+    for (int i = 0; i < 4; ++i)
+      quad.push_back(to_point(t.vertices_px[4 * s + i][0] + dx,
+                              t.vertices_px[4 * s + i][1]));
+    cv::polylines(c.mat, quad, true, c.colour(hue), c.thickness, cv::LINE_AA);
+  }
+  draw_label(c, label, to_point(t.center_px[0] + dx + 8, t.center_px[1] - 8));
+}
+
+guint64 draw_unnamed_targets(const Canvas &c, const GstPoscomViewDetections &d,
+                             double dx) {
+  char label[64];
+  for (guint k = 0; k < d.n_unidentified; ++k) {
+    g_snprintf(label, sizeof label, "? r=%.3f", d.unidentified[k].ratio);
+    draw_unnamed(c, d.unidentified[k], dx, kUnidentified, label);
+  }
+  for (guint k = 0; k < d.n_saturated; ++k)
+    draw_unnamed(c, d.saturated[k], dx, kSaturated, "saturated");
+  return guint64(d.n_unidentified) + d.n_saturated;
+}
+
 // Without a calibration: x and y axes from the model -> image homography.
 void draw_axes_2d(const Canvas &c, const GstPoscomTarget &t, double dx) {
   const poscom::TargetGeometry g;
@@ -264,9 +293,11 @@ static void draw_view(GstPoscomOverlay *self, const Canvas &c,
     else
       draw_axes_2d(c, t, slot.dx);
   }
+  const guint64 n_unnamed = draw_unnamed_targets(c, *slot.dets, slot.dx);
   GST_OBJECT_LOCK(self);
   self->targets_drawn += n_targets;
   self->poses_drawn += n_poses;
+  self->unnamed_drawn += n_unnamed;
   GST_OBJECT_UNLOCK(self);
 }
 
@@ -317,7 +348,10 @@ static gboolean gst_poscom_overlay_start(GstBaseTransform *trans) {
   };
   return self->state->start(
       GST_ELEMENT(self), load,
-      [self] { self->frames = self->targets_drawn = self->poses_drawn = 0; },
+      [self] {
+        self->frames = self->targets_drawn = self->poses_drawn =
+            self->unnamed_drawn = 0;
+      },
       "calibration", "check the calibration property");
 }
 
@@ -378,6 +412,9 @@ static void gst_poscom_overlay_get_property(GObject *object, guint prop_id,
   case PROP_POSES_DRAWN:
     g_value_set_uint64(value, self->poses_drawn);
     break;
+  case PROP_UNNAMED_DRAWN:
+    g_value_set_uint64(value, self->unnamed_drawn);
+    break;
   default:
     G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
     break;
@@ -391,7 +428,8 @@ static void gst_poscom_overlay_init(GstPoscomOverlay *self) {
   self->line_width = DEFAULT_LINE_WIDTH;
   self->font_scale = DEFAULT_FONT_SCALE;
   self->draw_text = DEFAULT_DRAW_TEXT;
-  self->frames = self->targets_drawn = self->poses_drawn = 0;
+  self->frames = self->targets_drawn = self->poses_drawn = self->unnamed_drawn =
+      0;
   self->state = new GstPoscomOverlayState();
   gst_base_transform_set_in_place(GST_BASE_TRANSFORM(self), TRUE);
 }
@@ -449,6 +487,12 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_uint64("poses-drawn", "Poses drawn",
                           "Pose axes projected through the "
                           "calibration over all frames",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_UNNAMED_DRAWN,
+      g_param_spec_uint64("unnamed-drawn", "Unnamed targets drawn",
+                          "Unidentified and saturated targets outlined over "
+                          "all frames",
                           0, G_MAXUINT64, 0, ro));
 }
 

@@ -26,6 +26,7 @@ struct _GstPoscomOverlay {
   guint64 frames;
   guint64 targets_drawn;
   guint64 poses_drawn;
+  guint64 unnamed_drawn;
 
   /* C++ state (calibration), created in init, deleted in finalize */
   GstPoscomOverlayState *state;

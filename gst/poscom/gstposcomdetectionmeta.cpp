@@ -15,18 +15,24 @@ const gchar *gst_poscom_view_to_string(GstPoscomView view) {
   return view == GST_POSCOM_VIEW_RIGHT ? "right" : "left";
 }
 
+static GstPoscomTarget *copy_targets(const GstPoscomTarget *targets, guint n) {
+  return n ? static_cast<GstPoscomTarget *>(
+                 g_memdup2(targets, sizeof(GstPoscomTarget) * n))
+           : nullptr;
+}
+
 void gst_poscom_view_detections_copy_into(GstPoscomViewDetections *dst,
                                           const GstPoscomViewDetections *src) {
   *dst = *src;
-  dst->targets =
-      src->n_targets
-          ? static_cast<GstPoscomTarget *>(g_memdup2(
-                src->targets, sizeof(GstPoscomTarget) * src->n_targets))
-          : nullptr;
+  dst->targets = copy_targets(src->targets, src->n_targets);
+  dst->unidentified = copy_targets(src->unidentified, src->n_unidentified);
+  dst->saturated = copy_targets(src->saturated, src->n_saturated);
 }
 
 void gst_poscom_view_detections_clear(GstPoscomViewDetections *dets) {
   g_free(dets->targets);
+  g_free(dets->unidentified);
+  g_free(dets->saturated);
   memset(dets, 0, sizeof(*dets));
 }
 
@@ -41,11 +47,16 @@ void gst_poscom_view_detections_scale(GstPoscomViewDetections *dets,
     p[0] = (p[0] + 0.5) * sx - 0.5;
     p[1] = (p[1] + 0.5) * sy - 0.5;
   };
-  for (guint k = 0; k < dets->n_targets; ++k) {
-    for (auto &v : dets->targets[k].vertices_px)
-      map(v);
-    map(dets->targets[k].center_px);
-  }
+  auto map_all = [&map](GstPoscomTarget *targets, guint n) {
+    for (guint k = 0; k < n; ++k) {
+      for (auto &v : targets[k].vertices_px)
+        map(v);
+      map(targets[k].center_px);
+    }
+  };
+  map_all(dets->targets, dets->n_targets);
+  map_all(dets->unidentified, dets->n_unidentified);
+  map_all(dets->saturated, dets->n_saturated);
   dets->width = new_width;
   dets->height = new_height;
 }
@@ -123,9 +134,30 @@ GstPoscomDetectionMeta *gst_buffer_add_poscom_detection_meta(
       gst_buffer_add_meta(buffer, GST_POSCOM_DETECTION_META_INFO, nullptr));
   if (!m)
     return nullptr;
-  GstPoscomViewDetections src{view, width, height, n_targets,
-                              const_cast<GstPoscomTarget *>(targets)};
+  GstPoscomViewDetections src{};
+  src.view = view;
+  src.width = width;
+  src.height = height;
+  src.n_targets = n_targets;
+  src.targets = const_cast<GstPoscomTarget *>(targets);
   gst_poscom_view_detections_copy_into(&m->detections, &src);
+  m->frame = frame;
+  return m;
+}
+
+GstPoscomDetectionMeta *gst_buffer_add_poscom_view_detections_meta(
+    GstBuffer *buffer, const GstPoscomViewDetections *dets, guint64 frame) {
+  g_return_val_if_fail(GST_IS_BUFFER(buffer), nullptr);
+  g_return_val_if_fail(dets != nullptr, nullptr);
+  g_return_val_if_fail(dets->n_targets == 0 || dets->targets, nullptr);
+  g_return_val_if_fail(dets->n_unidentified == 0 || dets->unidentified,
+                       nullptr);
+  g_return_val_if_fail(dets->n_saturated == 0 || dets->saturated, nullptr);
+  auto *m = reinterpret_cast<GstPoscomDetectionMeta *>(
+      gst_buffer_add_meta(buffer, GST_POSCOM_DETECTION_META_INFO, nullptr));
+  if (!m)
+    return nullptr;
+  gst_poscom_view_detections_copy_into(&m->detections, dets);
   m->frame = frame;
   return m;
 }
@@ -189,11 +221,17 @@ gst_poscom_view_detections_to_structure(const GstPoscomViewDetections *dets,
                         gst_poscom_view_to_string(dets->view), "width",
                         G_TYPE_INT, dets->width, "height", G_TYPE_INT,
                         dets->height, "frame", G_TYPE_UINT64, frame, nullptr);
-  GValue arr = G_VALUE_INIT;
-  gst_value_array_init(&arr, dets->n_targets);
-  for (guint k = 0; k < dets->n_targets; ++k)
-    append_structure(&arr, gst_poscom_target_to_structure(&dets->targets[k]));
-  gst_structure_take_value(s, "targets", &arr);
+  const auto set_targets = [s](const char *field,
+                               const GstPoscomTarget *targets, guint n) {
+    GValue arr = G_VALUE_INIT;
+    gst_value_array_init(&arr, n);
+    for (guint k = 0; k < n; ++k)
+      append_structure(&arr, gst_poscom_target_to_structure(&targets[k]));
+    gst_structure_take_value(s, field, &arr);
+  };
+  set_targets("targets", dets->targets, dets->n_targets);
+  set_targets("unidentified-targets", dets->unidentified, dets->n_unidentified);
+  set_targets("saturated-targets", dets->saturated, dets->n_saturated);
   return s;
 }
 

@@ -33,7 +33,7 @@ typedef struct {
   gdouble score;
 } GstPoscomTarget;
 
-/** Everything found in one image. `targets` is owned by the holder. */
+/** Everything found in one image. The arrays are owned by the holder. */
 typedef struct {
   GstPoscomView view;
   /** Size of the image the coordinates refer to (px). */
@@ -41,6 +41,15 @@ typedef struct {
   gint height;
   guint n_targets;
   GstPoscomTarget *targets;
+  /** Targets whose shape fits but whose ratio names no catalog id under the
+   * camera response the evidence supports (id -1, ratio as measured). Never
+   * paired or located: shown so that the user sees them. */
+  guint n_unidentified;
+  GstPoscomTarget *unidentified;
+  /** Targets whose white card is saturated (id -1): found by their shape,
+   * never named. Lower the exposure or gain. */
+  guint n_saturated;
+  GstPoscomTarget *saturated;
 } GstPoscomViewDetections;
 
 /** Deep copy of `src` into `dst` (whose previous contents are not freed). */
@@ -75,6 +84,12 @@ GST_POSCOM_API const GstMetaInfo *gst_poscom_detection_meta_get_info(void);
 GST_POSCOM_API GstPoscomDetectionMeta *gst_buffer_add_poscom_detection_meta(
     GstBuffer *buffer, GstPoscomView view, gint width, gint height,
     const GstPoscomTarget *targets, guint n_targets, guint64 frame);
+/** Attach all of @detections (named, unidentified and saturated targets;
+ * deep copy). The buffer must be writable. */
+GST_POSCOM_API GstPoscomDetectionMeta *
+gst_buffer_add_poscom_view_detections_meta(
+    GstBuffer *buffer, const GstPoscomViewDetections *detections,
+    guint64 frame);
 
 /** The detection meta of the buffer, or NULL. */
 GST_POSCOM_API GstPoscomDetectionMeta *
@@ -102,8 +117,9 @@ gst_poscom_detection_meta_to_json_at(const GstPoscomDetectionMeta *meta,
  * center-x, center-y, score. */
 GST_POSCOM_API GstStructure *
 gst_poscom_target_to_structure(const GstPoscomTarget *target);
-/** "poscom-detections": view, width, height, frame, targets (array of
- * "poscom-target" structures). */
+/** "poscom-detections": view, width, height, frame, targets,
+ * unidentified-targets and saturated-targets (arrays of "poscom-target"
+ * structures; the last two have id -1). */
 GST_POSCOM_API GstStructure *
 gst_poscom_view_detections_to_structure(const GstPoscomViewDetections *dets,
                                         guint64 frame);

@@ -16,21 +16,50 @@ GstPoscomTarget to_c(const TargetDetection &t) {
   return c;
 }
 
-std::vector<GstPoscomTarget> to_c_targets(const ViewDetections &dets) {
+static std::vector<GstPoscomTarget>
+to_c_list(const std::vector<TargetDetection> &list) {
   std::vector<GstPoscomTarget> out;
-  out.reserve(dets.targets.size());
-  for (const auto &t : dets.targets)
+  out.reserve(list.size());
+  for (const auto &t : list)
     out.push_back(to_c(t));
   return out;
 }
 
-ViewDetections from_c(const GstPoscomViewDetections &dets) {
-  ViewDetections out;
-  out.image_width = dets.width;
-  out.image_height = dets.height;
-  out.targets.reserve(dets.n_targets);
-  for (guint k = 0; k < dets.n_targets; ++k) {
-    const GstPoscomTarget &c = dets.targets[k];
+std::vector<GstPoscomTarget> to_c_targets(const ViewDetections &dets) {
+  return to_c_list(dets.targets);
+}
+
+CViewDetections to_c_view(const ViewDetections &dets) {
+  return {to_c_list(dets.targets), to_c_list(dets.unidentified),
+          to_c_list(dets.saturated)};
+}
+
+GstPoscomViewDetections CViewDetections::borrowed(GstPoscomView view, int width,
+                                                  int height) const {
+  // The C struct does not write through these pointers unless its holder
+  // owns them (the metas copy).
+  const auto data = [](const std::vector<GstPoscomTarget> &v) {
+    return v.empty() ? nullptr : const_cast<GstPoscomTarget *>(v.data());
+  };
+  GstPoscomViewDetections c{};
+  c.view = view;
+  c.width = width;
+  c.height = height;
+  c.n_targets = guint(targets.size());
+  c.targets = data(targets);
+  c.n_unidentified = guint(unidentified.size());
+  c.unidentified = data(unidentified);
+  c.n_saturated = guint(saturated.size());
+  c.saturated = data(saturated);
+  return c;
+}
+
+static std::vector<TargetDetection> from_c_list(const GstPoscomTarget *list,
+                                                guint n) {
+  std::vector<TargetDetection> out;
+  out.reserve(n);
+  for (guint k = 0; k < n; ++k) {
+    const GstPoscomTarget &c = list[k];
     TargetDetection t;
     t.id = c.id;
     t.ratio = c.ratio;
@@ -38,8 +67,18 @@ ViewDetections from_c(const GstPoscomViewDetections &dets) {
       t.vertices_px[i] = {c.vertices_px[i][0], c.vertices_px[i][1]};
     t.center_px = {c.center_px[0], c.center_px[1]};
     t.score = c.score;
-    out.targets.push_back(t);
+    out.push_back(t);
   }
+  return out;
+}
+
+ViewDetections from_c(const GstPoscomViewDetections &dets) {
+  ViewDetections out;
+  out.image_width = dets.width;
+  out.image_height = dets.height;
+  out.targets = from_c_list(dets.targets, dets.n_targets);
+  out.unidentified = from_c_list(dets.unidentified, dets.n_unidentified);
+  out.saturated = from_c_list(dets.saturated, dets.n_saturated);
   return out;
 }
 

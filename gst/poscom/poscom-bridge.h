@@ -14,6 +14,15 @@ namespace poscom::gstbridge {
 
 GstPoscomTarget to_c(const TargetDetection &t);
 std::vector<GstPoscomTarget> to_c_targets(const ViewDetections &dets);
+/// Every list of a ViewDetections as C arrays, and the C struct that
+/// borrows them (valid while this object lives and is not changed).
+struct CViewDetections {
+  std::vector<GstPoscomTarget> targets, unidentified, saturated;
+  GstPoscomViewDetections borrowed(GstPoscomView view, int width,
+                                   int height) const;
+};
+CViewDetections to_c_view(const ViewDetections &dets);
+/// All three lists.
 ViewDetections from_c(const GstPoscomViewDetections &dets);
 
 GstPoscomPose to_c(const TargetPose &p);

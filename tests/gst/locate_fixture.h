@@ -33,10 +33,24 @@ inline GstBuffer *stereo_buffer(const ViewDetections &left,
   auto l = gstbridge::to_c_targets(left);
   auto r = gstbridge::to_c_targets(right);
   const auto &img = default_pair().left.image;
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, img.cols, img.rows,
-                             guint(l.size()), l.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, img.cols, img.rows,
-                             guint(r.size()), r.data()};
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT,
+                             img.cols,
+                             img.rows,
+                             guint(l.size()),
+                             l.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT,
+                             img.cols,
+                             img.rows,
+                             guint(r.size()),
+                             r.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
   gst_buffer_add_poscom_stereo_meta(buf, frame, &lv, &rv, pts, pts, 0, nullptr,
                                     0, FALSE);
   return buf;

@@ -57,10 +57,24 @@ GstBuffer *sized_stereo_buffer(int w, int h, GstClockTime pts) {
   static auto l = poscom::gstbridge::to_c_targets(default_views().left);
   static auto r = poscom::gstbridge::to_c_targets(default_views().right);
   GstBuffer *buf = buffer_from_mat(default_pair().left.image, pts);
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, w, h, guint(l.size()),
-                             l.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, w, h, guint(r.size()),
-                             r.data()};
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT,
+                             w,
+                             h,
+                             guint(l.size()),
+                             l.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT,
+                             w,
+                             h,
+                             guint(r.size()),
+                             r.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
   gst_buffer_add_poscom_stereo_meta(buf, 0, &lv, &rv, pts, pts, 0, nullptr, 0,
                                     FALSE);
   return buf;

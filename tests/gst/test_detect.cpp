@@ -456,9 +456,8 @@ TEST(Detect, AutoResponseOfAVideoModeCamera) {
   const poscom::RenderedView view = poscom::render_view(scene, 0);
   poscom::DetectorOptions given;
   given.response.gamma = 0.45;
-  const auto truth =
-      poscom::Detector(poscom::Catalog::thesis_default(), given)
-          .detect(view.image);
+  const auto truth = poscom::Detector(poscom::Catalog::thesis_default(), given)
+                         .detect(view.image);
   ASSERT_EQ(truth.targets.size(), 7u);
   GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
   GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
@@ -512,8 +511,7 @@ TEST(Detect, SaturatedTargetsWarnOnce) {
   GstBus *bus = gst_bus_new();
   gst_element_set_bus(e, bus);
   for (int i = 0; i < 3; ++i) {
-    ASSERT_EQ(gst_harness_push(h, buffer_from_mat(view.image, i)),
-              GST_FLOW_OK);
+    ASSERT_EQ(gst_harness_push(h, buffer_from_mat(view.image, i)), GST_FLOW_OK);
     GstBuffer *out = gst_harness_pull(h);
     auto *m = gst_buffer_get_poscom_detection_meta(out);
     ASSERT_NE(m, nullptr);
@@ -528,8 +526,9 @@ TEST(Detect, SaturatedTargetsWarnOnce) {
   while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING))) {
     GError *err = nullptr;
     gst_message_parse_warning(msg, &err, nullptr);
-    EXPECT_NE(std::string(err->message).find("saturated: lower exposure or "
-                                             "gain"),
+    EXPECT_NE(std::string(err->message)
+                  .find("saturated: lower exposure or "
+                        "gain"),
               std::string::npos)
         << err->message;
     g_error_free(err);
@@ -540,4 +539,115 @@ TEST(Detect, SaturatedTargetsWarnOnce) {
   gst_element_set_bus(e, nullptr);
   gst_object_unref(bus);
   gst_harness_teardown(h);
+}
+
+namespace {
+
+struct Rgb {
+  int r, g, b;
+};
+
+Rgb rgb_at(GstBuffer *b, int width, double x, double y) {
+  GstMapInfo map;
+  gst_buffer_map(b, &map, GST_MAP_READ);
+  const int stride = (3 * width + 3) & ~3; // GStreamer pads RGB rows to 4
+  const guint8 *p =
+      map.data + int(std::lround(y)) * stride + 3 * int(std::lround(x));
+  const Rgb c{p[0], p[1], p[2]};
+  gst_buffer_unmap(b, &map);
+  return c;
+}
+
+// The midpoint of each outline side of a target drawn in `hue`.
+int sides_drawn(GstBuffer *b, int width, const GstPoscomTarget &t,
+                bool (*hue)(const Rgb &)) {
+  int drawn = 0;
+  for (int s = 0; s < 2; ++s)
+    for (int i = 0; i < 4; ++i) {
+      const auto *p = t.vertices_px[4 * s + i];
+      const auto *q = t.vertices_px[4 * s + (i + 1) % 4];
+      drawn += hue(rgb_at(b, width, (p[0] + q[0]) / 2, (p[1] + q[1]) / 2));
+    }
+  return drawn;
+}
+
+bool magenta(const Rgb &c) { return c.r > 200 && c.g < 60 && c.b > 200; }
+bool orange(const Rgb &c) {
+  return c.r > 200 && c.g > 100 && c.g < 180 && c.b < 60;
+}
+
+// One pass of a rendered frame through detect, RGB and the overlay.
+struct OverlaidFrame {
+  GstBuffer *out = nullptr;
+  GstPoscomViewDetections dets{};
+  guint64 unnamed_drawn = 0;
+  ~OverlaidFrame() {
+    if (out)
+      gst_buffer_unref(out);
+  }
+};
+
+void detect_and_overlay(const cv::Mat &image, OverlaidFrame *f) {
+  gst_setup();
+  GstHarness *h = gst_harness_new_parse(
+      "poscomdetect ! videoconvert ! video/x-raw,format=RGB ! "
+      "poscomoverlay name=o");
+  gst_harness_set_src_caps_str(h, gray_caps(image.cols, image.rows).c_str());
+  ASSERT_EQ(gst_harness_push(h, buffer_from_mat(image, 0)), GST_FLOW_OK);
+  f->out = gst_harness_pull(h);
+  ASSERT_NE(f->out, nullptr);
+  auto *m = gst_buffer_get_poscom_detection_meta(f->out);
+  ASSERT_NE(m, nullptr);
+  f->dets = m->detections; // borrowed from the buffer f holds
+  GstElement *o = gst_bin_get_by_name(GST_BIN(h->element), "o");
+  g_object_get(o, "unnamed-drawn", &f->unnamed_drawn, nullptr);
+  gst_object_unref(o);
+  gst_harness_teardown(h);
+}
+
+} // namespace
+
+// Saturated targets travel in the meta (through videoconvert) and are
+// outlined in magenta, so the user sees what the warning is about.
+TEST(Detect, SaturatedTargetsInTheMetaAndTheOverlay) {
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.conditions.lighting_gain = 1.3;
+  const cv::Mat image = poscom::render_view(scene, 0).image;
+  OverlaidFrame f;
+  detect_and_overlay(image, &f);
+  const GstPoscomViewDetections &d = f.dets;
+  EXPECT_EQ(d.n_targets, 0u);
+  EXPECT_EQ(d.n_unidentified, 0u);
+  EXPECT_GE(d.n_saturated, 6u); // six or seven of seven clip
+  EXPECT_EQ(f.unnamed_drawn, d.n_saturated);
+  for (guint k = 0; k < d.n_saturated; ++k) {
+    EXPECT_EQ(d.saturated[k].id, -1);
+    EXPECT_GE(sides_drawn(f.out, image.cols, d.saturated[k], magenta), 7)
+        << "saturated target " << k;
+  }
+  // The detections' own structure lists them too.
+  GstStructure *s = gst_poscom_view_detections_to_structure(&d, 0);
+  const GValue *arr = gst_structure_get_value(s, "saturated-targets");
+  ASSERT_NE(arr, nullptr);
+  EXPECT_EQ(gst_value_array_get_size(arr), d.n_saturated);
+  gst_structure_free(s);
+}
+
+// One target alone with an unknown response is unidentified: in the meta
+// with its ratio, outlined in orange, never named.
+TEST(Detect, UnidentifiedTargetInTheMetaAndTheOverlay) {
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.targets.resize(1);
+  const cv::Mat image = poscom::render_view(scene, 0).image;
+  OverlaidFrame f;
+  detect_and_overlay(image, &f);
+  const GstPoscomViewDetections &d = f.dets;
+  EXPECT_EQ(d.n_targets, 0u);
+  EXPECT_EQ(d.n_saturated, 0u);
+  ASSERT_EQ(d.n_unidentified, 1u);
+  EXPECT_EQ(d.unidentified[0].id, -1);
+  // A linear camera: the measured ratio is the printed one.
+  EXPECT_NEAR(d.unidentified[0].ratio, scene.targets[0].ratio, 0.01);
+  EXPECT_EQ(f.unnamed_drawn, 1u);
+  EXPECT_GE(sides_drawn(f.out, image.cols, d.unidentified[0], orange), 7);
 }

@@ -334,8 +334,8 @@ TEST(Hardening, OddFramesGiveEmptyOrCorrectResults) {
   std::string worst_name;
   for (const OddFrame &f : odd_frames()) {
     GstElement *det = gst_element_factory_make("poscomdetect", nullptr);
-  // A one-id catalog can never fix an unknown response: gamma 1 given.
-  gst_util_set_object_arg(G_OBJECT(det), "response", "fixed");
+    // A one-id catalog can never fix an unknown response: gamma 1 given.
+    gst_util_set_object_arg(G_OBJECT(det), "response", "fixed");
     if (f.white_level > 0)
       g_object_set(det, "white-level", f.white_level, nullptr);
     GstHarness *h = gst_harness_new_with_element(det, "sink", "src");
@@ -760,10 +760,24 @@ TEST(Hardening, LocateImageSizeMismatchGivesNoPose) {
   auto r = poscom::gstbridge::to_c_targets(detections().right);
   ASSERT_FALSE(l.empty());
   GstBuffer *buf = buffer_from_mat(default_pair().left.image, 0);
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, 640, 512, guint(l.size()),
-                             l.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, 640, 512, guint(r.size()),
-                             r.data()};
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT,
+                             640,
+                             512,
+                             guint(l.size()),
+                             l.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT,
+                             640,
+                             512,
+                             guint(r.size()),
+                             r.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
   gst_buffer_add_poscom_stereo_meta(buf, 0, &lv, &rv, 0, 0, 0, nullptr, 0,
                                     FALSE);
   ASSERT_EQ(gst_harness_push(h, buf), GST_FLOW_OK);

@@ -17,8 +17,15 @@ GstBuffer *buffer_with(bool stereo, bool pose, GstClockTime pts) {
   GstBuffer *buf = buffer_from_mat(cv::Mat(48, 64, CV_8UC1), pts);
   const GstPoscomTarget t = synthetic_target(4, 0);
   if (stereo) {
-    GstPoscomViewDetections v{GST_POSCOM_VIEW_LEFT, 64, 48, 1,
-                              const_cast<GstPoscomTarget *>(&t)};
+    GstPoscomViewDetections v{GST_POSCOM_VIEW_LEFT,
+                              64,
+                              48,
+                              1,
+                              const_cast<GstPoscomTarget *>(&t),
+                              0,
+                              nullptr,
+                              0,
+                              nullptr};
     const GstPoscomPair pair{0, 0};
     gst_buffer_add_poscom_stereo_meta(buf, 2, &v, &v, pts, pts, 0, &pair, 1,
                                       FALSE);

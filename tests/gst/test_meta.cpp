@@ -17,8 +17,12 @@ GstBuffer *buffer_with_metas(int w, int h) {
                                                 synthetic_target(6, 2)};
   gst_buffer_add_poscom_detection_meta(buf, GST_POSCOM_VIEW_LEFT, w, h,
                                        targets.data(), 2, 7);
-  GstPoscomViewDetections left{GST_POSCOM_VIEW_LEFT, w, h, 2,
-                               const_cast<GstPoscomTarget *>(targets.data())};
+  GstPoscomViewDetections left{};
+  left.view = GST_POSCOM_VIEW_LEFT;
+  left.width = w;
+  left.height = h;
+  left.n_targets = 2;
+  left.targets = const_cast<GstPoscomTarget *>(targets.data());
   GstPoscomViewDetections right = left;
   right.view = GST_POSCOM_VIEW_RIGHT;
   const GstPoscomPair pairs[2] = {{0, 0}, {1, 1}};

@@ -71,10 +71,24 @@ TEST(Overlay, ProjectsPoseAxesWithCalibration) {
   auto lc = poscom::gstbridge::to_c_targets(l);
   auto rc = poscom::gstbridge::to_c_targets(r);
   const int w = pair.left.image.cols, h = pair.left.image.rows;
-  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT, w, h, guint(lc.size()),
-                             lc.data()};
-  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT, w, h, guint(rc.size()),
-                             rc.data()};
+  GstPoscomViewDetections lv{GST_POSCOM_VIEW_LEFT,
+                             w,
+                             h,
+                             guint(lc.size()),
+                             lc.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
+  GstPoscomViewDetections rv{GST_POSCOM_VIEW_RIGHT,
+                             w,
+                             h,
+                             guint(rc.size()),
+                             rc.data(),
+                             0,
+                             nullptr,
+                             0,
+                             nullptr};
   gst_buffer_add_poscom_stereo_meta(buf, 0, &lv, &rv, 0, 0, 0, nullptr, 0,
                                     FALSE);
   GstPoscomPoseMeta *pm =
