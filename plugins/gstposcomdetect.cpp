@@ -15,6 +15,11 @@
  * `videoconvert ! video/x-raw,format=GRAY8`. MJPEG cameras: `jpegdec` gives
  * I420 (full range), read directly.
  *
+ * The camera response is estimated from the targets in view by default
+ * (#GstPoscomDetect:response auto); #GstPoscomDetect:response-file (written
+ * by `poscom-train --response-out` from a gray-step chart) or gamma,
+ * black-level and white-level give it instead.
+ *
  * #GstPoscomDetect:processing-latency is reported in the LATENCY query, so
  * live pipelines (poscomstereo's timeout, synchronised sinks) wait for the
  * detection without a hand-set latency.
@@ -34,6 +39,7 @@
 #include "poscom/core/error.h"
 #include "poscom/detect/auto_response.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
 #include "poscom/stereo/pinhole_model.h"
 
 #include <gst/video/gstvideometa.h>
@@ -101,11 +107,19 @@ build_detector(GstPoscomDetect *self) {
       locked_string(GST_OBJECT(self), &self->catalog);
   const std::string calib_path =
       locked_string(GST_OBJECT(self), &self->calibration);
+  const std::string response_path =
+      locked_string(GST_OBJECT(self), &self->response_file);
+  const std::optional<poscom::ResponseFile> response_file =
+      response_path.empty()
+          ? std::nullopt
+          : std::optional(poscom::load_response_file(response_path));
   poscom::DetectorOptions opts;
   GST_OBJECT_LOCK(self);
   opts.response.gamma = self->gamma;
   opts.response.black_level_dn = self->black_level;
   opts.response.white_level_dn = self->white_level;
+  if (response_file)
+    opts.response = response_file->response;
   opts.scan_spacing_px = self->scan_spacing;
   opts.min_gradient = self->min_gradient;
   const bool automatic = self->response == GST_POSCOM_RESPONSE_AUTO;
@@ -150,6 +164,11 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
     break;
   case PROP_CALIBRATION:
     replace_string(&self->calibration, value);
+    break;
+  case PROP_RESPONSE_FILE:
+    replace_string(&self->response_file, value);
+    if (self->response_file && *self->response_file)
+      self->response = GST_POSCOM_RESPONSE_FIXED;
     break;
   case PROP_VIEW:
     self->view = static_cast<GstPoscomView>(g_value_get_enum(value));
@@ -206,6 +225,9 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
     break;
   case PROP_CALIBRATION:
     g_value_set_string(value, self->calibration);
+    break;
+  case PROP_RESPONSE_FILE:
+    g_value_set_string(value, self->response_file);
     break;
   case PROP_VIEW:
     g_value_set_enum(value, self->view);
@@ -285,7 +307,7 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
         self->saturated = self->dim = 0;
         self->response_established = FALSE;
       },
-      "detector", "check the catalog / calibration properties");
+      "detector", "check the catalog / calibration / response-file properties");
 }
 
 static gboolean gst_poscom_detect_stop(GstBaseTransform *trans) {
@@ -501,6 +523,7 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
 static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->catalog = nullptr;
   self->calibration = nullptr;
+  self->response_file = nullptr;
   self->view = DEFAULT_VIEW;
   self->response = DEFAULT_RESPONSE;
   self->gamma = DEFAULT_GAMMA;
@@ -526,6 +549,7 @@ static void gst_poscom_detect_finalize(GObject *object) {
   auto *self = GST_POSCOM_DETECT(object);
   g_free(self->catalog);
   g_free(self->calibration);
+  g_free(self->response_file);
   delete self->state;
   G_OBJECT_CLASS(gst_poscom_detect_parent_class)->finalize(object);
 }

@@ -31,6 +31,7 @@ struct _GstPoscomDetect {
   /* properties, under the object lock */
   gchar *catalog;
   gchar *calibration;
+  gchar *response_file;
   GstPoscomView view;
   GstPoscomResponseMode response;
   gdouble gamma;

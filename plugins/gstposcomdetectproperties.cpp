@@ -49,6 +49,13 @@ void gst_poscom_detect_install_properties(GObjectClass *oc) {
                         "or as gamma / black-level / white-level say",
                         GST_TYPE_POSCOM_RESPONSE_MODE, DEFAULT_RESPONSE, rw));
   g_object_class_install_property(
+      oc, PROP_RESPONSE_FILE,
+      g_param_spec_string("response-file", "Response file",
+                          "Camera response JSON file (poscom-train "
+                          "--response-out): its gamma and black and white "
+                          "levels are used; setting it selects response=fixed",
+                          nullptr, rw));
+  g_object_class_install_property(
       oc, PROP_GAMMA,
       g_param_spec_double("gamma", "Gamma",
                           "Camera response gamma (0.45 for video mode, 1 "

@@ -9,6 +9,7 @@
 #include "poscom/detect/auto_response.h"
 #include "poscom/detect/camera_response.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
 #include "poscom/stereo/pinhole_model.h"
 
 #include <cctype>
@@ -38,7 +39,7 @@ const ToolInfo kInfo = {
     "is read (one line naming the option)."};
 
 struct Args {
-  std::string catalog, calibration, view = "left";
+  std::string catalog, calibration, view = "left", response_file;
   DetectorOptions options;
   bool auto_response = true;
   int calibrated_width = 0, calibrated_height = 0; // 0: no calibration
@@ -77,6 +78,13 @@ std::vector<Option> options(Args &a) {
          if (v != "auto" && v != "fixed")
            throw UsageError("--response: '" + v + "' is not auto or fixed");
          a.auto_response = v == "auto";
+       }},
+      {"--response-file", "FILE",
+       "camera response from a file (poscom-train --response-out; selects "
+       "--response fixed; its values replace --gamma --black --white)",
+       [&](ArgReader &r) {
+         a.response_file = r.value();
+         a.auto_response = false;
        }},
       {"--gamma", "G",
        "camera gamma: 0.45 for a camera in video mode, 1 a linear camera "
@@ -166,6 +174,8 @@ int run(int argc, char **argv) {
   }
   const Catalog catalog =
       a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
+  if (!a.response_file.empty())
+    a.options.response = load_response_file(a.response_file).response;
   if (!a.calibration.empty())
     use_calibration(a);
   const Detector fixed(catalog, a.options);

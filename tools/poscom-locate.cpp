@@ -7,7 +7,9 @@
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/core/json_lines.h"
+#include "poscom/detect/auto_response.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pinhole_model.h"
 #include "poscom/stereo/world_map.h"
@@ -35,6 +37,8 @@ const ToolInfo kInfo = {
 
 struct Args {
   std::string calibration, catalog, world_map, reference, handeye;
+  std::string response_file;
+  bool auto_response = true;
   double gamma = 1.0;
   long frame = 0;
   std::vector<std::string> images;
@@ -76,17 +80,58 @@ std::vector<Option> options(Args &a) {
        "eye-to-hand result of poscom-handeye; with --reference base the "
        "poses come out in the robot base frame (default: none)",
        [&](ArgReader &r) { a.handeye = r.value(); }},
+      {"--response", "auto|fixed",
+       "camera response: auto estimates it from each image's own targets "
+       "(two ids in view fix it; a target alone is reported unidentified, "
+       "never located), fixed takes --gamma or --response-file (default: "
+       "auto; either of those selects fixed)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         if (v != "auto" && v != "fixed")
+           throw UsageError("--response: '" + v + "' is not auto or fixed");
+         a.auto_response = v == "auto";
+       }},
+      {"--response-file", "FILE",
+       "camera response of both cameras from a file (poscom-train "
+       "--response-out; selects --response fixed)",
+       [&](ArgReader &r) {
+         a.response_file = r.value();
+         a.auto_response = false;
+       }},
       {"--gamma", "G",
-       "camera gamma of both images: 0.45 for a camera in video mode "
-       "(default: 1, linear)",
+       "camera gamma of both images: 0.45 for a camera in video mode, 1 "
+       "linear (selects --response fixed; default 1)",
        [&](ArgReader &r) {
          a.gamma = r.number();
          if (!(a.gamma > 0))
            throw UsageError("--gamma: must be > 0");
+         a.auto_response = false;
        }},
       {"--frame", "N", "\"frame\" written in the line, >= 0 (default: 0)",
        [&](ArgReader &r) { a.frame = r.integer(0); }},
   };
+}
+
+// One image with an unknown response: its own targets fix it (a fresh
+// estimate per image; both views usually show the same ids). The estimate
+// goes to stderr.
+ViewDetections detect_auto(const Catalog &catalog, const DetectorOptions &o,
+                           const cv::Mat &img, const std::string &path) {
+  AutoResponseDetector det(catalog, o);
+  ViewDetections d = det.detect(img);
+  const ResponseTracker &t = det.tracker();
+  if (t.established())
+    std::fprintf(stderr,
+                 "poscom-locate: %s: camera response gamma %.3f, black level "
+                 "%.1f DN\n",
+                 path.c_str(), t.current().gamma, t.current().black_level_dn);
+  else if (!d.unidentified.empty())
+    std::fprintf(stderr,
+                 "poscom-locate: %s: %zu target(s) unidentified: fewer than "
+                 "two ids in view fix no camera response (give --gamma or "
+                 "--response-file)\n",
+                 path.c_str(), d.unidentified.size());
+  return d;
 }
 
 Args parse(int argc, char **argv, bool &help) {
@@ -111,6 +156,10 @@ int run(int argc, char **argv) {
     const Catalog catalog =
         a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
     const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
+    CameraResponse response;
+    response.gamma = a.gamma;
+    if (!a.response_file.empty())
+      response = load_response_file(a.response_file).response;
     ViewDetections det[2];
     // A calibration whose file gives no size takes the left image's.
     int width = model->image_width(), height = model->image_height();
@@ -126,14 +175,15 @@ int run(int argc, char **argv) {
                          : "the left image's (the calibration gives none) ") +
                     std::to_string(width) + "x" + std::to_string(height));
       DetectorOptions o;
-      o.response.gamma = a.gamma;
+      o.response = response;
       // Edges are straight only in undistorted coordinates: pinhole inline,
       // any other model (the thesis DLT) through its lens correction.
       if (pin)
         o.camera = pin->camera(v);
       else
         o.lens = edge_lens(model, v);
-      det[v] = Detector(catalog, o).detect(img);
+      det[v] = a.auto_response ? detect_auto(catalog, o, img, a.images[v])
+                               : Detector(catalog, o).detect(img);
     }
     LocatorOptions lo;
     lo.reference = a.reference;
@@ -152,18 +202,21 @@ int run(int argc, char **argv) {
     stamp.frame = a.frame;
     stamp.source = {a.images[0], a.images[1]};
     std::cout << poses_json_line(stamp, poses) << "\n";
-    std::fprintf(stderr,
-                 "poscom-locate: %zu/%zu targets left/right, %d pairs, %d "
-                 "located; rejected: unknown id %d, triangulation %d, rms %d, "
-                 "reprojection %d; unmatched %d/%d%s%s\n",
-                 det[0].targets.size(), det[1].targets.size(), st.match.pairs,
-                 st.located, st.rejected(LocateRejection::kUnknownId),
-                 st.rejected(LocateRejection::kTriangulation),
-                 st.rejected(LocateRejection::kRms),
-                 st.rejected(LocateRejection::kReprojection),
-                 st.match.unmatched_left, st.match.unmatched_right,
-                 st.reference_problem.empty() ? "" : "; ",
-                 st.reference_problem.c_str());
+    std::fprintf(
+        stderr,
+        "poscom-locate: %zu/%zu targets left/right (unidentified "
+        "%zu/%zu, saturated %zu/%zu), %d pairs, %d "
+        "located; rejected: unknown id %d, triangulation %d, rms %d, "
+        "reprojection %d; unmatched %d/%d%s%s\n",
+        det[0].targets.size(), det[1].targets.size(),
+        det[0].unidentified.size(), det[1].unidentified.size(),
+        det[0].saturated.size(), det[1].saturated.size(), st.match.pairs,
+        st.located, st.rejected(LocateRejection::kUnknownId),
+        st.rejected(LocateRejection::kTriangulation),
+        st.rejected(LocateRejection::kRms),
+        st.rejected(LocateRejection::kReprojection), st.match.unmatched_left,
+        st.match.unmatched_right, st.reference_problem.empty() ? "" : "; ",
+        st.reference_problem.c_str());
     return 0;
   }
 }

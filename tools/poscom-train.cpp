@@ -6,6 +6,7 @@
 #include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
 #include "poscom/train/brightness_training.h"
 #include "poscom/train/gray_step_response.h"
 #include "poscom/train/printer_response.h"
@@ -35,7 +36,9 @@ const ToolInfo kInfo = {
     "probes valid\" goes to stdout; the images done are shown on stderr "
     "when it is a terminal.",
     "poscom-train --camera cam1 --id 1 t1_*.png --id 4 t4_*.png \\\n"
-    "    --out trained.json",
+    "    --out trained.json\n"
+    "poscom-train --camera cam1 --steps-rect 100,80,900,120 chart.png \\\n"
+    "    --response-out cam1-response.json",
     ""};
 
 enum class Locate { kDetector, kSeed, kRect };
@@ -58,7 +61,7 @@ std::string base_name(const std::string &path) {
   return s == std::string::npos ? path : path.substr(s + 1);
 }
 
-void fit_steps(const cv::Mat &img, const std::string &file, State &st) {
+ResponseFile fit_steps(const cv::Mat &img, const std::string &file, State &st) {
   const PrinterResponse printer = PrinterResponse::thesis_default();
   std::vector<double> rho;
   for (double g : st.steps_grays)
@@ -77,6 +80,12 @@ void fit_steps(const cv::Mat &img, const std::string &file, State &st) {
                  st.camera.c_str());
   st.response = fit.response;
   st.steps_rect.reset();
+  ResponseFile f;
+  f.response = fit.response;
+  f.camera = st.camera;
+  f.fit_rms_dn = fit.rms_dn;
+  f.fit_steps = fit.steps;
+  return f;
 }
 
 // Vertices of the targets in one image, each with its id.
@@ -135,8 +144,11 @@ void write_text(const std::string &path, const std::string &text) {
 }
 
 struct Outputs {
-  std::string out, csv, md;
+  std::string out, csv, md, response_out;
   std::optional<Catalog> expect;
+  /// Gray-step charts given, and the response of the last one fitted.
+  int charts = 0;
+  std::optional<ResponseFile> fitted;
 };
 
 // The option table of one walk over the arguments (see walk()).
@@ -209,6 +221,11 @@ std::vector<Option> options(State &st, Outputs &o, bool dry) {
        "write the trained catalog (JSON: ratio, tolerance from the spread at "
        "99.9 %, ratio_stddev, min_gradient, camera)",
        [&](ArgReader &r) { o.out = r.value(); }},
+      {"--response-out", "FILE",
+       "write the camera response of the last gray-step chart "
+       "(--steps-rect) as a response file, which poscomdetect "
+       "response-file= and poscom-detect/poscom-locate --response-file read",
+       [&](ArgReader &r) { o.response_out = r.value(); }},
       {"--csv", "FILE", "write the appendix A table (every probe) as CSV",
        [&](ArgReader &r) { o.csv = r.value(); }},
       {"--markdown", "FILE",
@@ -225,12 +242,13 @@ std::vector<Option> options(State &st, Outputs &o, bool dry) {
   };
 }
 
-// Measures one image with the state the options before it set.
+// Measures one image with the state the options before it set: a chart
+// gives the camera response, any other image target measurements.
 void measure(const std::string &file, State &st,
-             std::vector<TargetMeasurement> &measurements) {
+             std::vector<TargetMeasurement> &measurements, Outputs &o) {
   const cv::Mat img = load_gray_image(file);
   if (st.steps_rect) {
-    fit_steps(img, file, st);
+    o.fitted = fit_steps(img, file, st);
     return;
   }
   st.probe.response = st.response;
@@ -256,14 +274,16 @@ int walk(int argc, char **argv, bool dry,
   int images = 0;
   auto image = [&](const std::string &file) {
     if (dry) {
-      if (st.steps_rect)
+      if (st.steps_rect) {
         st.steps_rect.reset(); // this image is the chart
-      else
+        ++o.charts;
+      } else {
         ++images;
+      }
       return;
     }
     const bool chart = bool(st.steps_rect);
-    measure(file, st, measurements);
+    measure(file, st, measurements, o);
     if (progress && !chart)
       progress->update(++images);
   };
@@ -278,12 +298,21 @@ int run(int argc, char **argv) {
   const int images = walk(argc, argv, true, measurements, o);
   if (images < 0)
     return 0;
-  if (images == 0)
+  if (!o.response_out.empty() && o.charts == 0)
+    throw UsageError("--response-out: needs a gray-step chart (--steps-rect "
+                     "X,Y,W,H before its image)");
+  if (images == 0 && o.charts == 0)
     throw UsageError("no images to measure (see --help)");
   {
     Progress progress("poscom-train", "images", images);
     walk(argc, argv, false, measurements, o, &progress);
   }
+  if (!o.response_out.empty()) {
+    save_response_file(*o.fitted, o.response_out);
+    std::printf("wrote %s\n", o.response_out.c_str());
+  }
+  if (images == 0) // a chart alone: the response was all there was to do
+    return 0;
   const std::string &out = o.out, &csv = o.csv, &md = o.md;
   const std::optional<Catalog> &expect = o.expect;
   if (measurements.empty())

@@ -5,6 +5,7 @@
 
 #include "poscom/core/catalog.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
 #include "poscom/stereo/dlt_calibration.h"
 #include "poscom/stereo/dlt_model.h"
 
@@ -377,9 +378,15 @@ TEST(Detect, BadFilesFailTheStateChange) {
   gst_setup();
   const std::string dir = temp_dir("detect-bad");
   { std::ofstream(dir + "/broken.json") << "{ \"poscom_catalog\": 1, "; }
+  {
+    std::ofstream(dir + "/gamma0.json")
+        << "{ \"poscom_camera_response\": 1, \"gamma\": 0 }";
+  }
   for (const std::string &prop :
        {"catalog=" + dir + "/missing.json", "catalog=" + dir + "/broken.json",
-        "calibration=" + dir + "/missing.yml"}) {
+        "calibration=" + dir + "/missing.yml",
+        "response-file=" + dir + "/missing.json",
+        "response-file=" + dir + "/gamma0.json"}) {
     const std::string desc =
         "videotestsrc num-buffers=1 ! video/x-raw,format=GRAY8 ! "
         "poscomdetect " +
@@ -392,6 +399,8 @@ TEST(Detect, BadFilesFailTheStateChange) {
     const std::string err = bus_error(bus);
     const std::string file = prop.substr(prop.find('=') + 1);
     EXPECT_NE(err.find(file), std::string::npos) << err;
+    if (file.find("gamma0") != std::string::npos) // and the field
+      EXPECT_NE(err.find("gamma: must be in"), std::string::npos) << err;
     gst_object_unref(bus);
     gst_element_set_state(p, GST_STATE_NULL);
     gst_object_unref(p);
@@ -650,4 +659,39 @@ TEST(Detect, UnidentifiedTargetInTheMetaAndTheOverlay) {
   EXPECT_NEAR(d.unidentified[0].ratio, scene.targets[0].ratio, 0.01);
   EXPECT_EQ(f.unnamed_drawn, 1u);
   EXPECT_GE(sides_drawn(f.out, image.cols, d.unidentified[0], orange), 7);
+}
+
+// A response file (poscom-train --response-out) is the camera's response
+// from the first frame: a video-mode camera's targets named right even
+// with one target in view, where response=auto has no evidence yet.
+TEST(Detect, ResponseFileNamesFromTheFirstFrame) {
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.conditions.gamma = 0.45;
+  scene.conditions.black_level = 8;
+  scene.targets.resize(1);
+  const poscom::RenderedView view = poscom::render_view(scene, 0);
+  const std::string file = temp_dir("detect-response") + "/cam.json";
+  poscom::ResponseFile rf;
+  rf.response.gamma = 0.45;
+  rf.response.black_level_dn = 8;
+  poscom::save_response_file(rf, file);
+  gst_setup();
+  GstHarness *h =
+      gst_harness_new_parse(("poscomdetect response-file=" + file).c_str());
+  gst_harness_set_src_caps_str(
+      h, gray_caps(view.image.cols, view.image.rows).c_str());
+  ASSERT_EQ(gst_harness_push(h, buffer_from_mat(view.image, 0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_detection_meta(out);
+  ASSERT_NE(m, nullptr);
+  ASSERT_EQ(m->detections.n_targets, 1u);
+  EXPECT_EQ(m->detections.targets[0].id, scene.targets[0].id);
+  EXPECT_EQ(m->detections.n_unidentified, 0u);
+  GstElement *e = gst_harness_find_element(h, "poscomdetect");
+  gint mode = -1;
+  g_object_get(e, "response", &mode, nullptr);
+  EXPECT_EQ(mode, 1); // fixed
+  gst_object_unref(e);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
 }

@@ -15,9 +15,7 @@ using namespace poscom;
 
 namespace {
 
-std::string data(const char *name) {
-  return test::thesis_data(name);
-}
+std::string data(const char *name) { return test::thesis_data(name); }
 
 std::vector<RatioTable> thesis_tables() {
   return {load_ratio_table(data("table_4_1_ratios_camera_a.csv"), "A"),

@@ -132,37 +132,17 @@ TEST(SeedLocate, BadSeedsAndRectsSayWhy) {
   EXPECT_THROW(locate_target_in_rect(ramp, {150, 150, 100, 100}, {}), Error);
 }
 
+#include "gray_chart.h"
 #include "poscom/train/gray_step_response.h"
-#include "poscom/train/print_layout.h"
-#include "poscom/train/print_raster.h"
 
 TEST(GrayStepResponse, RecoversGammaAndBlackFromAChart) {
   // The printed chart, seen by a gamma 0.45 camera with a 9 DN black level
   // and 1 DN of noise: v = 9 + 230 * reflectance^0.45.
-  const std::vector<double> grays = {0, 32, 64, 96, 128, 160, 192, 224, 255};
-  PrintOptions po;
-  po.sheet = SheetSize::kFit;
-  const PrintDocument doc = layout_gray_steps(grays, po);
-  RasterOptions ro;
-  ro.dpi = 100;
-  ro.draw_text = false;
-  const cv::Mat chart = rasterize_page(doc.pages[0], ro);
+  const test::SeenChart c = test::seen_gray_chart(0.45, 9, 230, 1.0, 3);
+  const cv::Mat &seen = c.image;
+  const cv::Rect &rect = c.steps;
+  const std::vector<double> &grays = c.grays;
   const PrinterResponse printer = PrinterResponse::thesis_default();
-  cv::Mat seen(chart.size(), CV_8UC1);
-  cv::RNG rng(3);
-  for (int y = 0; y < chart.rows; ++y)
-    for (int x = 0; x < chart.cols; ++x) {
-      const double rho = printer.ratio_for_gray(chart.at<uchar>(y, x));
-      seen.at<uchar>(y, x) = cv::saturate_cast<uchar>(
-          9 + 230 * std::pow(rho, 0.45) + rng.gaussian(1.0));
-    }
-  // The steps' rect from the layout (mm -> px).
-  const double ppm = ro.dpi / 25.4;
-  const PrintRect &a = doc.pages[0].rects[1], &b = doc.pages[0].rects[9];
-  ASSERT_EQ(a.role, "step");
-  const cv::Rect rect(int(std::ceil(a.x_mm * ppm)),
-                      int(std::ceil(a.y_mm * ppm)),
-                      int((b.x_mm + b.w_mm - a.x_mm) * ppm), int(a.h_mm * ppm));
   const auto values = measure_gray_steps(seen, rect, 9);
   std::vector<double> rho;
   for (double g : grays)

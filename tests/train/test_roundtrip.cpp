@@ -2,8 +2,11 @@
 // a rendered card; the target is trained from a rectangle (it is in no
 // catalog) and then detected with the trained catalog. Plus the tools'
 // messages for bad input.
+#include "gray_chart.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/response_file.h"
+#include "poscom/train/gray_step_response.h"
 #include "poscom/render/scene.h"
 #include "poscom/train/brightness_training.h"
 #include "poscom/train/print_raster.h"
@@ -11,6 +14,7 @@
 #include "test_env.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +41,20 @@ int run_tool(const std::string &args, std::string *err) {
   s << in.rdbuf();
   *err = s.str();
   std::remove(e.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+// Run a tool, return its exit code; its stdout in *out.
+int run_tool_output(const std::string &args, std::string *out) {
+  const std::string o = temp_path("stdout.txt");
+  const int rc = std::system(
+      (test::build_dir() + "/tools/" + args + " > " + o + " 2> /dev/null")
+          .c_str());
+  std::ifstream in(o);
+  std::stringstream s;
+  s << in.rdbuf();
+  *out = s.str();
+  std::remove(o.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
 
@@ -115,6 +133,79 @@ TEST(RoundTrip, PrintedPngRenderedTrainedDetected) {
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].id, 21);
   EXPECT_LT((found[0].center_px - rv.truth[0].center_px).norm(), 0.5);
+}
+
+// The camera's response measured once from a printed gray-step chart,
+// written by poscom-train and read by poscom-detect: a video-mode camera's
+// targets are named right from the first frame, with no estimate needed.
+TEST(RoundTrip, GrayStepChartGivesAResponseFileTheDetectorReads) {
+  const double gamma = 0.45, black = 9;
+  // The renderer's white is 255 DN: the chart's span is 255 - black.
+  const test::SeenChart c = test::seen_gray_chart(gamma, black, 246, 1.0, 5);
+  const std::string chart = temp_path("chart.png"),
+                    response = temp_path("response.json");
+  ASSERT_TRUE(cv::imwrite(chart, c.image));
+  std::string out;
+  const std::string rect =
+      std::to_string(c.steps.x) + "," + std::to_string(c.steps.y) + "," +
+      std::to_string(c.steps.width) + "," + std::to_string(c.steps.height);
+  ASSERT_EQ(run_tool_output("poscom-train --camera cam1 --steps-rect " + rect +
+                                " " + chart + " --response-out " + response,
+                            &out),
+            0);
+  std::remove(chart.c_str());
+  const ResponseFile f = load_response_file(response);
+  // The file holds the fit of the chart exactly.
+  std::vector<double> rho;
+  for (double g : c.grays)
+    rho.push_back(PrinterResponse::thesis_default().ratio_for_gray(g));
+  const GrayStepFit fit =
+      fit_gray_steps(rho, measure_gray_steps(c.image, c.steps, 9));
+  EXPECT_EQ(f.response.gamma, fit.response.gamma);
+  EXPECT_EQ(f.response.black_level_dn, fit.response.black_level_dn);
+  EXPECT_EQ(f.response.white_level_dn, fit.response.white_level_dn);
+  std::printf("chart fit: gamma %.4f black %.2f DN white %.2f DN\n",
+              f.response.gamma, f.response.black_level_dn,
+              f.response.white_level_dn);
+  EXPECT_NEAR(f.response.gamma, gamma, 0.02);
+  EXPECT_NEAR(f.response.black_level_dn, black, 3.0);
+  EXPECT_EQ(f.camera, "cam1");
+  EXPECT_EQ(f.fit_steps.value_or(0), 9);
+
+  Scene scene = make_default_cell();
+  scene.conditions.gamma = gamma;
+  scene.conditions.black_level = black;
+  const RenderedView rv = render_view(scene, 0);
+  const std::string cell = temp_path("cell.png");
+  ASSERT_TRUE(cv::imwrite(cell, rv.image));
+  // ids named with the file, and with a linear camera assumed.
+  auto named = [&](const std::string &opts, int *wrong) {
+    std::string line;
+    EXPECT_EQ(run_tool_output("poscom-detect " + opts + " " + cell, &line), 0);
+    const nlohmann::json j = nlohmann::json::parse(line);
+    int right = 0;
+    *wrong = 0;
+    for (const auto &t : j.at("targets")) {
+      const Eigen::Vector2d at(t.at("center_px")[0], t.at("center_px")[1]);
+      for (const auto &truth : rv.truth)
+        if (truth.in_view && (truth.center_px - at).norm() < 2)
+          (truth.id == t.at("id").get<int>() ? right : *wrong) += 1;
+    }
+    return right;
+  };
+  int wrong = 0, wrong_linear = 0;
+  const int right = named("--response-file " + response, &wrong);
+  const int right_linear = named("--gamma 1", &wrong_linear);
+  std::printf("response file: %d named right, %d wrong; assumed linear: %d "
+              "right, %d wrong\n",
+              right, wrong, right_linear, wrong_linear);
+  int in_view = 0;
+  for (const auto &t : rv.truth)
+    in_view += t.in_view;
+  EXPECT_EQ(right, in_view);
+  EXPECT_EQ(wrong, 0);
+  std::remove(cell.c_str());
+  std::remove(response.c_str());
 }
 
 TEST(Tools, BadInputGivesClearMessages) {

@@ -12,6 +12,7 @@ poscom_detect_sources = files(
   'line_fit.cpp',
   'order_statistic.cpp',
   'response_estimate.cpp',
+  'response_file.cpp',
   'target_graph.cpp',
   'verification.cpp',
 )
