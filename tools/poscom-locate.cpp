@@ -152,14 +152,14 @@ int run(int argc, char **argv) {
     const Args a = parse(argc, argv, help);
     if (help)
       return 0;
-    const auto model = load_stereo_calibration(a.calibration);
-    const Catalog catalog =
-        a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
-    const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
     CameraResponse response;
     response.gamma = a.gamma;
     if (!a.response_file.empty())
       response = load_response_file(a.response_file).response;
+    const auto model = load_stereo_calibration(a.calibration);
+    const Catalog catalog =
+        a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
+    const auto *pin = dynamic_cast<const PinholeStereoModel *>(model.get());
     ViewDetections det[2];
     // A calibration whose file gives no size takes the left image's.
     int width = model->image_width(), height = model->image_height();

@@ -182,6 +182,14 @@ const std::vector<Case> kCases = join({
              {"--calibration missing.yml --reference left a.png b.png",
               "--reference", kUsage},
              {"--calibration missing.yml a.png", "two images", kUsage},
+             {"--calibration missing.yml --response-file garbage.json a.png "
+              "b.png",
+              "garbage.json", kFile},
+             {"--calibration missing.yml --response-file folder.json a.png "
+              "b.png",
+              "folder.json", kFile},
+             {"--calibration missing.yml --response maybe a.png b.png",
+              "--response", kUsage},
          }),
     tool("poscom-collect", {},
          {
@@ -218,6 +226,8 @@ const std::vector<Case> kCases = join({
              {"--id 4 missing.png --rect 1,2,3 --out o.json", "--rect", kUsage},
              {"--label-with missing.json x.png --probes 0", "--probes", kUsage},
              {"--id 4 --out o.json", "no images", kUsage},
+             {"--id 4 missing.png --response-out r.json", "--response-out",
+              kUsage},
              {"--bogus", "--bogus", kUsage},
          }),
     tool("poscom-choose", unusable_files("--table ", "csv"),
