@@ -6,6 +6,7 @@ tools_test_deps = {
   'test_image_io' : [poscom_tools_dep],
   'test_table51' : [poscom_tools_dep],
   'test_tool_errors' : [poscom_core_dep],
+  'test_locate_sequence' : [poscom_render_dep],
 }
 foreach t, deps : tools_test_deps
   test(t, executable(t, t + '.cpp', dependencies : deps + [gtest_dep],
