@@ -173,6 +173,9 @@ static GstStructure *pose_to_structure(const GstPoscomPose *p) {
   set_double_array(s, "rotation", p->rotation, 9);
   set_double_array(s, "vertices-mm", &p->vertices_mm[0][0],
                    3 * GST_POSCOM_VERTEX_COUNT);
+  set_double_array(s, "quaternion-wxyz", p->quaternion_wxyz, 4);
+  if (p->has_covariance)
+    set_double_array(s, "covariance", p->covariance, 36);
   return s;
 }
 

@@ -24,6 +24,13 @@ typedef struct {
   gdouble reprojection_px;
   /** How the half-turn symmetry was resolved (interned string). */
   const gchar *symmetry;
+  /** The rotation as a unit quaternion w, x, y, z (w >= 0). */
+  gdouble quaternion_wxyz[4];
+  /** Covariance from the fit's residuals, row-major 6x6 in the order x, y,
+   * z (mm, the centre), rx, ry, rz (rad, a rotation vector in the reference
+   * frame): ROS PoseWithCovariance's order (docs/json-lines.md). */
+  gboolean has_covariance;
+  gdouble covariance[36];
 } GstPoscomPose;
 
 /** Why a target of the frame got no pose, with how many times (interned). */

@@ -113,6 +113,16 @@ GstPoscomPose to_c(const TargetPose &p) {
   c.rms_mm = p.rms_mm;
   c.reprojection_px = p.reprojection_px;
   c.symmetry = g_intern_string(p.symmetry.c_str());
+  const Eigen::Quaterniond q = p.quaternion();
+  c.quaternion_wxyz[0] = q.w();
+  c.quaternion_wxyz[1] = q.x();
+  c.quaternion_wxyz[2] = q.y();
+  c.quaternion_wxyz[3] = q.z();
+  c.has_covariance = p.covariance.has_value();
+  if (p.covariance)
+    for (int r = 0; r < 6; ++r)
+      for (int k = 0; k < 6; ++k)
+        c.covariance[6 * r + k] = (*p.covariance)(r, k);
   return c;
 }
 
@@ -140,6 +150,13 @@ FramePoses from_c(const GstPoscomPoseMeta &meta) {
     p.reprojection_px = c.reprojection_px;
     if (c.symmetry)
       p.symmetry = c.symmetry;
+    if (c.has_covariance) {
+      Eigen::Matrix<double, 6, 6> C;
+      for (int r = 0; r < 6; ++r)
+        for (int k = 0; k < 6; ++k)
+          C(r, k) = c.covariance[6 * r + k];
+      p.covariance = C;
+    }
     out.targets.push_back(p);
   }
   if (meta.has_rig_pose)

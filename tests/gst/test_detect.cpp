@@ -399,8 +399,9 @@ TEST(Detect, BadFilesFailTheStateChange) {
     const std::string err = bus_error(bus);
     const std::string file = prop.substr(prop.find('=') + 1);
     EXPECT_NE(err.find(file), std::string::npos) << err;
-    if (file.find("gamma0") != std::string::npos) // and the field
+    if (file.find("gamma0") != std::string::npos) { // and the field
       EXPECT_NE(err.find("gamma: must be in"), std::string::npos) << err;
+    }
     gst_object_unref(bus);
     gst_element_set_state(p, GST_STATE_NULL);
     gst_object_unref(p);

@@ -10,6 +10,7 @@ stereo_test_deps = {
   'test_foreign_calibration' : [poscom_stereo_dep],
   'test_end_to_end' : [poscom_dep],
   'test_continuity' : [poscom_dep],
+  'test_pose_covariance' : [poscom_dep],
   'test_board_calibration' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps

@@ -140,9 +140,7 @@ FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c) {
   out.reference = "base";
   const Eigen::Isometry3d &T_base_rig = c.Y;
   for (auto &t : out.targets) {
-    t.T_ref_target = T_base_rig * t.T_ref_target;
-    for (auto &v : t.vertices_mm)
-      v = T_base_rig * v;
+    move_pose(t, T_base_rig);
     // The in-plane angle (P1 -> P2, the model's v0 -> v5: the target's x
     // axis) is measured in the reference's x-y plane.
     const Eigen::Vector3d d = t.T_ref_target.linear().col(0);

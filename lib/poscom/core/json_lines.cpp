@@ -1,7 +1,9 @@
 #include "poscom/core/json_lines.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <nlohmann/json.hpp>
 
@@ -34,6 +36,26 @@ json header(const LineStamp &s) {
 // Rounded so that lines stay short yet keep well below the accuracy we claim.
 double r6(double v) { return std::round(v * 1e6) / 1e6; }
 double r4(double v) { return std::round(v * 1e4) / 1e4; }
+// Covariances span many decades (1e-10 rad^2 .. 1 mm^2): significant digits.
+double sig4(double v) {
+  char s[32];
+  std::snprintf(s, sizeof s, "%.4g", v);
+  return std::strtod(s, nullptr);
+}
+
+void add_covariance(json &o, const Eigen::Matrix<double, 6, 6> &C) {
+  json cov = json::array(), pos = json::array(), rot = json::array();
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 6; ++c)
+      cov.push_back(sig4(C(r, c)));
+  for (int k = 0; k < 3; ++k) {
+    pos.push_back(sig4(std::sqrt(std::max(0.0, C(k, k)))));
+    rot.push_back(sig4(std::sqrt(std::max(0.0, C(k + 3, k + 3))) * 180 / M_PI));
+  }
+  o["position_sigma_mm"] = pos;
+  o["rotation_sigma_deg"] = rot;
+  o["covariance"] = cov;
+}
 
 json point(const Eigen::Vector2d &p) {
   return json::array({r4(p.x()), r4(p.y())});
@@ -137,6 +159,11 @@ std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
     o["rms_mm"] = r4(t.rms_mm);
     o["reprojection_px"] = r4(t.reprojection_px);
     o["symmetry"] = t.symmetry;
+    const Eigen::Quaterniond q = t.quaternion();
+    o["quaternion_wxyz"] =
+        json::array({r6(q.w()), r6(q.x()), r6(q.y()), r6(q.z())});
+    if (t.covariance)
+      add_covariance(o, *t.covariance);
     targets.push_back(o);
   }
   j["targets"] = targets;

@@ -30,10 +30,38 @@ struct TargetPose {
   double reprojection_px = 0.0;
   /// How the half-turn symmetry of the plain target was resolved.
   std::string symmetry = "yaw-mod-180";
+  /// Covariance of the pose from the fit's own residuals (pose_fit.h,
+  /// pose_covariance): order x, y, z (mm, the target centre), rx, ry, rz
+  /// (rad, a small rotation R' = exp([r]x) R in the reference frame), as
+  /// ROS PoseWithCovariance. Not the calibration's uncertainty.
+  std::optional<Eigen::Matrix<double, 6, 6>> covariance;
 
   Eigen::Vector3d position_mm() const { return T_ref_target.translation(); }
   Eigen::Matrix3d rotation() const { return T_ref_target.linear(); }
+  /// The rotation as a unit quaternion with w >= 0.
+  Eigen::Quaterniond quaternion() const {
+    Eigen::Quaterniond q(rotation());
+    q.normalize();
+    if (q.w() < 0)
+      q.coeffs() = -q.coeffs();
+    return q;
+  }
 };
+
+/// The pose in another frame: T_new_target = T_new_old * T_old_target, the
+/// vertices moved and the covariance turned with it (the angle is the
+/// caller's: it depends on the new frame's x-y plane).
+inline void move_pose(TargetPose &p, const Eigen::Isometry3d &T_new_old) {
+  p.T_ref_target = T_new_old * p.T_ref_target;
+  for (auto &v : p.vertices_mm)
+    v = T_new_old * v;
+  if (p.covariance) {
+    Eigen::Matrix<double, 6, 6> B = Eigen::Matrix<double, 6, 6>::Zero();
+    B.topLeftCorner<3, 3>() = T_new_old.linear();
+    B.bottomRightCorner<3, 3>() = T_new_old.linear();
+    p.covariance = B * *p.covariance * B.transpose();
+  }
+}
 
 /// A target paired in both views whose pose was not published, and why
 /// (the names of poscom::LocateRejection: "unknown-id", "triangulation",

@@ -134,6 +134,7 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
     ss += (*T * mod[i] - tri[i]).squaredNorm();
   pose.id = a.id;
   pose.T_ref_target = *T;
+  pose.covariance = pose_covariance(model, mod, pl, pr, *T);
   pose.rms_mm = std::sqrt(ss / double(mod.size()));
   pose.reprojection_px = *repro;
   // Written as !(x <= limit) so that NaN is rejected too.
@@ -167,11 +168,8 @@ void apply_symmetry(TargetPose &p, SymmetryConvention c,
 }
 
 void rebase(FramePoses &poses, const Eigen::Isometry3d &T_new_old) {
-  for (auto &p : poses.targets) {
-    p.T_ref_target = T_new_old * p.T_ref_target;
-    for (auto &v : p.vertices_mm)
-      v = T_new_old * v;
-  }
+  for (auto &p : poses.targets)
+    move_pose(p, T_new_old);
 }
 
 } // namespace

@@ -137,6 +137,48 @@ std::optional<double> refine_pose_reprojection(
   return rms;
 }
 
+std::optional<Eigen::Matrix<double, 6, 6>> pose_covariance(
+    const StereoModel &model, const std::vector<Eigen::Vector3d> &points_target,
+    const std::vector<Eigen::Vector2d> &px_left,
+    const std::vector<Eigen::Vector2d> &px_right, const Eigen::Isometry3d &T) {
+  const std::vector<Eigen::Vector2d> *px[2] = {&px_left, &px_right};
+  const size_t n = points_target.size();
+  if (n < 3 || px_left.size() != n || px_right.size() != n)
+    return std::nullopt;
+  // The parameters of refine_pose_reprojection: (w, t) about the centre.
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  double ss = 0;
+  const Eigen::Vector3d c = T.translation();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d X = T * points_target[i];
+    Eigen::Matrix<double, 3, 6> dX;
+    dX.leftCols<3>() = -skew(X - c);
+    dX.rightCols<3>().setIdentity();
+    for (int v = 0; v < 2; ++v) {
+      Eigen::Vector2d p;
+      Eigen::Matrix<double, 2, 3> Jp;
+      if (!project_jacobian(model, v, X, p, Jp))
+        return std::nullopt;
+      const Eigen::Matrix<double, 2, 6> J = Jp * dX;
+      H += J.transpose() * J;
+      ss += (p - (*px[v])[i]).squaredNorm();
+    }
+  }
+  const double sigma2 = ss / double(4 * n - 6);
+  Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(H);
+  if (!lu.isInvertible() || !std::isfinite(sigma2))
+    return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> C_wt = sigma2 * lu.inverse();
+  // Reorder (w, t) -> (t, w).
+  Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();
+  P.topRightCorner<3, 3>().setIdentity();
+  P.bottomLeftCorner<3, 3>().setIdentity();
+  const Eigen::Matrix<double, 6, 6> C = P * C_wt * P.transpose();
+  if (!C.allFinite())
+    return std::nullopt;
+  return C;
+}
+
 double in_plane_angle_deg(const Eigen::Vector3d &p1,
                           const Eigen::Vector3d &p2) {
   return std::atan2(p2.y() - p1.y(), p2.x() - p1.x()) * 180.0 / M_PI;

@@ -39,6 +39,21 @@ std::optional<double> refine_pose_reprojection(
     const std::vector<Eigen::Vector2d> &px_right,
     Eigen::Isometry3d &T_ref_target, const PoseRefineOptions &opts = {});
 
+/// Covariance of T_ref_target as the reprojection fit determines it:
+/// sigma^2 (J^T J)^-1, J the derivative of the 4 pixel coordinates of each
+/// point by the pose, sigma^2 the residual sum of squares over (4n - 6)
+/// degrees of freedom. Order x, y, z (mm, the centre), rx, ry, rz (rad, a
+/// rotation vector in the reference frame applied on the left), as
+/// TargetPose::covariance. nullopt when a point does not project or the
+/// fit is degenerate. Pixel noise only: a calibration error moves all
+/// poses alike and is not in it.
+std::optional<Eigen::Matrix<double, 6, 6>>
+pose_covariance(const StereoModel &model,
+                const std::vector<Eigen::Vector3d> &points_target,
+                const std::vector<Eigen::Vector2d> &px_left,
+                const std::vector<Eigen::Vector2d> &px_right,
+                const Eigen::Isometry3d &T_ref_target);
+
 /// RMS reprojection error of the model points placed by T (px); nullopt
 /// when a point does not project.
 std::optional<double>
