@@ -4,6 +4,7 @@ poscom_detect_sources = files(
   'auto_response.cpp',
   'camera_response.cpp',
   'coarse_search.cpp',
+  'crop_lens.cpp',
   'detector.cpp',
   'fine_search.cpp',
   'guided_search.cpp',
@@ -13,6 +14,7 @@ poscom_detect_sources = files(
   'order_statistic.cpp',
   'response_estimate.cpp',
   'target_graph.cpp',
+  'tracker.cpp',
   'verification.cpp',
 )
 poscom_detect_deps = [poscom_core_dep]

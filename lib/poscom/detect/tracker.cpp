@@ -1,0 +1,544 @@
+#include "poscom/detect/tracker.h"
+
+#include "poscom/core/error.h"
+#include "poscom/detect/crop_lens.h"
+#include "poscom/detect/homography.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+
+namespace poscom {
+
+const char *to_string(TrackerStats::FullScan f) {
+  switch (f) {
+  case TrackerStats::FullScan::kNone:
+    return "none";
+  case TrackerStats::FullScan::kFirst:
+    return "first";
+  case TrackerStats::FullScan::kPeriod:
+    return "period";
+  case TrackerStats::FullScan::kLoss:
+    return "loss";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Vertices = std::array<Eigen::Vector2d, TargetGeometry::kVertexCount>;
+using FullScan = TrackerStats::FullScan;
+
+// The three lists of a ViewDetections, in this order.
+enum Kind { kNamed, kUnidentified, kSaturated };
+constexpr int kKinds = 3;
+std::vector<TargetDetection> &list(ViewDetections &d, int kind) {
+  return kind == kNamed          ? d.targets
+         : kind == kUnidentified ? d.unidentified
+                                 : d.saturated;
+}
+std::vector<TargetLevels> *levels(DetectionEvidence *e, int kind) {
+  if (!e || kind == kSaturated)
+    return nullptr;
+  return kind == kNamed ? &e->targets : &e->unidentified;
+}
+
+void check_options(const TrackerOptions &o) {
+  auto fail = [](const char *field, const char *problem) {
+    throw Error(std::string("tracker options: ") + field + ": " + problem);
+  };
+  if (o.full_scan_period < 1)
+    fail("full_scan_period", "must be >= 1");
+  if (!(o.max_motion_px >= 0 && o.max_motion_px <= 1000))
+    fail("max_motion_px", "must be in [0, 1000]");
+  if (!(o.max_rotation_deg >= 0 && o.max_rotation_deg <= 90))
+    fail("max_rotation_deg", "must be in [0, 90]");
+}
+
+void add_stats(DetectorStats &sum, const DetectorStats &s) {
+  sum.scan_lines += s.scan_lines;
+  sum.seeds += s.seeds;
+  sum.seeds_already_traced += s.seeds_already_traced;
+  sum.edge_points += s.edge_points;
+  sum.segments += s.segments;
+  sum.stripe_candidates += s.stripe_candidates;
+  sum.hypotheses += s.hypotheses;
+  sum.quick_rejected += s.quick_rejected;
+  sum.graph_truncated = sum.graph_truncated || s.graph_truncated;
+  sum.hypotheses_truncated = sum.hypotheses_truncated || s.hypotheses_truncated;
+  for (int r = 0; r < kDetectorRejectionCount; ++r)
+    sum.rejections[r] += s.rejections[r];
+  sum.targets += s.targets;
+  sum.saturated_targets += s.saturated_targets;
+  sum.dim_targets += s.dim_targets;
+  sum.coarse_ms += s.coarse_ms;
+  sum.fine_ms += s.fine_ms;
+  sum.graph_ms += s.graph_ms;
+  sum.verify_ms += s.verify_ms;
+  sum.total_ms += s.total_ms;
+}
+
+Eigen::Vector2d mean_of(const Vertices &v) {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (const auto &p : v)
+    c += p;
+  return c / static_cast<double>(v.size());
+}
+
+// The detection's vertices in the labelling (as is, or the half turn)
+// closest to `ref`: the detector's labelling rule flips when the target
+// turns through vertical, the motion does not.
+Vertices aligned_to(const Vertices &d, const Vertices &ref) {
+  double ss[2] = {0, 0};
+  for (int i = 0; i < 8; ++i) {
+    ss[0] += (d[i] - ref[i]).squaredNorm();
+    ss[1] += (d[TargetGeometry::kHalfTurn[i]] - ref[i]).squaredNorm();
+  }
+  if (ss[0] <= ss[1])
+    return d;
+  Vertices out;
+  for (int i = 0; i < 8; ++i)
+    out[i] = d[TargetGeometry::kHalfTurn[i]];
+  return out;
+}
+
+struct Track {
+  int kind = kNamed;
+  int id = -1;
+  Vertices vertices;
+  Vertices velocity; // px per frame, zero for a new track
+  const TargetGeometry *geometry = nullptr;
+
+  Vertices predicted() const {
+    Vertices p;
+    for (int i = 0; i < 8; ++i)
+      p[i] = vertices[i] + velocity[i];
+    return p;
+  }
+};
+
+// One detection of the frame, in frame pixels, with where it came from.
+struct Found {
+  int kind = kNamed;
+  TargetDetection det;
+  TargetLevels levels;
+  cv::Rect region;         // the region searched (the frame on a full scan)
+  double clearance = 0;    // of its vertices from the region's inner edges
+  int track = -1;          // matched track
+  bool reacquired = false; // a lost track's id, found elsewhere
+};
+
+// Distance of the vertices from the edges of `r` that are not the frame's:
+// of two copies of one target found in overlapping regions, the one
+// farther inside its region is the one a full frame would give.
+double clearance(const Vertices &v, const cv::Rect &r, const cv::Size &frame) {
+  double c = 1e9;
+  for (const auto &p : v) {
+    if (r.x > 0)
+      c = std::min(c, p.x() - r.x);
+    if (r.y > 0)
+      c = std::min(c, p.y() - r.y);
+    if (r.x + r.width < frame.width)
+      c = std::min(c, r.x + r.width - 1 - p.x());
+    if (r.y + r.height < frame.height)
+      c = std::min(c, r.y + r.height - 1 - p.y());
+  }
+  return c;
+}
+
+bool inside_hull(const Vertices &v, const Eigen::Vector2d &p) {
+  std::vector<cv::Point2f> pts, hull;
+  for (const auto &q : v)
+    pts.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+  cv::convexHull(pts, hull);
+  return cv::pointPolygonTest(
+             hull,
+             cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())),
+             false) >= 0;
+}
+
+bool all_inside(const Vertices &v, const cv::Size &frame) {
+  for (const auto &p : v)
+    if (!(p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= frame.width - 0.5 &&
+          p.y() <= frame.height - 0.5))
+      return false;
+  return true;
+}
+
+int lcm(int a, int b) { return a / std::gcd(a, b) * b; }
+
+} // namespace
+
+struct Tracker::Impl {
+  std::shared_ptr<const Detector> owned;
+  const Detector *detector = nullptr;
+  TrackerOptions options;
+  // With lens correction the regions are detected by a copy of the
+  // detector whose lens corrects at frame positions.
+  std::shared_ptr<CropLens> crop_lens;
+  std::unique_ptr<Detector> crop_detector;
+  std::vector<Track> tracks;
+  long frames_since_full = -1; // -1: no frame yet
+  cv::Size last_size;
+
+  void reset() {
+    tracks.clear();
+    frames_since_full = -1;
+  }
+
+  void init() {
+    check_options(options);
+    const DetectorOptions &o = detector->options();
+    if (corrects_lens(o)) {
+      const int w = o.camera ? o.camera->width : o.lens->image_width();
+      const int h = o.camera ? o.camera->height : o.lens->image_height();
+      crop_lens = std::make_shared<CropLens>(o, w, h);
+      DetectorOptions co = o;
+      co.camera.reset();
+      co.lens = crop_lens;
+      crop_detector = std::make_unique<Detector>(detector->catalog(), co);
+    }
+  }
+
+  const TargetGeometry *geometry_of(int id) const {
+    const Catalog &c = detector->catalog();
+    for (const auto &e : c.entries())
+      if (e.id == id)
+        return &e.geometry;
+    return &c.entries().front().geometry;
+  }
+
+  // Where the track's target can be in this frame: the predicted card
+  // (stripes and white margin, where the verification reads the surround)
+  // grown by the motion bounds and the detector's probe reach, on the scan
+  // grid. Empty when it lies outside the frame.
+  cv::Rect region_of(const Track &t, const cv::Size &frame) const {
+    const DetectorOptions &o = detector->options();
+    const Vertices p = t.predicted();
+    const TargetGeometry &g = *t.geometry;
+    const auto model = g.vertices_2d_mm();
+    std::vector<Eigen::Vector2d> m(model.begin(), model.end()),
+        img(p.begin(), p.end());
+    const double hx = g.total_width_mm() / 2 + g.margin_mm,
+                 hy = g.stripe_length_mm / 2 + g.margin_mm;
+    std::vector<Eigen::Vector2d> card;
+    if (const auto H = fit_homography(m, img))
+      for (const Eigen::Vector2d &c :
+           {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy),
+            Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)})
+        card.push_back(apply_homography(*H, c));
+    const Eigen::Vector2d centre = mean_of(p);
+    bool ok = card.size() == 4;
+    for (const auto &c : card)
+      ok = ok && c.allFinite() && (c - centre).norm() < 4 * frame.width;
+    if (!ok) { // degenerate prediction: the vertices' box, doubled
+      card.clear();
+      for (const auto &v : p)
+        card.push_back(centre + 2 * (v - centre));
+    }
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
+    for (const auto &c : card) {
+      x0 = std::min(x0, c.x());
+      y0 = std::min(y0, c.y());
+      x1 = std::max(x1, c.x());
+      y1 = std::max(y1, c.y());
+      r = std::max(r, (c - centre).norm());
+    }
+    const double reach = o.probe_offset_px + 2 * o.edge_halfwidth_px + 4;
+    const double grow = options.max_motion_px +
+                        r * options.max_rotation_deg * M_PI / 180 + reach;
+    // The coarse search scans every k-th line from k / 2 and the trace
+    // mask has 4 px cells: a region starting on both grids sees the
+    // frame's seeds and skips the same ones.
+    const int a = lcm(std::max(1, o.scan_spacing_px), 4);
+    const int ix0 =
+        std::max(0, static_cast<int>(std::floor((x0 - grow) / a)) * a);
+    const int iy0 =
+        std::max(0, static_cast<int>(std::floor((y0 - grow) / a)) * a);
+    const int ix1 =
+        std::min(frame.width, static_cast<int>(std::ceil(x1 + grow)) + 1);
+    const int iy1 =
+        std::min(frame.height, static_cast<int>(std::ceil(y1 + grow)) + 1);
+    if (ix1 - ix0 < 16 || iy1 - iy0 < 16)
+      return {};
+    return {ix0, iy0, ix1 - ix0, iy1 - iy0};
+  }
+
+  // Gate for matching a detection to a track: the motion bounds at the
+  // card's size.
+  double gate_of(const Track &t) const {
+    const Vertices p = t.predicted();
+    const Eigen::Vector2d c = mean_of(p);
+    double r = 0;
+    for (const auto &v : p)
+      r = std::max(r, (v - c).norm());
+    return options.max_motion_px + r * options.max_rotation_deg * M_PI / 180 +
+           0.5 * r;
+  }
+
+  void detect_into(const cv::Mat &image, const cv::Rect &region,
+                   bool want_evidence, std::vector<Found> &out,
+                   DetectorStats &sum) {
+    const bool whole = region == cv::Rect(0, 0, image.cols, image.rows);
+    const Detector *d = detector;
+    if (!whole && crop_detector) {
+      crop_lens->set_origin(region.tl());
+      d = crop_detector.get();
+    }
+    DetectorStats st;
+    DetectionEvidence ev;
+    ViewDetections v = d->detect(whole ? image : image(region), &st,
+                                 want_evidence ? &ev : nullptr);
+    add_stats(sum, st);
+    const Eigen::Vector2d shift(region.x, region.y);
+    for (int k = 0; k < kKinds; ++k) {
+      auto &l = list(v, k);
+      const auto *lv = levels(want_evidence ? &ev : nullptr, k);
+      for (size_t i = 0; i < l.size(); ++i) {
+        Found f;
+        f.kind = k;
+        f.det = l[i];
+        for (auto &p : f.det.vertices_px)
+          p += shift;
+        f.det.center_px += shift;
+        if (lv)
+          f.levels = (*lv)[i];
+        f.region = region;
+        f.clearance = clearance(f.det.vertices_px, region, image.size());
+        out.push_back(std::move(f));
+      }
+    }
+  }
+
+  // Greedy nearest matching of the frame's detections to the tracks
+  // (predicted centres), within each track's gate.
+  void associate(std::vector<Found> &found, std::vector<int> &track_found) {
+    struct Pair {
+      double d;
+      int t, f;
+    };
+    std::vector<Pair> pairs;
+    for (int t = 0; t < static_cast<int>(tracks.size()); ++t) {
+      const Eigen::Vector2d c = mean_of(tracks[t].predicted());
+      const double gate = gate_of(tracks[t]);
+      for (int f = 0; f < static_cast<int>(found.size()); ++f) {
+        const double d = (mean_of(found[f].det.vertices_px) - c).norm();
+        if (d <= gate)
+          pairs.push_back({d, t, f});
+      }
+    }
+    std::sort(pairs.begin(), pairs.end(),
+              [](const Pair &a, const Pair &b) { return a.d < b.d; });
+    track_found.assign(tracks.size(), -1);
+    for (auto &f : found)
+      f.track = -1;
+    for (const Pair &p : pairs)
+      if (track_found[p.t] < 0 && found[p.f].track < 0) {
+        track_found[p.t] = p.f;
+        found[p.f].track = p.t;
+      }
+  }
+
+  // Of two detections of one target (overlapping regions), keep the one
+  // farther inside its region.
+  static void drop_duplicates(std::vector<Found> &found) {
+    std::vector<char> drop(found.size(), 0);
+    for (size_t i = 0; i < found.size(); ++i)
+      for (size_t j = i + 1; j < found.size(); ++j) {
+        if (drop[i] || drop[j] || found[i].region == found[j].region)
+          continue;
+        if (inside_hull(found[i].det.vertices_px, found[j].det.center_px) ||
+            inside_hull(found[j].det.vertices_px, found[i].det.center_px))
+          drop[found[i].clearance >= found[j].clearance ? j : i] = 1;
+      }
+    size_t k = 0;
+    for (size_t i = 0; i < found.size(); ++i)
+      if (!drop[i])
+        found[k++] = std::move(found[i]);
+    found.resize(k);
+  }
+
+  // Regions of all tracks; two overlapping regions become their union
+  // when that is no larger than the two apart.
+  std::vector<cv::Rect> regions(const cv::Size &frame) const {
+    std::vector<cv::Rect> rs;
+    for (const Track &t : tracks) {
+      const cv::Rect r = region_of(t, frame);
+      if (!r.empty())
+        rs.push_back(r);
+    }
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t i = 0; i < rs.size() && !merged; ++i)
+        for (size_t j = i + 1; j < rs.size() && !merged; ++j) {
+          if ((rs[i] & rs[j]).empty())
+            continue;
+          const cv::Rect u = rs[i] | rs[j];
+          if (u.area() <= rs[i].area() + rs[j].area()) {
+            rs[i] = u;
+            rs.erase(rs.begin() + static_cast<long>(j));
+            merged = true;
+          }
+        }
+    }
+    return rs;
+  }
+
+  // The frame's detections become the tracks of the next frame.
+  void update_tracks(const std::vector<Found> &found,
+                     const std::vector<int> &track_found, TrackerStats &st) {
+    std::vector<Track> next;
+    for (const Found &f : found) {
+      Track n;
+      n.kind = f.kind;
+      n.id = f.det.id;
+      n.geometry = geometry_of(f.det.id);
+      n.vertices = f.det.vertices_px;
+      n.velocity.fill(Eigen::Vector2d::Zero());
+      if (f.track >= 0) {
+        const Track &t = tracks[f.track];
+        n.vertices = aligned_to(f.det.vertices_px, t.predicted());
+        for (int i = 0; i < 8; ++i)
+          n.velocity[i] = n.vertices[i] - t.vertices[i];
+        st.id_changes += t.id != n.id || t.kind != n.kind;
+      } else if (!f.reacquired) {
+        ++st.new_targets;
+      }
+      next.push_back(n);
+    }
+    (void)track_found;
+    tracks = std::move(next);
+  }
+
+  ViewDetections track(const cv::Mat &image, TrackerStats *stats,
+                       DetectionEvidence *evidence) {
+    const auto t0 = Clock::now();
+    TrackerStats st;
+    st.tracked = static_cast<int>(tracks.size());
+    const cv::Size frame = image.size();
+    const cv::Rect whole(0, 0, image.cols, image.rows);
+    const bool want_evidence = evidence != nullptr;
+    std::vector<Found> found;
+    std::vector<int> track_found;
+    if (frames_since_full < 0)
+      st.full_scan = FullScan::kFirst;
+    else if (frames_since_full + 1 >= options.full_scan_period)
+      st.full_scan = FullScan::kPeriod;
+    if (st.full_scan == FullScan::kNone) {
+      const auto rs = regions(frame);
+      double area = 0;
+      for (const cv::Rect &r : rs) {
+        detect_into(image, r, want_evidence, found, st.detector);
+        area += r.area();
+      }
+      st.regions = static_cast<int>(rs.size());
+      st.region_area_fraction = area / (double(frame.width) * frame.height);
+      drop_duplicates(found);
+      associate(found, track_found);
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        if (track_found[t] >= 0)
+          ++st.found_in_region;
+        else if (!all_inside(tracks[t].predicted(), frame))
+          ++st.left_view;
+        else
+          ++st.lost;
+      }
+      if (st.lost > 0 && options.full_scan_on_loss)
+        st.full_scan = FullScan::kLoss;
+    }
+    if (st.full_scan != FullScan::kNone) {
+      std::vector<int> lost_tracks;
+      if (st.full_scan == FullScan::kLoss)
+        for (size_t t = 0; t < tracks.size(); ++t)
+          if (track_found[t] < 0 && all_inside(tracks[t].predicted(), frame))
+            lost_tracks.push_back(static_cast<int>(t));
+      found.clear();
+      detect_into(image, whole, want_evidence, found, st.detector);
+      associate(found, track_found);
+      // A lost track is re-acquired where the full scan finds it near its
+      // prediction or, having jumped, by its id anywhere (it starts afresh
+      // there, without velocity).
+      for (int t : lost_tracks) {
+        if (track_found[t] >= 0) {
+          ++st.reacquired;
+          continue;
+        }
+        for (Found &f : found)
+          if (f.track < 0 && !f.reacquired && tracks[t].id >= 0 &&
+              f.kind == tracks[t].kind && f.det.id == tracks[t].id) {
+            f.reacquired = true;
+            ++st.reacquired;
+            break;
+          }
+      }
+      frames_since_full = 0;
+    } else {
+      ++frames_since_full;
+    }
+    update_tracks(found, track_found, st);
+
+    ViewDetections out;
+    out.image_width = image.cols;
+    out.image_height = image.rows;
+    if (evidence) {
+      *evidence = DetectionEvidence{};
+      const double w = detector->options().response.white_level_dn;
+      evidence->white_dn = w > 0 ? w : image.depth() == CV_8U ? 255.0 : 65535.0;
+    }
+    for (Found &f : found) {
+      list(out, f.kind).push_back(f.det);
+      if (auto *lv = levels(evidence, f.kind))
+        lv->push_back(std::move(f.levels));
+    }
+    st.total_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (stats)
+      *stats = st;
+    return out;
+  }
+};
+
+Tracker::Tracker(std::shared_ptr<const Detector> detector,
+                 TrackerOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  if (!detector)
+    throw Error("tracker: detector: is null");
+  impl_->owned = std::move(detector);
+  impl_->detector = impl_->owned.get();
+  impl_->options = options;
+  impl_->init();
+}
+
+Tracker::Tracker(const Detector &detector, TrackerOptions options)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->detector = &detector;
+  impl_->options = options;
+  impl_->init();
+}
+
+Tracker::~Tracker() = default;
+Tracker::Tracker(Tracker &&) noexcept = default;
+Tracker &Tracker::operator=(Tracker &&) noexcept = default;
+
+ViewDetections Tracker::track(const cv::Mat &image, TrackerStats *stats,
+                              DetectionEvidence *evidence) {
+  if (image.empty())
+    throw Error("tracker: image: is empty");
+  if (impl_->frames_since_full >= 0 && (image.cols != impl_->last_size.width ||
+                                        image.rows != impl_->last_size.height))
+    impl_->reset();
+  impl_->last_size = image.size();
+  return impl_->track(image, stats, evidence);
+}
+
+void Tracker::reset() { impl_->reset(); }
+const Detector &Tracker::detector() const { return *impl_->detector; }
+const TrackerOptions &Tracker::options() const { return impl_->options; }
+int Tracker::track_count() const {
+  return static_cast<int>(impl_->tracks.size());
+}
+
+} // namespace poscom
