@@ -2,11 +2,15 @@
 // photographs, times the detector single-threaded (median and p99 ms per frame,
 // time per stage) and, where available, AprilTag (tag36h11) and OpenCV aruco
 // (DICT_APRILTAG_36h11) on frames with seven of their markers at the same
-// size on the same backgrounds.
+// size on the same backgrounds. --video times a moving sequence: tracking
+// (poscom/detect/tracker.h) against full detection of every frame and the
+// two marker detectors (which have no tracking).
 #include "cli_args.h"
 #include "poscom/core/catalog.h"
 #include "poscom/core/facing_pose.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/homography.h"
+#include "poscom/detect/tracker.h"
 #include "poscom/render/scene.h"
 #include "progress.h"
 
@@ -16,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <functional>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core/utility.hpp>
@@ -42,20 +47,25 @@ const ToolInfo kInfo = {
     "Where available it times AprilTag (tag36h11) and OpenCV aruco "
     "(DICT_APRILTAG_36h11) on frames with seven of their markers at the same "
     "size on the same backgrounds. The default run takes about 30 s on one "
-    "core; progress goes to stderr when it is a terminal.",
+    "core; progress goes to stderr when it is a terminal. With --video it "
+    "times a rendered sequence of moving targets instead: tracking against "
+    "full detection of every frame (about 90 s for 300 frames).",
     "poscom-bench --frames 20 --only-ours",
     "0 done; 1 the frames could not be rendered (e.g. a photograph missing "
     "from --photo-dir); 2 a usage error (one line naming the option)."};
 
 struct Args {
-  int frames = 60;
+  int frames = 0; // 0: the mode's default
   std::string photo_dir = "/usr/share/doc/opencv-doc/examples/data";
   bool only_ours = false;
+  bool video = false;
+  int full_scan_period = 0; // 0: the sweep
 };
 
 std::vector<Option> options(Args &a) {
   return {
-      {"--frames", "N", "frames per timed set, 2..100000 (default: 60)",
+      {"--frames", "N",
+       "frames per timed set, 2..100000 (default: 60; 300 with --video)",
        [&](ArgReader &r) { a.frames = r.integer(2, 100000); }},
       {"--photo-dir", "DIR",
        "folder with the background photographs building.jpg, home.jpg, "
@@ -65,6 +75,16 @@ std::vector<Option> options(Args &a) {
       {"--only-ours", "",
        "time only our detector, not AprilTag and aruco (default: all)",
        [&](ArgReader &) { a.only_ours = true; }},
+      {"--video", "",
+       "time a moving sequence: seven targets moving up to 30 px and 5 deg "
+       "per frame, one leaving and one entering the view; tracking with "
+       "full scans every 2, 5, 10 and 30 frames, full detection of every "
+       "frame, AprilTag and aruco",
+       [&](ArgReader &) { a.video = true; }},
+      {"--full-scan-period", "N",
+       "with --video: time tracking with this full-scan period only, "
+       "1..100000 (default: the four above)",
+       [&](ArgReader &r) { a.full_scan_period = r.integer(1, 100000); }},
   };
 }
 
@@ -133,14 +153,29 @@ Scene bench_scene(int frame, const std::string &photo_dir,
   return s;
 }
 
+double pct_of(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[std::min(v.size() - 1, size_t(p * v.size()))];
+}
+
+// CPU time of this thread: on a shared machine wall time also counts the
+// time other processes had the core.
+double thread_cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 struct Timing {
-  std::vector<double> ms;
+  std::vector<double> ms, cpu_ms; // wall and thread CPU time per frame
   double found = 0;
   double median() const { return pct(0.5); }
-  double pct(double p) const {
-    std::vector<double> v = ms;
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0 : v[std::min(v.size() - 1, size_t(p * v.size()))];
+  double pct(double p) const { return pct_of(ms, p); }
+  double cpu_pct(double p) const { return pct_of(cpu_ms, p); }
+  void add(Clock::time_point t0, double cpu0) {
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    cpu_ms.push_back(thread_cpu_ms() - cpu0);
   }
 };
 
@@ -150,9 +185,9 @@ Timing time_frames(const std::vector<cv::Mat> &frames,
   detect(frames[0]); // warm-up: caches, lazy tables
   for (const cv::Mat &f : frames) {
     const auto t0 = Clock::now();
+    const double cpu0 = thread_cpu_ms();
     t.found += detect(f);
-    t.ms.push_back(
-        std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t.add(t0, cpu0);
   }
   t.found /= frames.size();
   return t;
@@ -195,10 +230,10 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
   return t;
 }
 
-std::vector<cv::Mat> marker_images(int dict_id) {
+std::vector<cv::Mat> marker_images(int dict_id, int count = 7) {
   const auto dict = cv::aruco::getPredefinedDictionary(dict_id);
   std::vector<cv::Mat> out;
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < count; ++i) {
     cv::Mat m;
     cv::aruco::drawMarker(dict, i, 8 * 10, m, 1);
     cv::Mat padded; // white quiet zone of one cell
@@ -268,11 +303,387 @@ void time_others(const FrameSets &s, const Timing &t_ours) {
 #endif
 }
 
+// --video: a rendered sequence. Seven targets on a 4-3 grid move up and
+// down by up to 100 px and sideways by 30 px (peak speeds 6-28 px per
+// frame), turn by up to 5 deg per frame, and every other one tilts by up to
+// 35 deg: the cards never overlap. The top-right one leaves through the top
+// edge from 20 % of the sequence (15 px per frame) and another card with
+// its id enters from the right edge 20 frames later (12 px per frame) into
+// its place. The photograph behind changes every 60 frames.
+struct VideoMover {
+  Eigen::Vector2d c0, amp;
+  double omega = 0, omega_x = 0.21, phase = 0, z = 1100;
+  double angle0 = 0, turn_rate = 0, tilt_amp = 0, tilt_axis = 0;
+};
+
+constexpr int kVideoCards = 8; // seven in view at a time
+constexpr int kLeaving = 3, kEntering = 7;
+
+struct VideoPlan {
+  std::vector<VideoMover> movers;
+  int leave_start = 0, enter_start = 0;
+};
+
+VideoPlan video_plan(int frames) {
+  VideoPlan p;
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double speeds[7] = {28, 24, 20, 16, 12, 26, 6};
+  for (int i = 0; i < kVideoCards; ++i) {
+    VideoMover m;
+    const int slot = i == kEntering ? kLeaving : i;
+    m.c0 = {slot < 4 ? 200 + 290 * slot : 350 + 290 * (slot - 4),
+            slot < 4 ? 270 : 730};
+    m.amp = {30, 100};
+    m.omega = speeds[slot] / 100;
+    m.phase = i;
+    m.z = 1100 + 25 * i;
+    m.angle0 = 360 * u(rng);
+    m.turn_rate = i % 3 == 0 ? 5 : i % 3 == 1 ? -3 : 1;
+    m.tilt_amp = i % 2 ? 35 : 0;
+    m.tilt_axis = 360 * u(rng);
+    p.movers.push_back(m);
+  }
+  p.leave_start = frames / 5;
+  p.enter_start = p.leave_start + 20;
+  return p;
+}
+
+// Image position (px) of card i at frame f.
+Eigen::Vector2d video_position(const VideoPlan &p, int i, int f) {
+  const VideoMover &m = p.movers[i];
+  // The leaving card holds still in its slot while it goes; the entering
+  // one starts from rest on arrival.
+  if (i == kLeaving && f >= p.leave_start)
+    return video_position(p, i, p.leave_start - 1) +
+           Eigen::Vector2d(0, -15.0 * (f - p.leave_start + 1));
+  if (i == kEntering) {
+    const double travel = 340; // from x = c0.x + 340 at 12 px per frame
+    const int arrive = p.enter_start + static_cast<int>(travel / 12);
+    if (f < arrive)
+      return m.c0 + Eigen::Vector2d(travel - 12.0 * (f - p.enter_start), 0);
+    f -= arrive;
+    return m.c0 + Eigen::Vector2d(m.amp.x() * std::sin(m.omega_x * f),
+                                  m.amp.y() * std::sin(m.omega * f));
+  }
+  return m.c0 + Eigen::Vector2d(m.amp.x() * std::sin(m.omega_x * f + m.phase),
+                                m.amp.y() * std::sin(m.omega * f + m.phase));
+}
+
+Scene video_scene(const VideoPlan &p, int f, const std::string &photo_dir,
+                  const std::vector<cv::Mat> *markers) {
+  Scene s;
+  RenderCamera cam;
+  cam.intrinsics.width = 1280;
+  cam.intrinsics.height = 1024;
+  cam.intrinsics.K << 1500, 0, 639.5, 0, 1500, 511.5, 0, 0, 1;
+  s.cameras = {cam};
+  const Catalog cat = Catalog::thesis_default();
+  const auto &K = cam.intrinsics.K;
+  for (int i = 0; i < kVideoCards; ++i) {
+    const VideoMover &m = p.movers[i];
+    Eigen::Vector2d c = video_position(p, i, f);
+    if (i == kEntering && f < p.enter_start)
+      c.x() += 1e4; // not there yet
+    const int slot = i == kEntering ? kLeaving : i;
+    RenderTarget t;
+    t.id = cat.entries()[slot].id;
+    t.ratio = cat.entries()[slot].ratio;
+    const double deg = M_PI / 180;
+    t.T_world_target =
+        card_pose({(c.x() - K(0, 2)) * m.z / K(0, 0),
+                   (c.y() - K(1, 2)) * m.z / K(1, 1), m.z},
+                  (m.angle0 + m.turn_rate * f) * deg,
+                  m.tilt_amp * std::sin(m.omega * f) * deg, m.tilt_axis * deg);
+    if (markers) {
+      t.texture = marker_texture((*markers)[i], t.geometry, 0.25);
+      t.texture_mm_per_px = 0.25;
+    }
+    s.targets.push_back(t);
+  }
+  s.conditions.background_image =
+      photo_dir + "/" + kBackgrounds[f / 60 % std::size(kBackgrounds)];
+  s.conditions.blur_sigma_px = 0.7;
+  s.conditions.read_noise_dn = 2.0;
+  s.conditions.seed = 5000 + f;
+  return s;
+}
+
+// The card (stripes and white margin) inside the image: "in view".
+bool card_in_view(const TargetTruth &t, const TargetGeometry &g,
+                  const cv::Size &size) {
+  if (!t.in_view)
+    return false;
+  const auto model = g.vertices_2d_mm();
+  const auto H = fit_homography({model.begin(), model.end()},
+                                {t.vertices_px.begin(), t.vertices_px.end()});
+  if (!H)
+    return false;
+  const double hx = g.total_width_mm() / 2 + g.margin_mm,
+               hy = g.stripe_length_mm / 2 + g.margin_mm;
+  for (const Eigen::Vector2d &c :
+       {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy),
+        Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)}) {
+    const Eigen::Vector2d q = apply_homography(*H, c);
+    if (!(q.x() >= 0 && q.y() >= 0 && q.x() <= size.width - 1 &&
+          q.y() <= size.height - 1))
+      return false;
+  }
+  return true;
+}
+
+struct VideoFrames {
+  std::vector<cv::Mat> ours, tags;
+  std::vector<std::vector<TargetTruth>> truth;
+  std::vector<std::vector<char>> in_view; // per card
+};
+
+VideoFrames render_video(const VideoPlan &plan, const Args &a, bool with_tags) {
+  VideoFrames v;
+  const auto markers = marker_images(cv::aruco::DICT_APRILTAG_36h11, 8);
+  Progress progress("poscom-bench", "rendering the sequence", a.frames);
+  const TargetGeometry g;
+  for (int f = 0; f < a.frames; ++f) {
+    progress.update(f);
+    RenderedView r = render_view(video_scene(plan, f, a.photo_dir, nullptr), 0);
+    v.in_view.emplace_back();
+    for (const auto &t : r.truth)
+      v.in_view.back().push_back(card_in_view(t, g, r.image.size()));
+    v.truth.push_back(std::move(r.truth));
+    v.ours.push_back(std::move(r.image));
+    if (with_tags)
+      v.tags.push_back(
+          render_view(video_scene(plan, f, a.photo_dir, &markers), 0).image);
+  }
+  return v;
+}
+
+// One detector's answers on the sequence: (id, centre) per frame.
+using Answers = std::vector<std::vector<std::pair<int, Eigen::Vector2d>>>;
+
+struct VideoOutcome {
+  double found_per_frame = 0;
+  long in_view = 0, in_view_found = 0, wrong = 0, extra = 0;
+  int entering_delay = -1; // frames from fully in view to found; -1 never
+};
+
+// Matched to the truth by centre (10 px); `id_of(card)` is the id the
+// detector should report for a card.
+VideoOutcome score(const Answers &ans, const VideoFrames &v,
+                   const std::function<int(int)> &id_of) {
+  VideoOutcome o;
+  int entering_in_view = -1;
+  long reported = 0;
+  for (size_t f = 0; f < ans.size(); ++f) {
+    reported += static_cast<long>(ans[f].size());
+    std::vector<char> used(ans[f].size(), 0);
+    for (int c = 0; c < kVideoCards; ++c) {
+      const TargetTruth &t = v.truth[f][c];
+      int hit = -1;
+      for (size_t k = 0; k < ans[f].size(); ++k)
+        if (!used[k] && t.in_view &&
+            (ans[f][k].second - t.center_px).norm() <= 10)
+          hit = static_cast<int>(k);
+      if (hit >= 0) {
+        used[hit] = 1;
+        o.wrong += ans[f][hit].first != id_of(c);
+      }
+      if (!v.in_view[f][c])
+        continue;
+      ++o.in_view;
+      o.in_view_found += hit >= 0 && ans[f][hit].first == id_of(c);
+      if (c == kEntering && entering_in_view < 0)
+        entering_in_view = static_cast<int>(f);
+      if (c == kEntering && hit >= 0 && o.entering_delay < 0)
+        o.entering_delay = static_cast<int>(f) - entering_in_view;
+    }
+    for (char u : used)
+      o.extra += !u;
+  }
+  o.found_per_frame = double(reported) / ans.size();
+  return o;
+}
+
+void print_video(const char *name, const Timing &t, const VideoOutcome &o) {
+  char entering[32] = "never found";
+  if (o.entering_delay >= 0)
+    snprintf(entering, sizeof entering, "after %d frames", o.entering_delay);
+  printf("%s\n  median %.3f ms (CPU %.3f)  p99 %.3f ms (CPU %.3f)  found "
+         "%.2f/frame  in view %.2f %% (%ld/%ld)  entering target %s  wrong "
+         "ids %ld  extra %ld\n",
+         name, t.median(), t.cpu_pct(0.5), t.pct(0.99), t.cpu_pct(0.99),
+         o.found_per_frame, 100.0 * o.in_view_found / std::max(1L, o.in_view),
+         o.in_view_found, o.in_view, entering, o.wrong, o.extra);
+}
+
+Answers ours_answers(const std::vector<ViewDetections> &d) {
+  Answers a;
+  for (const auto &v : d) {
+    a.emplace_back();
+    for (const auto &t : v.targets)
+      a.back().emplace_back(t.id, t.center_px);
+  }
+  return a;
+}
+
+int video_id(int card) {
+  return Catalog::thesis_default()
+      .entries()[card == kEntering ? kLeaving : card]
+      .id;
+}
+
+void time_tracking(const Detector &det, const VideoFrames &v, int period,
+                   Progress *progress) {
+  char name[64];
+  snprintf(name, sizeof name, "poscom tracking, full scan every %d", period);
+  progress->phase(std::string("timing ") + name, 0);
+  TrackerOptions to;
+  to.full_scan_period = period;
+  {
+    Tracker warm(det, to); // caches, lazy tables
+    for (size_t f = 0; f < std::min<size_t>(3, v.ours.size()); ++f)
+      warm.track(v.ours[f]);
+  }
+  Tracker tracker(det, to);
+  Timing t, tr; // all frames, tracked frames
+  std::vector<ViewDetections> out;
+  int full[4] = {0, 0, 0, 0};
+  long lost = 0, reacquired = 0, regions = 0, wide = 0;
+  double area = 0;
+  DetectorStats stage{};
+  for (const cv::Mat &f : v.ours) {
+    TrackerStats st;
+    const auto t0 = Clock::now();
+    const double cpu0 = thread_cpu_ms();
+    out.push_back(tracker.track(f, &st));
+    t.add(t0, cpu0);
+    ++full[static_cast<int>(st.full_scan)];
+    if (st.full_scan == TrackerStats::FullScan::kNone) {
+      tr.ms.push_back(t.ms.back());
+      tr.cpu_ms.push_back(t.cpu_ms.back());
+      regions += st.regions;
+      wide += st.wide_regions;
+      area += st.region_area_fraction;
+      stage.coarse_ms += st.detector.coarse_ms;
+      stage.fine_ms += st.detector.fine_ms;
+      stage.graph_ms += st.detector.graph_ms;
+      stage.verify_ms += st.detector.verify_ms;
+    }
+    lost += st.lost;
+    reacquired += st.reacquired;
+  }
+  progress->finish();
+  print_video(name, t, score(ours_answers(out), v, video_id));
+  const double n = std::max<size_t>(1, tr.ms.size());
+  printf("  tracked frames %zu: median %.3f ms (CPU %.3f), p99 %.3f ms (CPU "
+         "%.3f); %.2f regions "
+         "(%.2f wide) %.1f %% of the frame; coarse %.3f fine %.3f graph "
+         "%.3f verify %.3f ms\n",
+         tr.ms.size(), tr.median(), tr.cpu_pct(0.5), tr.pct(0.99),
+         tr.cpu_pct(0.99), regions / n, wide / n, 100 * area / n,
+         stage.coarse_ms / n, stage.fine_ms / n, stage.graph_ms / n,
+         stage.verify_ms / n);
+  printf("  full scans: %d first, %d period, %d loss; lost %ld, re-acquired "
+         "%ld\n",
+         full[1], full[2], full[3], lost, reacquired);
+}
+
+int run_video(const Args &a) {
+  const VideoPlan plan = video_plan(a.frames);
+  const VideoFrames v = render_video(plan, a, !a.only_ours);
+  const Detector det(Catalog::thesis_default());
+  printf("%d frames 1280x1024 GRAY8, seven targets moving up to 28 px and 5 "
+         "deg per frame (four tilting), one leaving from frame %d, one "
+         "entering from frame %d; photographs behind, single thread\n",
+         a.frames, plan.leave_start, plan.enter_start);
+  fflush(stdout);
+  Progress progress("poscom-bench", "timing", 0);
+  {
+    progress.phase("timing full detection", 0);
+    std::vector<ViewDetections> out;
+    const Timing t = time_frames(v.ours, [&](const cv::Mat &img) {
+      out.push_back(det.detect(img));
+      return static_cast<int>(out.back().targets.size());
+    });
+    out.erase(out.begin()); // the warm-up
+    progress.finish();
+    print_video("poscom full detection every frame", t,
+                score(ours_answers(out), v, video_id));
+  }
+  std::vector<int> periods = {2, 5, 10, 30};
+  if (a.full_scan_period > 0)
+    periods = {a.full_scan_period};
+  for (int p : periods)
+    time_tracking(det, v, p, &progress);
+  if (a.only_ours)
+    return 0;
+  // The markers carry ids 0..7, card i marker i.
+  auto marker_id = [](int card) { return card; };
+  {
+    progress.phase("timing opencv aruco", 0);
+    const auto dict =
+        cv::aruco::getPredefinedDictionary(cv::aruco::DICT_APRILTAG_36h11);
+    const auto params = cv::aruco::DetectorParameters::create();
+    Answers ans;
+    const Timing t = time_frames(v.tags, [&](const cv::Mat &img) {
+      std::vector<std::vector<cv::Point2f>> corners;
+      std::vector<int> ids;
+      cv::aruco::detectMarkers(img, dict, corners, ids, params);
+      ans.emplace_back();
+      for (size_t k = 0; k < ids.size(); ++k) {
+        Eigen::Vector2d c = Eigen::Vector2d::Zero();
+        for (const auto &p : corners[k])
+          c += Eigen::Vector2d(p.x, p.y) / 4;
+        ans.back().emplace_back(ids[k], c);
+      }
+      return static_cast<int>(ids.size());
+    });
+    ans.erase(ans.begin());
+    progress.finish();
+    print_video("aruco APRILTAG_36h11 (no tracking)", t,
+                score(ans, v, marker_id));
+  }
+#ifdef POSCOM_HAVE_APRILTAG
+  progress.phase("timing apriltag", 0);
+  apriltag_family_t *tf = tag36h11_create();
+  apriltag_detector_t *td = apriltag_detector_create();
+  apriltag_detector_add_family(td, tf);
+  td->nthreads = 1;
+  Answers ans;
+  const Timing t = time_frames(v.tags, [&](const cv::Mat &img) {
+    image_u8_t im = {img.cols, img.rows, static_cast<int>(img.step[0]),
+                     img.data};
+    zarray_t *dets = apriltag_detector_detect(td, &im);
+    ans.emplace_back();
+    for (int k = 0; k < zarray_size(dets); ++k) {
+      apriltag_detection_t *d;
+      zarray_get(dets, k, &d);
+      ans.back().emplace_back(d->id, Eigen::Vector2d(d->c[0], d->c[1]));
+    }
+    const int n = zarray_size(dets);
+    apriltag_detections_destroy(dets);
+    return n;
+  });
+  ans.erase(ans.begin());
+  progress.finish();
+  print_video("apriltag tag36h11 (no tracking)", t, score(ans, v, marker_id));
+  apriltag_detector_destroy(td);
+  tag36h11_destroy(tf);
+#else
+  printf("apriltag: not built (libapriltag not found)\n");
+#endif
+  return 0;
+}
+
 int run(int argc, char **argv) {
   Args a;
   if (!parse_command_line(argc, argv, kInfo, options(a)))
     return 0;
   cv::setNumThreads(0);
+  if (a.frames == 0)
+    a.frames = a.video ? 300 : 60;
+  if (a.video)
+    return run_video(a);
   const FrameSets s = render_frames(a);
   const Detector det(Catalog::thesis_default());
   printf("%d frames 1280x1024 GRAY8, seven targets, single thread\n", a.frames);

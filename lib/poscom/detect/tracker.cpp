@@ -52,6 +52,8 @@ void check_options(const TrackerOptions &o) {
   };
   if (o.full_scan_period < 1)
     fail("full_scan_period", "must be >= 1");
+  if (!(o.predicted_margin_px >= 0 && o.predicted_margin_px <= 1000))
+    fail("predicted_margin_px", "must be in [0, 1000]");
   if (!(o.max_motion_px >= 0 && o.max_motion_px <= 1000))
     fail("max_motion_px", "must be in [0, 1000]");
   if (!(o.max_rotation_deg >= 0 && o.max_rotation_deg <= 90))
@@ -211,60 +213,90 @@ struct Tracker::Impl {
     return &c.entries().front().geometry;
   }
 
-  // Where the track's target can be in this frame: the predicted card
-  // (stripes and white margin, where the verification reads the surround)
-  // grown by the motion bounds and the detector's probe reach, on the scan
-  // grid. Empty when it lies outside the frame.
-  cv::Rect region_of(const Track &t, const cv::Size &frame) const {
+  // What the detector reads of a target with these vertices: the stripes
+  // and the surround its verification samples (up to half a stripe width
+  // outside, verification.cpp), grown by the probe and profile reach.
+  // Box corners x0, y0, x1, y1 and the largest distance from the centre.
+  struct Extent {
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
+  };
+  Extent extent_of(const Vertices &v, const TargetGeometry &g) const {
     const DetectorOptions &o = detector->options();
-    const Vertices p = t.predicted();
-    const TargetGeometry &g = *t.geometry;
     const auto model = g.vertices_2d_mm();
-    std::vector<Eigen::Vector2d> m(model.begin(), model.end()),
-        img(p.begin(), p.end());
-    const double hx = g.total_width_mm() / 2 + g.margin_mm,
-                 hy = g.stripe_length_mm / 2 + g.margin_mm;
-    std::vector<Eigen::Vector2d> card;
-    if (const auto H = fit_homography(m, img))
+    const double w = g.stripe_width_mm;
+    const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+    const double hx = g.total_width_mm() / 2 + off,
+                 hy = g.stripe_length_mm / 2 + off;
+    std::vector<Eigen::Vector2d> corners;
+    if (const auto H =
+            fit_homography({model.begin(), model.end()}, {v.begin(), v.end()}))
       for (const Eigen::Vector2d &c :
            {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy),
             Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)})
-        card.push_back(apply_homography(*H, c));
-    const Eigen::Vector2d centre = mean_of(p);
-    bool ok = card.size() == 4;
-    for (const auto &c : card)
-      ok = ok && c.allFinite() && (c - centre).norm() < 4 * frame.width;
-    if (!ok) { // degenerate prediction: the vertices' box, doubled
-      card.clear();
-      for (const auto &v : p)
-        card.push_back(centre + 2 * (v - centre));
+        corners.push_back(apply_homography(*H, c));
+    const Eigen::Vector2d centre = mean_of(v);
+    double size = 0;
+    for (const auto &p : v)
+      size = std::max(size, (p - centre).norm());
+    bool ok = corners.size() == 4;
+    for (const auto &c : corners)
+      ok = ok && c.allFinite() && (c - centre).norm() < 3 * size;
+    if (!ok) { // degenerate: the vertices' box, doubled
+      corners.clear();
+      for (const auto &p : v)
+        corners.push_back(centre + 2 * (p - centre));
     }
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
-    for (const auto &c : card) {
-      x0 = std::min(x0, c.x());
-      y0 = std::min(y0, c.y());
-      x1 = std::max(x1, c.x());
-      y1 = std::max(y1, c.y());
-      r = std::max(r, (c - centre).norm());
+    Extent e;
+    for (const auto &c : corners) {
+      e.x0 = std::min(e.x0, c.x());
+      e.y0 = std::min(e.y0, c.y());
+      e.x1 = std::max(e.x1, c.x());
+      e.y1 = std::max(e.y1, c.y());
+      e.r = std::max(e.r, (c - centre).norm());
     }
     const double reach = o.probe_offset_px + 2 * o.edge_halfwidth_px + 4;
-    const double grow = options.max_motion_px +
-                        r * options.max_rotation_deg * M_PI / 180 + reach;
+    e.x0 -= reach;
+    e.y0 -= reach;
+    e.x1 += reach;
+    e.y1 += reach;
+    return e;
+  }
+
+  // Where the track's target can be in this frame: its predicted extent
+  // grown by `motion_px` and by `rotation_deg` at its size, on the scan
+  // grid. Empty when it lies outside the frame.
+  cv::Rect region_of(const Track &t, const cv::Size &frame, double motion_px,
+                     double rotation_deg) const {
+    const DetectorOptions &o = detector->options();
+    const Extent e = extent_of(t.predicted(), *t.geometry);
+    const double grow = motion_px + e.r * rotation_deg * M_PI / 180;
     // The coarse search scans every k-th line from k / 2 and the trace
     // mask has 4 px cells: a region starting on both grids sees the
     // frame's seeds and skips the same ones.
     const int a = lcm(std::max(1, o.scan_spacing_px), 4);
     const int ix0 =
-        std::max(0, static_cast<int>(std::floor((x0 - grow) / a)) * a);
+        std::max(0, static_cast<int>(std::floor((e.x0 - grow) / a)) * a);
     const int iy0 =
-        std::max(0, static_cast<int>(std::floor((y0 - grow) / a)) * a);
+        std::max(0, static_cast<int>(std::floor((e.y0 - grow) / a)) * a);
     const int ix1 =
-        std::min(frame.width, static_cast<int>(std::ceil(x1 + grow)) + 1);
+        std::min(frame.width, static_cast<int>(std::ceil(e.x1 + grow)) + 1);
     const int iy1 =
-        std::min(frame.height, static_cast<int>(std::ceil(y1 + grow)) + 1);
+        std::min(frame.height, static_cast<int>(std::ceil(e.y1 + grow)) + 1);
     if (ix1 - ix0 < 16 || iy1 - iy0 < 16)
       return {};
     return {ix0, iy0, ix1 - ix0, iy1 - iy0};
+  }
+
+  // Whether all the detector read of a target found in `region` lies in
+  // it (or beyond the frame's own edges): then the frame gives the same
+  // answer. One that reaches past the region was found on a cut view and
+  // is looked for again.
+  bool within(const Found &f, const cv::Size &frame) const {
+    const Extent e = extent_of(f.det.vertices_px, *geometry_of(f.det.id));
+    const cv::Rect &r = f.region;
+    return (r.x == 0 || e.x0 >= r.x) && (r.y == 0 || e.y0 >= r.y) &&
+           (r.x + r.width == frame.width || e.x1 <= r.x + r.width - 1) &&
+           (r.y + r.height == frame.height || e.y1 <= r.y + r.height - 1);
   }
 
   // Gate for matching a detection to a track: the motion bounds at the
@@ -363,10 +395,12 @@ struct Tracker::Impl {
 
   // Regions of all tracks; two overlapping regions become their union
   // when that is no larger than the two apart.
-  std::vector<cv::Rect> regions(const cv::Size &frame) const {
+  std::vector<cv::Rect> regions(const std::vector<int> &which,
+                                const cv::Size &frame, double motion_px,
+                                double rotation_deg) const {
     std::vector<cv::Rect> rs;
-    for (const Track &t : tracks) {
-      const cv::Rect r = region_of(t, frame);
+    for (int t : which) {
+      const cv::Rect r = region_of(tracks[t], frame, motion_px, rotation_deg);
       if (!r.empty())
         rs.push_back(r);
     }
@@ -428,16 +462,35 @@ struct Tracker::Impl {
     else if (frames_since_full + 1 >= options.full_scan_period)
       st.full_scan = FullScan::kPeriod;
     if (st.full_scan == FullScan::kNone) {
-      const auto rs = regions(frame);
+      // First where the prediction puts each target (a few px spare),
+      // then, for those not found there, with the full motion bounds.
+      std::vector<int> which(tracks.size());
+      std::iota(which.begin(), which.end(), 0);
       double area = 0;
-      for (const cv::Rect &r : rs) {
-        detect_into(image, r, want_evidence, found, st.detector);
-        area += r.area();
+      for (int stage = 0; stage < 2 && !which.empty(); ++stage) {
+        const auto rs =
+            stage == 0 ? regions(which, frame, options.predicted_margin_px, 0)
+                       : regions(which, frame, options.max_motion_px,
+                                 options.max_rotation_deg);
+        for (const cv::Rect &r : rs) {
+          detect_into(image, r, want_evidence, found, st.detector);
+          area += r.area();
+        }
+        st.regions += static_cast<int>(rs.size());
+        found.erase(
+            std::remove_if(found.begin(), found.end(),
+                           [&](const Found &f) { return !within(f, frame); }),
+            found.end());
+        drop_duplicates(found);
+        associate(found, track_found);
+        which.clear();
+        for (size_t t = 0; t < tracks.size(); ++t)
+          if (track_found[t] < 0)
+            which.push_back(static_cast<int>(t));
+        if (stage == 1)
+          st.wide_regions = static_cast<int>(rs.size());
       }
-      st.regions = static_cast<int>(rs.size());
       st.region_area_fraction = area / (double(frame.width) * frame.height);
-      drop_duplicates(found);
-      associate(found, track_found);
       for (size_t t = 0; t < tracks.size(); ++t) {
         if (track_found[t] >= 0)
           ++st.found_in_region;

@@ -32,8 +32,12 @@ struct TrackerOptions {
   /// tracking). Bounds the delay before a target entering the view is
   /// found; on photographs a full frame costs ~25x a tracked one.
   int full_scan_period = 10;
-  /// Image motion (px per frame) a target may add to its predicted
-  /// (constant-velocity) motion and still be found in its region; a new
+  /// Each target is first looked for where constant velocity puts it, in
+  /// a region this much (px) larger than what the detector reads of it;
+  /// most are found there (the sequence of poscom-bench --video: 99 %).
+  double predicted_margin_px = 8.0;
+  /// Those not found there are looked for again in a region that covers
+  /// this much more image motion (px per frame) than predicted: a new
   /// track has no velocity yet, so this is also the largest motion it
   /// survives in its second frame.
   double max_motion_px = 30.0;
@@ -67,9 +71,11 @@ struct TrackerStats {
   /// Tracked targets whose id (or kind) differs from the previous frame's
   /// at the same place: read from scratch, as always.
   int id_changes = 0;
-  /// Detector runs on regions (after merging overlaps) and their area as
-  /// a fraction of the frame.
+  /// Detector runs on regions (after merging overlaps), those of them
+  /// with the full motion bounds (targets not found where predicted), and
+  /// their area as a fraction of the frame.
   int regions = 0;
+  int wide_regions = 0;
   double region_area_fraction = 0;
   /// The detector's counts and stage times summed over all its runs in
   /// the frame (regions and full scan).
