@@ -140,9 +140,18 @@ TEST(Tracker, StaticTargetsMatchFullDetection) {
         s.cameras[0].intrinsics = test_camera(true);
       const RenderedView v = render_view(s, 0);
       TrackerStats st;
-      const ViewDetections tracked = tracker.track(v.image, &st);
-      const ViewDetections full = det->detect(v.image);
+      DetectionEvidence ev, full_ev;
+      const ViewDetections tracked = tracker.track(v.image, &st, &ev);
+      const ViewDetections full = det->detect(v.image, nullptr, &full_ev);
       EXPECT_EQ(full.targets.size(), 7u) << c.name;
+      // The evidence (the response estimate's input) holds the same levels.
+      ASSERT_EQ(ev.targets.size(), tracked.targets.size()) << c.name;
+      size_t levels = 0, full_levels = 0;
+      for (const auto &l : ev.targets)
+        levels += l.dark_dn.size();
+      for (const auto &l : full_ev.targets)
+        full_levels += l.dark_dn.size();
+      EXPECT_EQ(levels, full_levels) << c.name;
       const double d = max_vertex_difference(tracked, full);
       EXPECT_GE(d, 0) << c.name << " frame " << f << ": lists differ";
       worst = std::max(worst, d);

@@ -254,7 +254,7 @@ struct Tracker::Impl {
       e.y1 = std::max(e.y1, c.y());
       e.r = std::max(e.r, (c - centre).norm());
     }
-    const double reach = o.probe_offset_px + 2 * o.edge_halfwidth_px + 4;
+    const double reach = o.probe_offset_px;
     e.x0 -= reach;
     e.y0 -= reach;
     e.x1 += reach;
@@ -388,8 +388,11 @@ struct Tracker::Impl {
       }
     size_t k = 0;
     for (size_t i = 0; i < found.size(); ++i)
-      if (!drop[i])
-        found[k++] = std::move(found[i]);
+      if (!drop[i]) {
+        if (k != i) // a self-move would empty the levels
+          found[k] = std::move(found[i]);
+        ++k;
+      }
     found.resize(k);
   }
 
