@@ -78,8 +78,8 @@ std::vector<Option> options(Args &a) {
       {"--video", "",
        "time a moving sequence: seven targets moving up to 30 px and 5 deg "
        "per frame, one leaving and one entering the view; tracking with "
-       "full scans every 2, 5, 10 and 30 frames, full detection of every "
-       "frame, AprilTag and aruco",
+       "full scans every 2, 5, 10 and 30 frames (and 30 without the change "
+       "watch), full detection of every frame, AprilTag and aruco",
        [&](ArgReader &) { a.video = true; }},
       {"--full-scan-period", "N",
        "with --video: time tracking with this full-scan period only, "
@@ -533,12 +533,14 @@ int video_id(int card) {
 }
 
 void time_tracking(const Detector &det, const VideoFrames &v, int period,
-                   Progress *progress) {
-  char name[64];
-  snprintf(name, sizeof name, "poscom tracking, full scan every %d", period);
+                   bool watch, Progress *progress) {
+  char name[96];
+  snprintf(name, sizeof name, "poscom tracking, full scan every %d%s", period,
+           watch ? "" : ", no change watch");
   progress->phase(std::string("timing ") + name, 0);
   TrackerOptions to;
   to.full_scan_period = period;
+  to.watch_changes = watch;
   {
     Tracker warm(det, to); // caches, lazy tables
     for (size_t f = 0; f < std::min<size_t>(3, v.ours.size()); ++f)
@@ -548,7 +550,9 @@ void time_tracking(const Detector &det, const VideoFrames &v, int period,
   Timing t, tr; // all frames, tracked frames
   std::vector<ViewDetections> out;
   int full[4] = {0, 0, 0, 0};
-  long lost = 0, reacquired = 0, regions = 0, wide = 0;
+  long lost = 0, reacquired = 0, regions = 0, wide = 0, watched = 0;
+  int watch_skipped = 0;
+  double watch_ms = 0;
   double area = 0;
   DetectorStats stage{};
   for (const cv::Mat &f : v.ours) {
@@ -563,6 +567,9 @@ void time_tracking(const Detector &det, const VideoFrames &v, int period,
       tr.cpu_ms.push_back(t.cpu_ms.back());
       regions += st.regions;
       wide += st.wide_regions;
+      watched += st.watch_regions;
+      watch_skipped += st.watch_skipped;
+      watch_ms += st.watch_ms;
       area += st.region_area_fraction;
       stage.coarse_ms += st.detector.coarse_ms;
       stage.fine_ms += st.detector.fine_ms;
@@ -584,8 +591,10 @@ void time_tracking(const Detector &det, const VideoFrames &v, int period,
          stage.coarse_ms / n, stage.fine_ms / n, stage.graph_ms / n,
          stage.verify_ms / n);
   printf("  full scans: %d first, %d period, %d loss; lost %ld, re-acquired "
-         "%ld\n",
-         full[1], full[2], full[3], lost, reacquired);
+         "%ld; changed regions detected %ld, frames with too much change "
+         "%d; comparison %.3f ms per tracked frame\n",
+         full[1], full[2], full[3], lost, reacquired, watched, watch_skipped,
+         watch_ms / n);
 }
 
 int run_video(const Args &a) {
@@ -614,7 +623,8 @@ int run_video(const Args &a) {
   if (a.full_scan_period > 0)
     periods = {a.full_scan_period};
   for (int p : periods)
-    time_tracking(det, v, p, &progress);
+    time_tracking(det, v, p, true, &progress);
+  time_tracking(det, v, periods.back(), false, &progress);
   if (a.only_ours)
     return 0;
   // The markers carry ids 0..7, card i marker i.

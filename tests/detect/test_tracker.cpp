@@ -160,6 +160,9 @@ TEST(Tracker, StaticTargetsMatchFullDetection) {
         EXPECT_EQ(st.full_scan, TrackerStats::FullScan::kNone) << c.name;
         EXPECT_EQ(st.found_in_region, 7) << c.name;
         EXPECT_EQ(st.lost, 0) << c.name;
+        // New noise in every frame is no change to watch.
+        EXPECT_EQ(st.watch_regions, 0) << c.name;
+        EXPECT_FALSE(st.watch_skipped) << c.name;
       }
     }
     printf("%-10s tracked frames %d, largest vertex difference from full "
@@ -202,6 +205,7 @@ TEST(Tracker, LostTargetIsReacquired) {
   const Detector det(Catalog::thesis_default());
   TrackerOptions to;
   to.full_scan_period = 4;
+  to.watch_changes = false; // the periodic scan alone
   Tracker tracker(det, to);
   std::vector<Mover> ms = seven_at_rest(13);
   const Eigen::Vector2d home = ms[2].c0;
@@ -245,25 +249,37 @@ TEST(Tracker, LostTargetIsReacquired) {
 }
 
 // A target that enters the view is found by the next full scan and then
-// tracked.
+// tracked; watching for changes, in the frame it appears.
 TEST(Tracker, EnteringTargetFoundByNextFullScan) {
   const Detector det(Catalog::thesis_default());
-  TrackerOptions to;
-  to.full_scan_period = 5;
-  Tracker tracker(det, to);
   const std::vector<Mover> ms = seven_at_rest(17);
-  for (int f = 0; f < 11; ++f) {
-    std::vector<Mover> shown = ms;
-    if (f < 6)
-      shown.pop_back(); // the seventh enters at frame 6
-    const RenderedView v = render_view(moving_scene(shown, 0, "", 400 + f), 0);
-    TrackerStats st;
-    const ViewDetections d = tracker.track(v.image, &st);
-    const size_t want = f < 6 ? 6 : f < 10 ? 6 : 7; // full scans 0, 5, 10
-    EXPECT_EQ(d.targets.size(), want) << "frame " << f;
-    if (f == 10) {
-      EXPECT_EQ(st.full_scan, TrackerStats::FullScan::kPeriod);
-      EXPECT_EQ(st.new_targets, 1);
+  for (const bool watch : {false, true}) {
+    TrackerOptions to;
+    to.full_scan_period = 5;
+    to.watch_changes = watch;
+    Tracker tracker(det, to);
+    for (int f = 0; f < 11; ++f) {
+      std::vector<Mover> shown = ms;
+      if (f < 6)
+        shown.pop_back(); // the seventh enters at frame 6
+      const RenderedView v =
+          render_view(moving_scene(shown, 0, "", 400 + f), 0);
+      TrackerStats st;
+      const ViewDetections d = tracker.track(v.image, &st);
+      // Full scans at frames 0, 5 and 10.
+      const size_t want = f < 6 ? 6 : watch || f == 10 ? 7 : 6;
+      EXPECT_EQ(d.targets.size(), want) << "frame " << f << " watch " << watch;
+      if (f == (watch ? 6 : 10))
+        EXPECT_EQ(st.new_targets, 1) << "watch " << watch;
+      if (watch && f == 6) {
+        EXPECT_EQ(st.full_scan, TrackerStats::FullScan::kNone);
+        EXPECT_EQ(st.watch_regions, 1);
+      }
+      for (const auto &t : v.truth) {
+        const TruthMatch m = match_truth(t, d);
+        if (m.found)
+          EXPECT_EQ(m.id, t.id);
+      }
     }
   }
 }

@@ -3,6 +3,7 @@
 poscom_detect_sources = files(
   'auto_response.cpp',
   'camera_response.cpp',
+  'change_watch.cpp',
   'coarse_search.cpp',
   'crop_lens.cpp',
   'detector.cpp',

@@ -1,6 +1,7 @@
 #include "poscom/detect/tracker.h"
 
 #include "poscom/core/error.h"
+#include "poscom/detect/change_watch.h"
 #include "poscom/detect/crop_lens.h"
 #include "poscom/detect/homography.h"
 
@@ -56,6 +57,8 @@ void check_options(const TrackerOptions &o) {
     fail("predicted_margin_px", "must be in [0, 1000]");
   if (!(o.max_motion_px >= 0 && o.max_motion_px <= 1000))
     fail("max_motion_px", "must be in [0, 1000]");
+  if (!(o.max_watch_area_fraction >= 0 && o.max_watch_area_fraction <= 1))
+    fail("max_watch_area_fraction", "must be in [0, 1]");
   if (!(o.max_rotation_deg >= 0 && o.max_rotation_deg <= 90))
     fail("max_rotation_deg", "must be in [0, 90]");
 }
@@ -183,11 +186,13 @@ struct Tracker::Impl {
   std::shared_ptr<CropLens> crop_lens;
   std::unique_ptr<Detector> crop_detector;
   std::vector<Track> tracks;
+  ChangeWatch change_watch;
   long frames_since_full = -1; // -1: no frame yet
   cv::Size last_size;
 
   void reset() {
     tracks.clear();
+    change_watch.reset();
     frames_since_full = -1;
   }
 
@@ -215,16 +220,20 @@ struct Tracker::Impl {
 
   // What the detector reads of a target with these vertices: the stripes
   // and the surround its verification samples (up to half a stripe width
-  // outside, verification.cpp), grown by the probe and profile reach.
-  // Box corners x0, y0, x1, y1 and the largest distance from the centre.
+  // outside, verification.cpp), grown by the probe and profile reach; with
+  // `whole_card` the card's edge too. Box corners x0, y0, x1, y1 and the
+  // largest distance from the centre.
   struct Extent {
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
   };
-  Extent extent_of(const Vertices &v, const TargetGeometry &g) const {
+  Extent extent_of(const Vertices &v, const TargetGeometry &g,
+                   bool whole_card = false) const {
     const DetectorOptions &o = detector->options();
     const auto model = g.vertices_2d_mm();
     const double w = g.stripe_width_mm;
-    const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+    const double off = whole_card
+                           ? g.margin_mm
+                           : std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
     const double hx = g.total_width_mm() / 2 + off,
                  hy = g.stripe_length_mm / 2 + off;
     std::vector<Eigen::Vector2d> corners;
@@ -267,24 +276,86 @@ struct Tracker::Impl {
   // grid. Empty when it lies outside the frame.
   cv::Rect region_of(const Track &t, const cv::Size &frame, double motion_px,
                      double rotation_deg) const {
-    const DetectorOptions &o = detector->options();
     const Extent e = extent_of(t.predicted(), *t.geometry);
     const double grow = motion_px + e.r * rotation_deg * M_PI / 180;
-    // The coarse search scans every k-th line from k / 2 and the trace
-    // mask has 4 px cells: a region starting on both grids sees the
-    // frame's seeds and skips the same ones.
-    const int a = lcm(std::max(1, o.scan_spacing_px), 4);
-    const int ix0 =
-        std::max(0, static_cast<int>(std::floor((e.x0 - grow) / a)) * a);
-    const int iy0 =
-        std::max(0, static_cast<int>(std::floor((e.y0 - grow) / a)) * a);
-    const int ix1 =
-        std::min(frame.width, static_cast<int>(std::ceil(e.x1 + grow)) + 1);
-    const int iy1 =
-        std::min(frame.height, static_cast<int>(std::ceil(e.y1 + grow)) + 1);
+    return aligned(e.x0 - grow, e.y0 - grow, e.x1 + grow, e.y1 + grow, frame);
+  }
+
+  // The box on the scan grid, clipped to the frame; empty when (nearly)
+  // outside. The coarse search scans every k-th line from k / 2 and the
+  // trace mask has 4 px cells: a region starting on both grids sees the
+  // frame's seeds and skips the same ones.
+  cv::Rect aligned(double x0, double y0, double x1, double y1,
+                   const cv::Size &frame) const {
+    const int a = lcm(std::max(1, detector->options().scan_spacing_px), 4);
+    const int ix0 = std::max(0, static_cast<int>(std::floor(x0 / a)) * a);
+    const int iy0 = std::max(0, static_cast<int>(std::floor(y0 / a)) * a);
+    const int ix1 = std::min(frame.width, static_cast<int>(std::ceil(x1)) + 1);
+    const int iy1 = std::min(frame.height, static_cast<int>(std::ceil(y1)) + 1);
     if (ix1 - ix0 < 16 || iy1 - iy0 < 16)
       return {};
     return {ix0, iy0, ix1 - ix0, iy1 - iy0};
+  }
+
+  // The card's box: where a tracked target changes the frame.
+  cv::Rect card_box(const Vertices &v, const TargetGeometry &g,
+                    const cv::Size &frame) const {
+    const Extent e = extent_of(v, g, true);
+    return aligned(e.x0, e.y0, e.x1, e.y1, frame);
+  }
+
+  // Between full scans: detection where the frame changed and no track
+  // explains it (a target entering a still scene), grown by two cells so
+  // that the pieces of one card join and its surround is inside (one cell:
+  // the entering card of poscom-bench --video found 2 frames later).
+  void watch(const cv::Mat &image, const cv::Mat &cells, bool want_evidence,
+             std::vector<Found> &found, TrackerStats &st) {
+    const cv::Size frame = image.size();
+    std::vector<cv::Rect> explained;
+    for (const Track &t : tracks) {
+      explained.push_back(card_box(t.vertices, *t.geometry, frame));
+      explained.push_back(card_box(t.predicted(), *t.geometry, frame));
+    }
+    for (const Found &f : found)
+      explained.push_back(
+          card_box(f.det.vertices_px, *geometry_of(f.det.id), frame));
+    const int cell = change_watch.options().cell_px;
+    std::vector<cv::Rect> rs;
+    for (const cv::Rect &c : changed_regions(cells, cell, explained, frame)) {
+      const int g = 2 * cell;
+      const cv::Rect r = aligned(c.x - g, c.y - g, c.x + c.width + g,
+                                 c.y + c.height + g, frame);
+      if (!r.empty())
+        rs.push_back(r);
+    }
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t i = 0; i < rs.size() && !merged; ++i)
+        for (size_t j = i + 1; j < rs.size() && !merged; ++j)
+          if (!(rs[i] & rs[j]).empty()) {
+            rs[i] |= rs[j];
+            rs.erase(rs.begin() + static_cast<long>(j));
+            merged = true;
+          }
+    }
+    double area = 0;
+    for (const cv::Rect &r : rs)
+      area += r.area();
+    area /= double(frame.width) * frame.height;
+    if (area > options.max_watch_area_fraction) {
+      st.watch_skipped = true;
+      return;
+    }
+    const size_t before = found.size();
+    for (const cv::Rect &r : rs)
+      detect_into(image, r, want_evidence, found, st.detector);
+    found.erase(
+        std::remove_if(found.begin() + static_cast<long>(before), found.end(),
+                       [&](const Found &f) { return !within(f, frame); }),
+        found.end());
+    drop_duplicates(found);
+    st.watch_regions = static_cast<int>(rs.size());
+    st.region_area_fraction += area;
   }
 
   // Whether all the detector read of a target found in `region` lies in
@@ -460,6 +531,12 @@ struct Tracker::Impl {
     const bool want_evidence = evidence != nullptr;
     std::vector<Found> found;
     std::vector<int> track_found;
+    // Every frame, so that the next one is compared with this one.
+    const auto tw = Clock::now();
+    const cv::Mat cells =
+        options.watch_changes ? change_watch.update(image) : cv::Mat();
+    st.watch_ms =
+        std::chrono::duration<double, std::milli>(Clock::now() - tw).count();
     if (frames_since_full < 0)
       st.full_scan = FullScan::kFirst;
     else if (frames_since_full + 1 >= options.full_scan_period)
@@ -494,6 +571,10 @@ struct Tracker::Impl {
           st.wide_regions = static_cast<int>(rs.size());
       }
       st.region_area_fraction = area / (double(frame.width) * frame.height);
+      if (!cells.empty()) {
+        watch(image, cells, want_evidence, found, st);
+        associate(found, track_found);
+      }
       for (size_t t = 0; t < tracks.size(); ++t) {
         if (track_found[t] >= 0)
           ++st.found_in_region;

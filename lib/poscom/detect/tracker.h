@@ -48,6 +48,16 @@ struct TrackerOptions {
   /// in its region (and is not predicted to have left the view), so it is
   /// re-acquired at once if it is anywhere in view.
   bool full_scan_on_loss = true;
+  /// Between full scans, detect also where the frame changed and no
+  /// tracked target explains the change (change_watch.h): a target
+  /// entering a still scene is found within a frame or two of being fully
+  /// in view instead of at the next full scan. A target that creeps in
+  /// (under ~3 px per frame) changes too little and waits for the scan.
+  bool watch_changes = true;
+  /// The changed regions are skipped (left to the full scan) when they
+  /// cover more than this fraction of the frame: a moving camera, a light
+  /// switched on. One entering card is ~5 % of a 1280x1024 frame.
+  double max_watch_area_fraction = 0.1;
 };
 
 struct TrackerStats {
@@ -71,11 +81,19 @@ struct TrackerStats {
   /// Tracked targets whose id (or kind) differs from the previous frame's
   /// at the same place: read from scratch, as always.
   int id_changes = 0;
-  /// Detector runs on regions (after merging overlaps), those of them
-  /// with the full motion bounds (targets not found where predicted), and
-  /// their area as a fraction of the frame.
+  /// Detector runs on the tracks' regions (after merging overlaps), those
+  /// of them with the full motion bounds (targets not found where
+  /// predicted), and the area of all regions (also the watched ones) as a
+  /// fraction of the frame.
   int regions = 0;
   int wide_regions = 0;
+  /// Regions detected because the frame changed there (watch_changes),
+  /// or none because the changes covered too much of the frame.
+  int watch_regions = 0;
+  bool watch_skipped = false;
+  /// Time of the frame comparison alone (the regions' detection is in
+  /// `detector`).
+  double watch_ms = 0;
   double region_area_fraction = 0;
   /// The detector's counts and stage times summed over all its runs in
   /// the frame (regions and full scan).
