@@ -78,8 +78,8 @@ std::vector<Option> options(Args &a) {
       {"--video", "",
        "time a moving sequence: seven targets moving up to 30 px and 5 deg "
        "per frame, one leaving and one entering the view; tracking with "
-       "full scans every 2, 5, 10 and 30 frames (and 30 without the change "
-       "watch), full detection of every frame, AprilTag and aruco",
+       "full scans every 5, 10, 30 and 100 frames (and 10 without the "
+       "change watch), full detection of every frame, AprilTag and aruco",
        [&](ArgReader &) { a.video = true; }},
       {"--full-scan-period", "N",
        "with --video: time tracking with this full-scan period only, "
@@ -619,12 +619,12 @@ int run_video(const Args &a) {
     print_video("poscom full detection every frame", t,
                 score(ours_answers(out), v, video_id));
   }
-  std::vector<int> periods = {2, 5, 10, 30};
+  std::vector<int> periods = {5, 10, 30, 100};
   if (a.full_scan_period > 0)
     periods = {a.full_scan_period};
   for (int p : periods)
     time_tracking(det, v, p, true, &progress);
-  time_tracking(det, v, periods.back(), false, &progress);
+  time_tracking(det, v, periods.size() > 1 ? 10 : periods[0], false, &progress);
   if (a.only_ours)
     return 0;
   // The markers carry ids 0..7, card i marker i.

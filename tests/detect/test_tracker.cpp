@@ -253,17 +253,20 @@ TEST(Tracker, LostTargetIsReacquired) {
 TEST(Tracker, EnteringTargetFoundByNextFullScan) {
   const Detector det(Catalog::thesis_default());
   const std::vector<Mover> ms = seven_at_rest(17);
+  std::vector<RenderedView> views;
+  for (int f = 0; f < 11; ++f) {
+    std::vector<Mover> shown = ms;
+    if (f < 6)
+      shown.pop_back(); // the seventh enters at frame 6
+    views.push_back(render_view(moving_scene(shown, 0, "", 400 + f), 0));
+  }
   for (const bool watch : {false, true}) {
     TrackerOptions to;
     to.full_scan_period = 5;
     to.watch_changes = watch;
     Tracker tracker(det, to);
     for (int f = 0; f < 11; ++f) {
-      std::vector<Mover> shown = ms;
-      if (f < 6)
-        shown.pop_back(); // the seventh enters at frame 6
-      const RenderedView v =
-          render_view(moving_scene(shown, 0, "", 400 + f), 0);
+      const RenderedView &v = views[f];
       TrackerStats st;
       const ViewDetections d = tracker.track(v.image, &st);
       // Full scans at frames 0, 5 and 10.
