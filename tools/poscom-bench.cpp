@@ -465,6 +465,7 @@ struct VideoOutcome {
   double found_per_frame = 0;
   long in_view = 0, in_view_found = 0, wrong = 0, extra = 0;
   int entering_delay = -1; // frames from fully in view to found; -1 never
+  char first_extra[64] = "";
 };
 
 // Matched to the truth by centre (10 px); `id_of(card)` is the id the
@@ -497,8 +498,11 @@ VideoOutcome score(const Answers &ans, const VideoFrames &v,
       if (c == kEntering && hit >= 0 && o.entering_delay < 0)
         o.entering_delay = static_cast<int>(f) - entering_in_view;
     }
-    for (char u : used)
-      o.extra += !u;
+    for (size_t k = 0; k < used.size(); ++k)
+      if (!used[k] && o.extra++ == 0)
+        snprintf(o.first_extra, sizeof o.first_extra,
+                 " (first: frame %zu id %d at %.0f, %.0f)", f, ans[f][k].first,
+                 ans[f][k].second.x(), ans[f][k].second.y());
   }
   o.found_per_frame = double(reported) / ans.size();
   return o;
@@ -510,10 +514,10 @@ void print_video(const char *name, const Timing &t, const VideoOutcome &o) {
     snprintf(entering, sizeof entering, "after %d frames", o.entering_delay);
   printf("%s\n  median %.3f ms (CPU %.3f)  p99 %.3f ms (CPU %.3f)  found "
          "%.2f/frame  in view %.2f %% (%ld/%ld)  entering target %s  wrong "
-         "ids %ld  extra %ld\n",
+         "ids %ld  extra %ld%s\n",
          name, t.median(), t.cpu_pct(0.5), t.pct(0.99), t.cpu_pct(0.99),
          o.found_per_frame, 100.0 * o.in_view_found / std::max(1L, o.in_view),
-         o.in_view_found, o.in_view, entering, o.wrong, o.extra);
+         o.in_view_found, o.in_view, entering, o.wrong, o.extra, o.first_extra);
 }
 
 Answers ours_answers(const std::vector<ViewDetections> &d) {
