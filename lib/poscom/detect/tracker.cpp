@@ -496,8 +496,7 @@ struct Tracker::Impl {
   }
 
   // The frame's detections become the tracks of the next frame.
-  void update_tracks(const std::vector<Found> &found,
-                     const std::vector<int> &track_found, TrackerStats &st) {
+  void update_tracks(const std::vector<Found> &found, TrackerStats &st) {
     std::vector<Track> next;
     for (const Found &f : found) {
       Track n;
@@ -517,7 +516,6 @@ struct Tracker::Impl {
       }
       next.push_back(n);
     }
-    (void)track_found;
     tracks = std::move(next);
   }
 
@@ -615,7 +613,7 @@ struct Tracker::Impl {
     } else {
       ++frames_since_full;
     }
-    update_tracks(found, track_found, st);
+    update_tracks(found, st);
 
     ViewDetections out;
     out.image_width = image.cols;
