@@ -3,7 +3,9 @@
 poscom_detect_sources = files(
   'auto_response.cpp',
   'camera_response.cpp',
+  'change_watch.cpp',
   'coarse_search.cpp',
+  'crop_lens.cpp',
   'detector.cpp',
   'fine_search.cpp',
   'guided_search.cpp',
@@ -14,6 +16,7 @@ poscom_detect_sources = files(
   'response_estimate.cpp',
   'response_file.cpp',
   'target_graph.cpp',
+  'tracker.cpp',
   'verification.cpp',
 )
 poscom_detect_deps = [poscom_core_dep]
