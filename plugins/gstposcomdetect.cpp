@@ -20,6 +20,14 @@
  * by `poscom-train --response-out` from a gray-step chart) or gamma,
  * black-level and white-level give it instead.
  *
+ * In a stream the targets are followed from frame to frame
+ * (#GstPoscomDetect:tracking, on by default): each is looked for only where
+ * it moved to, by the same fine search, verification and identification as
+ * a full detection, so a tracked target is as trustworthy as a detected
+ * one; the whole frame is searched every
+ * #GstPoscomDetect:full-scan-period frames, at once when a target is lost,
+ * and after a flush, a new stream, new caps or a DISCONT buffer.
+ *
  * #GstPoscomDetect:processing-latency is reported in the LATENCY query, so
  * live pipelines (poscomstereo's timeout, synchronised sinks) wait for the
  * detection without a hand-set latency.
@@ -42,6 +50,7 @@
 #include "poscom/detect/response_file.h"
 #include "poscom/stereo/pinhole_model.h"
 
+#include <atomic>
 #include <gst/video/gstvideometa.h>
 #include <memory>
 #include <mutex>
@@ -60,6 +69,8 @@ using namespace poscom::gstelement;
 struct DetectEngine {
   std::shared_ptr<const poscom::Detector> fixed;
   std::unique_ptr<poscom::AutoResponseDetector> automatic;
+  /// tracking=true with a fixed response (auto tracks inside `automatic`).
+  std::unique_ptr<poscom::Tracker> tracker;
   const poscom::DetectorOptions &options() const { return fixed->options(); }
 };
 
@@ -72,6 +83,9 @@ struct _GstPoscomDetectState : EngineState<DetectEngine> {
   bool limited_range = false;
   /// Monotonic time (us) of the last exposure warning; streaming thread.
   gint64 last_exposure_warning_us = 0;
+  /// A flush, a new stream or new caps broke the motion: the streaming
+  /// thread forgets the tracks before its next frame.
+  std::atomic<bool> reset_tracks{false};
 };
 
 /* Automatic latency budget (processing-latency=-1). poscom-bench at
@@ -123,6 +137,11 @@ build_detector(GstPoscomDetect *self) {
   opts.scan_spacing_px = self->scan_spacing;
   opts.min_gradient = self->min_gradient;
   const bool automatic = self->response == GST_POSCOM_RESPONSE_AUTO;
+  std::optional<poscom::TrackerOptions> tracking;
+  if (self->tracking) {
+    tracking.emplace();
+    tracking->full_scan_period = self->full_scan_period;
+  }
   if (self->state->limited_range)
     opts.response = limited_range_response(opts.response);
   const int view = self->view == GST_POSCOM_VIEW_RIGHT ? 1 : 0;
@@ -140,9 +159,14 @@ build_detector(GstPoscomDetect *self) {
   auto engine = std::make_shared<DetectEngine>();
   const poscom::Catalog catalog = catalog_or_default(catalog_path.c_str());
   engine->fixed = std::make_shared<const poscom::Detector>(catalog, opts);
-  if (automatic)
+  if (automatic) {
     engine->automatic =
         std::make_unique<poscom::AutoResponseDetector>(catalog, opts);
+    engine->automatic->set_tracking(tracking);
+  } else if (tracking) {
+    engine->tracker =
+        std::make_unique<poscom::Tracker>(engine->fixed, *tracking);
+  }
   return engine;
 }
 
@@ -192,6 +216,12 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
     break;
   case PROP_SCAN_SPACING:
     self->scan_spacing = g_value_get_int(value);
+    break;
+  case PROP_TRACKING:
+    self->tracking = g_value_get_boolean(value);
+    break;
+  case PROP_FULL_SCAN_PERIOD:
+    self->full_scan_period = g_value_get_int(value);
     break;
   case PROP_MIN_GRADIENT:
     self->min_gradient = g_value_get_double(value);
@@ -246,6 +276,18 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
     break;
   case PROP_SCAN_SPACING:
     g_value_set_int(value, self->scan_spacing);
+    break;
+  case PROP_TRACKING:
+    g_value_set_boolean(value, self->tracking);
+    break;
+  case PROP_FULL_SCAN_PERIOD:
+    g_value_set_int(value, self->full_scan_period);
+    break;
+  case PROP_TRACKED_FRAMES:
+    g_value_set_uint64(value, self->tracked_frames);
+    break;
+  case PROP_FULL_SCAN_FRAMES:
+    g_value_set_uint64(value, self->full_scan_frames);
     break;
   case PROP_MIN_GRADIENT:
     g_value_set_double(value, self->min_gradient);
@@ -305,6 +347,7 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
         self->frames = self->targets = self->rejections = 0;
         self->truncated_frames = self->unidentified = 0;
         self->saturated = self->dim = 0;
+        self->tracked_frames = self->full_scan_frames = 0;
         self->response_established = FALSE;
       },
       "detector", "check the catalog / calibration / response-file properties");
@@ -370,6 +413,36 @@ static void warn_exposure(GstPoscomDetect *self,
                        stats.targets));
 }
 
+// One frame through the engine: tracked (tracking=true, and with
+// response=auto once the response is established) or in full. `full_scan`
+// gets why it was searched in full ("none": the tracks' regions only).
+static poscom::ViewDetections detect_frame(const DetectEngine &det,
+                                           const cv::Mat &image, bool reset,
+                                           poscom::DetectorStats *stats,
+                                           const char **full_scan) {
+  if (det.automatic) {
+    if (reset)
+      det.automatic->reset_tracks();
+    poscom::AutoResponseStats as;
+    poscom::ViewDetections d = det.automatic->detect(image, stats, &as);
+    if (as.tracked) {
+      *full_scan = poscom::to_string(as.tracking.full_scan);
+      stats->total_ms = as.tracking.total_ms;
+    }
+    return d;
+  }
+  if (!det.tracker)
+    return det.fixed->detect(image, stats);
+  if (reset)
+    det.tracker->reset();
+  poscom::TrackerStats ts;
+  poscom::ViewDetections d = det.tracker->track(image, &ts);
+  *stats = ts.detector;
+  stats->total_ms = ts.total_ms;
+  *full_scan = poscom::to_string(ts.full_scan);
+  return d;
+}
+
 static GstFlowReturn
 gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
@@ -385,9 +458,12 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   const cv::Mat image = luma_view(frame);
   poscom::ViewDetections dets;
   poscom::DetectorStats stats;
+  const char *full_scan = "untracked";
   try {
-    dets = det->automatic ? det->automatic->detect(image, &stats)
-                          : det->fixed->detect(image, &stats);
+    const bool reset =
+        self->state->reset_tracks.exchange(false) ||
+        GST_BUFFER_FLAG_IS_SET(frame->buffer, GST_BUFFER_FLAG_DISCONT);
+    dets = detect_frame(*det, image, reset, &stats, &full_scan);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Detection failed: %s", e.what()),
                       (nullptr));
@@ -425,6 +501,9 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->unidentified += dets.unidentified.size();
   self->saturated += guint64(stats.saturated_targets);
   self->dim += guint64(stats.dim_targets);
+  const bool tracked_only = std::string(full_scan) == "none";
+  self->tracked_frames += tracked_only;
+  self->full_scan_frames += !tracked_only;
   GST_OBJECT_UNLOCK(self);
   warn_exposure(self, stats);
   if (post && meta) {
@@ -433,7 +512,8 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                       G_TYPE_BOOLEAN, gboolean(truncated), "unidentified",
                       G_TYPE_UINT, guint(dets.unidentified.size()), "saturated",
                       G_TYPE_UINT, guint(stats.saturated_targets), "dim",
-                      G_TYPE_UINT, guint(stats.dim_targets), nullptr);
+                      G_TYPE_UINT, guint(stats.dim_targets), "full-scan",
+                      G_TYPE_STRING, full_scan, nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
@@ -502,6 +582,7 @@ static gboolean gst_poscom_detect_set_info(GstVideoFilter *filter, GstCaps *,
                                            GstVideoInfo *in_info, GstCaps *,
                                            GstVideoInfo *) {
   auto *self = GST_POSCOM_DETECT(filter);
+  self->state->reset_tracks = true; // new caps: the motion starts again
   note_frame_size(self, in_info);
   note_colour_range(self, in_info);
   GST_OBJECT_LOCK(self);
@@ -533,6 +614,9 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->min_gradient = DEFAULT_MIN_GRADIENT;
   self->post_messages = DEFAULT_POST_MESSAGES;
   self->processing_latency = DEFAULT_PROCESSING_LATENCY;
+  self->tracking = DEFAULT_TRACKING;
+  self->full_scan_period = DEFAULT_FULL_SCAN_PERIOD;
+  self->tracked_frames = self->full_scan_frames = 0;
   self->frames = self->targets = self->rejections = 0;
   self->truncated_frames = self->unidentified = 0;
   self->saturated = self->dim = 0;
@@ -552,6 +636,17 @@ static void gst_poscom_detect_finalize(GObject *object) {
   g_free(self->response_file);
   delete self->state;
   G_OBJECT_CLASS(gst_poscom_detect_parent_class)->finalize(object);
+}
+
+// A flush seek or a new stream breaks the motion the tracks predict.
+static gboolean gst_poscom_detect_sink_event(GstBaseTransform *trans,
+                                             GstEvent *event) {
+  auto *self = GST_POSCOM_DETECT(trans);
+  if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP ||
+      GST_EVENT_TYPE(event) == GST_EVENT_STREAM_START)
+    self->state->reset_tracks = true;
+  return GST_BASE_TRANSFORM_CLASS(gst_poscom_detect_parent_class)
+      ->sink_event(trans, event);
 }
 
 static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
@@ -574,6 +669,7 @@ static void gst_poscom_detect_class_init(GstPoscomDetectClass *klass) {
   tc->stop = gst_poscom_detect_stop;
   tc->prepare_output_buffer = passthrough_output_buffer;
   tc->query = gst_poscom_detect_query;
+  tc->sink_event = gst_poscom_detect_sink_event;
   vc->transform_frame_ip = gst_poscom_detect_transform_frame_ip;
   vc->set_info = gst_poscom_detect_set_info;
   gst_type_mark_as_plugin_api(GST_TYPE_POSCOM_VIEW, GstPluginAPIFlags(0));

@@ -41,6 +41,8 @@ struct _GstPoscomDetect {
   gdouble min_gradient;
   gboolean post_messages;
   gint64 processing_latency; /* ns; -1: from the frame size */
+  gboolean tracking;
+  gint full_scan_period;
 
   /* statistics, under the object lock */
   guint64 frames;
@@ -54,6 +56,8 @@ struct _GstPoscomDetect {
   gdouble estimated_gamma;       /* response=auto */
   gdouble estimated_black_level; /* DN */
   gboolean response_established;
+  guint64 tracked_frames;   /* detected in the tracks' regions only */
+  guint64 full_scan_frames; /* detected in full */
 
   /* C++ state (detector), created in init, deleted in finalize */
   GstPoscomDetectState *state;

@@ -136,6 +136,35 @@ void gst_poscom_detect_install_properties(GObjectClass *oc) {
                           "gain); a warning says so at most every 5 s",
                           0, G_MAXUINT64, 0, ro));
   g_object_class_install_property(
+      oc, PROP_TRACKING,
+      g_param_spec_boolean(
+          "tracking", "Tracking",
+          "Follow the targets from frame to frame: each is looked for only "
+          "where it moved to, with the same verification and identification "
+          "as a full detection; the whole frame is searched every "
+          "full-scan-period frames and at once when a target is lost "
+          "(false: every frame in full)",
+          DEFAULT_TRACKING, rw));
+  g_object_class_install_property(
+      oc, PROP_FULL_SCAN_PERIOD,
+      g_param_spec_int("full-scan-period", "Full scan period",
+                       "With tracking, search the whole frame every this "
+                       "many frames (new targets are found then, or sooner "
+                       "where the frame changed); 1 = every frame",
+                       1, 100000, DEFAULT_FULL_SCAN_PERIOD, rw));
+  g_object_class_install_property(
+      oc, PROP_TRACKED_FRAMES,
+      g_param_spec_uint64("tracked-frames", "Tracked frames",
+                          "Frames detected in the targets' regions only", 0,
+                          G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
+      oc, PROP_FULL_SCAN_FRAMES,
+      g_param_spec_uint64("full-scan-frames", "Full-scan frames",
+                          "Frames searched in full (the first, periodic "
+                          "scans, after a loss, and every frame without "
+                          "tracking or before response=auto has an estimate)",
+                          0, G_MAXUINT64, 0, ro));
+  g_object_class_install_property(
       oc, PROP_DIM,
       g_param_spec_uint64("dim", "Dim",
                           "Targets found whose card was below 8 % of full "

@@ -4,6 +4,7 @@
 
 #include "gstposcomdetect.h"
 #include "poscom/detect/detector.h"
+#include "poscom/detect/tracker.h"
 
 #include <glib-object.h>
 
@@ -32,6 +33,10 @@ enum {
   PROP_SATURATED,
   PROP_DIM,
   PROP_RESPONSE_FILE,
+  PROP_TRACKING,
+  PROP_FULL_SCAN_PERIOD,
+  PROP_TRACKED_FRAMES,
+  PROP_FULL_SCAN_FRAMES,
 };
 
 #define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
@@ -43,6 +48,8 @@ enum {
 #define DEFAULT_MIN_GRADIENT (poscom::DetectorOptions{}.min_gradient)
 #define DEFAULT_POST_MESSAGES FALSE
 #define DEFAULT_PROCESSING_LATENCY (-1)
+#define DEFAULT_TRACKING TRUE
+#define DEFAULT_FULL_SCAN_PERIOD (poscom::TrackerOptions{}.full_scan_period)
 
 /// Installs every property of poscomdetect on its class.
 void gst_poscom_detect_install_properties(GObjectClass *oc);

@@ -61,6 +61,24 @@ AutoResponseDetector::AutoResponseDetector(Catalog catalog,
 void AutoResponseDetector::reset() {
   tracker_.reset();
   relinearise();
+  reset_tracks();
+}
+
+void AutoResponseDetector::reset_tracks() {
+  if (video_tracker_)
+    video_tracker_->reset();
+}
+
+void AutoResponseDetector::set_tracking(std::optional<TrackerOptions> options) {
+  tracking_ = std::move(options);
+  rebuild_video_tracker();
+}
+
+// The tracker holds a reference to *named_: rebuilt whenever named_ is.
+void AutoResponseDetector::rebuild_video_tracker() {
+  video_tracker_.reset();
+  if (tracking_)
+    video_tracker_ = std::make_unique<Tracker>(*named_, *tracking_);
 }
 
 // A new linearisation table only when the estimate reads ratios
@@ -81,7 +99,9 @@ void AutoResponseDetector::relinearise() {
   DetectorOptions o = options_;
   o.response.gamma = want.gamma;
   o.response.black_level_dn = want.black_level_dn;
+  video_tracker_.reset(); // before the detector it refers to goes
   named_ = std::make_unique<Detector>(catalog_, o);
+  rebuild_video_tracker();
 }
 
 ViewDetections AutoResponseDetector::detect(const cv::Mat &image,
@@ -118,7 +138,15 @@ ViewDetections AutoResponseDetector::detect_named(const cv::Mat &image,
                                                   AutoResponseStats &as,
                                                   bool feed_tracker) {
   DetectionEvidence ev;
-  ViewDetections d = named_->detect(image, stats, &ev);
+  ViewDetections d;
+  if (video_tracker_) {
+    d = video_tracker_->track(image, &as.tracking, &ev);
+    as.tracked = true;
+    if (stats)
+      *stats = as.tracking.detector;
+  } else {
+    d = named_->detect(image, stats, &ev);
+  }
   const auto levels = all_levels(ev);
   // The black level is searched again every 10th frame; in between the
   // frame is checked at the kept one: auto costs 1.1-1.2x a given response

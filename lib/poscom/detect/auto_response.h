@@ -13,6 +13,7 @@
 
 #include "poscom/detect/detector.h"
 #include "poscom/detect/response_estimate.h"
+#include "poscom/detect/tracker.h"
 
 #include <memory>
 
@@ -26,6 +27,10 @@ struct AutoResponseStats {
   /// Targets reported unidentified because the frame's evidence named them
   /// otherwise, or contradicted the response.
   int conflicts = 0;
+  /// The named pass ran through the video tracker (set_tracking), and its
+  /// figures.
+  bool tracked = false;
+  TrackerStats tracking;
 };
 
 class AutoResponseDetector {
@@ -40,13 +45,21 @@ public:
                         AutoResponseStats *auto_stats = nullptr);
 
   const ResponseTracker &tracker() const { return tracker_; }
-  /// Forget the response evidence (new stream, flush seek).
+  /// Forget the response evidence and the tracks (new stream, flush seek).
   void reset();
+  /// Follow targets from frame to frame (tracker.h) once the response is
+  /// established; nullopt: every frame in full (the default). Until then
+  /// every frame is detected in full: the estimate needs the whole frame.
+  void set_tracking(std::optional<TrackerOptions> options);
+  /// Forget the tracks only (a discontinuity, a caps change): the response
+  /// estimate stays.
+  void reset_tracks();
 
 private:
   ViewDetections detect_named(const cv::Mat &image, DetectorStats *stats,
                               AutoResponseStats &as, bool feed_tracker);
   void relinearise();
+  void rebuild_video_tracker();
 
   Catalog catalog_;
   DetectorOptions options_;
@@ -54,8 +67,10 @@ private:
   ResponseTracker tracker_;
   std::unique_ptr<Detector> deferred_; // start response, no identification
   std::unique_ptr<Detector> named_;    // the tracker's response
-  double white_dn_ = 255;              // of the images seen
-  long frames_named_ = 0;              // frames detected with named_
+  std::optional<TrackerOptions> tracking_;
+  std::unique_ptr<Tracker> video_tracker_; // on *named_, when tracking_
+  double white_dn_ = 255;                  // of the images seen
+  long frames_named_ = 0;                  // frames detected with named_
 };
 
 } // namespace poscom

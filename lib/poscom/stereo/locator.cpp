@@ -1,9 +1,10 @@
 #include "poscom/stereo/locator.h"
-#include "poscom/stereo/pose_continuity.h"
 
+#include "poscom/stereo/pose_continuity.h"
 #include "poscom/stereo/pose_fit.h"
 #include "poscom/stereo/rig_placement.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace poscom {
@@ -209,6 +210,15 @@ FramePoses Locator::locate(const ViewDetections &left_in,
     }
     poses.targets.push_back(pose);
   }
+  // By id (then left to right): the lines of a stream list the targets in
+  // one order whatever order the detector found them in (tracking changes
+  // it from frame to frame).
+  std::stable_sort(poses.targets.begin(), poses.targets.end(),
+                   [](const TargetPose &a, const TargetPose &b) {
+                     return a.id != b.id ? a.id < b.id
+                                         : a.position_mm().x() <
+                                               b.position_mm().x();
+                   });
   express_in_reference(poses, st);
   // The change of reference can still produce NaN (a degenerate world fit):
   // such a pose is never published.
