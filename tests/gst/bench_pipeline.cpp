@@ -22,15 +22,16 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-double pairs_per_second(int n_pairs, const char *mode) {
+double pairs_per_second(int n_pairs, const char *mode, bool tracking) {
   const auto &pair = default_pair();
   const int w = pair.left.image.cols, h = pair.left.image.rows;
   const std::string caps = gray_caps(w, h, "GRAY8", "100/1");
   const std::string desc =
       "appsrc name=l format=time caps=" + caps +
-      " ! poscomdetect ! queue ! s.sink_0 appsrc name=r format=time caps=" +
-      caps +
-      " ! poscomdetect view=right ! queue ! s.sink_1 poscomstereo "
+      " ! poscomdetect tracking=" + (tracking ? "true" : "false") +
+      " ! queue ! s.sink_0 appsrc name=r format=time caps=" + caps +
+      " ! poscomdetect view=right tracking=" + (tracking ? "true" : "false") +
+      " ! queue ! s.sink_1 poscomstereo "
       "name=s mode=" +
       mode + " ! poscomlocate calibration=" + default_calibration() +
       " ! poscomjson ! fakesink sync=false";
@@ -106,14 +107,18 @@ int main(int argc, char **argv) {
   const int n = argc > 1 ? std::max(10, std::atoi(argv[1])) : 400;
   const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   const double ms = detector_ms();
-  std::vector<double> left, sbs;
+  // Tracking (the default) and every frame in full, side by side; the
+  // static default cell is tracking's best case (full scans every 10th
+  // frame), poscom-bench --video the moving one.
+  std::vector<double> left, sbs, left_full, sbs_full;
   for (int r = 0; r < runs; ++r) {
-    left.push_back(pairs_per_second(n, "left"));
-    sbs.push_back(pairs_per_second(n, "side-by-side"));
+    left.push_back(pairs_per_second(n, "left", true));
+    sbs.push_back(pairs_per_second(n, "side-by-side", true));
+    left_full.push_back(pairs_per_second(n, "left", false));
+    sbs_full.push_back(pairs_per_second(n, "side-by-side", false));
   }
   auto show = [](const char *name, const std::vector<double> &v) {
-    std::printf("chain, mode=%-13s median %.1f pairs/s  (runs:", name,
-                median(v));
+    std::printf("chain, %-28s median %.1f pairs/s  (runs:", name, median(v));
     for (double x : v)
       std::printf(" %.0f", x);
     std::printf(")\n");
@@ -122,9 +127,13 @@ int main(int argc, char **argv) {
               "%.2f ms\n",
               ms);
   std::printf("%d pairs per run, %d runs per mode\n", n, runs);
-  show("left", left);
-  show("side-by-side", sbs);
-  std::printf("target >= 300 pairs/s (mode=left, median): %s\n",
-              median(left) >= 300 ? "met" : "MISSED");
+  show("mode=left tracking", left);
+  show("mode=side-by-side tracking", sbs);
+  show("mode=left full frames", left_full);
+  show("mode=side-by-side full frames", sbs_full);
+  std::printf("tracking / full frames (mode=left, medians): %.2fx\n",
+              median(left) / median(left_full));
+  std::printf("target >= 800 pairs/s (mode=left, tracking, median): %s\n",
+              median(left) >= 800 ? "met" : "MISSED");
   return 0;
 }

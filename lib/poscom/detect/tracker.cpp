@@ -23,6 +23,8 @@ const char *to_string(TrackerStats::FullScan f) {
     return "period";
   case TrackerStats::FullScan::kLoss:
     return "loss";
+  case TrackerStats::FullScan::kChange:
+    return "change";
   }
   return "unknown";
 }
@@ -583,6 +585,11 @@ struct Tracker::Impl {
       }
       if (st.lost > 0 && options.full_scan_on_loss)
         st.full_scan = FullScan::kLoss;
+      // The whole picture changed and nothing known is in it: the soak's
+      // covered lens every 10th frame left the cell unseen until the next
+      // periodic scan (54 of 1800 frames' targets located).
+      else if (st.watch_skipped && st.found_in_region == 0)
+        st.full_scan = FullScan::kChange;
     }
     if (st.full_scan != FullScan::kNone) {
       std::vector<int> lost_tracks;

@@ -62,7 +62,9 @@ struct TrackerOptions {
 
 struct TrackerStats {
   /// Why the frame was detected in full (none: tracked only).
-  enum class FullScan { kNone, kFirst, kPeriod, kLoss };
+  /// kChange: the frame changed over more than max_watch_area_fraction
+  /// and no track was found in it (a lens uncovered, a light switched on).
+  enum class FullScan { kNone, kFirst, kPeriod, kLoss, kChange };
   FullScan full_scan = FullScan::kNone;
   /// Tracks carried into the frame (targets of the previous frame).
   int tracked = 0;
