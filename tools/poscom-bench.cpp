@@ -468,8 +468,9 @@ struct VideoOutcome {
   char first_extra[64] = "";
 };
 
-// Matched to the truth by centre (10 px); `id_of(card)` is the id the
-// detector should report for a card.
+// Matched to the truth by centre (10 px), also where the truth calls a
+// card out of view (its stripes a pixel from the edge, still found);
+// `id_of(card)` is the id the detector should report for a card.
 VideoOutcome score(const Answers &ans, const VideoFrames &v,
                    const std::function<int(int)> &id_of) {
   VideoOutcome o;
@@ -482,7 +483,7 @@ VideoOutcome score(const Answers &ans, const VideoFrames &v,
       const TargetTruth &t = v.truth[f][c];
       int hit = -1;
       for (size_t k = 0; k < ans[f].size(); ++k)
-        if (!used[k] && t.in_view &&
+        if (!used[k] && t.facing && t.center_px.allFinite() &&
             (ans[f][k].second - t.center_px).norm() <= 10)
           hit = static_cast<int>(k);
       if (hit >= 0) {
