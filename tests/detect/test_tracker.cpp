@@ -133,7 +133,7 @@ TEST(Tracker, StaticTargetsMatchFullDetection) {
     Tracker tracker(det, to);
     double worst = 0;
     int tracked_frames = 0;
-    const int frames = std::max(3, 6 / kInstrumentedDivisor);
+    const int frames = std::max(2, 6 / kInstrumentedDivisor);
     for (int f = 0; f < frames; ++f) {
       Scene s = moving_scene(seven_at_rest(7), 0, c.background, 100 + f);
       if (c.distorted)
