@@ -220,20 +220,16 @@ struct Tracker::Impl {
 
   // What the detector reads of a target with these vertices: the stripes
   // and the surround its verification samples (up to half a stripe width
-  // outside, verification.cpp), grown by the probe and profile reach; with
-  // `whole_card` the card's edge too. Box corners x0, y0, x1, y1 and the
-  // largest distance from the centre.
+  // outside, verification.cpp), grown by the probe reach. Box corners x0,
+  // y0, x1, y1 and the largest distance from the centre.
   struct Extent {
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
   };
-  Extent extent_of(const Vertices &v, const TargetGeometry &g,
-                   bool whole_card = false) const {
+  Extent extent_of(const Vertices &v, const TargetGeometry &g) const {
     const DetectorOptions &o = detector->options();
     const auto model = g.vertices_2d_mm();
     const double w = g.stripe_width_mm;
-    const double off = whole_card
-                           ? g.margin_mm
-                           : std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
+    const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
     const double hx = g.total_width_mm() / 2 + off,
                  hy = g.stripe_length_mm / 2 + off;
     std::vector<Eigen::Vector2d> corners;
@@ -297,11 +293,29 @@ struct Tracker::Impl {
     return {ix0, iy0, ix1 - ix0, iy1 - iy0};
   }
 
-  // The card's box: where a tracked target changes the frame.
+  // The card's box: where a tracked target changes the frame. The
+  // vertices' box grown by the card margin at the target's largest scale,
+  // times 1.5 (a card turned by 45 deg reaches sqrt(2) margins beyond its
+  // stripes' box; perspective): the cells it clears are 32 px anyway, and
+  // a homography per box cost more than the frame comparison.
   cv::Rect card_box(const Vertices &v, const TargetGeometry &g,
                     const cv::Size &frame) const {
-    const Extent e = extent_of(v, g, true);
-    return aligned(e.x0, e.y0, e.x1, e.y1, frame);
+    const auto model = g.vertices_2d_mm();
+    double span_px = 0, span_mm = 0;
+    for (int i = 0; i < 8; ++i)
+      for (int j = i + 1; j < 8; ++j) {
+        span_px = std::max(span_px, (v[i] - v[j]).norm());
+        span_mm = std::max(span_mm, (model[i] - model[j]).norm());
+      }
+    const double grow = 1.5 * g.margin_mm * span_px / span_mm;
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto &p : v) {
+      x0 = std::min(x0, p.x());
+      y0 = std::min(y0, p.y());
+      x1 = std::max(x1, p.x());
+      y1 = std::max(y1, p.y());
+    }
+    return aligned(x0 - grow, y0 - grow, x1 + grow, y1 + grow, frame);
   }
 
   // Between full scans: detection where the frame changed and no track
