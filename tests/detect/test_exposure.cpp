@@ -55,8 +55,9 @@ TEST(Exposure, SaturatedCardsAreReportedNotNamed) {
     std::printf("gain %.1f: %d of %d targets reported saturated, %d named\n",
                 gain, saturated, in_view, named);
     EXPECT_EQ(named, 0);
-    if (gain < 1.3)
+    if (gain < 1.3) {
       EXPECT_GE(saturated, 0.9 * in_view);
+    }
   }
 }
 

@@ -233,16 +233,18 @@ TEST(Tracker, LostTargetIsReacquired) {
       EXPECT_EQ(st.reacquired, 0);
       EXPECT_EQ(d.targets.size(), 6u);
     }
-    if (f == 3) // back, untracked until the periodic scan of frame 6
+    if (f == 3) { // back, untracked until the periodic scan of frame 6
       EXPECT_EQ(d.targets.size(), 6u);
+    }
     if (f == 6) {
       EXPECT_EQ(st.full_scan, TrackerStats::FullScan::kPeriod);
       EXPECT_EQ(d.targets.size(), 7u);
     }
     for (const auto &t : v.truth) {
       const TruthMatch m = match_truth(t, d);
-      if (m.found)
+      if (m.found) {
         EXPECT_EQ(m.id, t.id);
+      }
     }
     EXPECT_EQ(unmatched_detections(v.truth, d), 0);
   }
@@ -272,16 +274,18 @@ TEST(Tracker, EnteringTargetFoundByNextFullScan) {
       // Full scans at frames 0, 5 and 10.
       const size_t want = f < 6 ? 6 : watch || f == 10 ? 7 : 6;
       EXPECT_EQ(d.targets.size(), want) << "frame " << f << " watch " << watch;
-      if (f == (watch ? 6 : 10))
+      if (f == (watch ? 6 : 10)) {
         EXPECT_EQ(st.new_targets, 1) << "watch " << watch;
+      }
       if (watch && f == 6) {
         EXPECT_EQ(st.full_scan, TrackerStats::FullScan::kNone);
         EXPECT_EQ(st.watch_regions, 1);
       }
       for (const auto &t : v.truth) {
         const TruthMatch m = match_truth(t, d);
-        if (m.found)
+        if (m.found) {
           EXPECT_EQ(m.id, t.id);
+        }
       }
     }
   }
