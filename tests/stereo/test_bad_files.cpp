@@ -231,6 +231,35 @@ TEST(BadDlt, NanHugeAndCounts) {
                  "expected 10 values, got 6");
 }
 
+// lens_model: brown files name their own fields; polynomial files (and
+// files written before the field existed) load without it.
+TEST(BadDlt, LensModel) {
+  DltStereo d = dlt_from_rig();
+  for (auto &c : d.cam)
+    c.lens = DltLens::kBrown;
+  const std::string path = kDir + "/brown.yml";
+  save_stereo_calibration(DltStereoModel(d), path);
+  std::ifstream in(path);
+  const std::string good(std::istreambuf_iterator<char>(in), {});
+  EXPECT_EQ(good.find("cam1_df"), std::string::npos) << good;
+  EXPECT_NO_THROW(load_stereo_calibration(path));
+  expect_message(calib_error("fisheye.yml", replace(good, "lens_model: brown",
+                                                    "lens_model: fisheye")),
+                 "fisheye.yml", "lens_model", "'fisheye' is not polynomial");
+  expect_message(calib_error("number.yml", replace(good, "lens_model: brown",
+                                                   "lens_model: 3")),
+                 "number.yml", "lens_model", "not a string");
+  expect_message(calib_error("nok.yml", replace(good, "cam2_lens_k", "cam2_x")),
+                 "nok.yml", "cam2_lens_k", "");
+  d.cam[1].k[0] = std::numeric_limits<double>::infinity();
+  expect_message(dlt_error("infk.yml", d), "infk.yml", "cam2_lens_k",
+                 "not finite");
+  d = dlt_from_rig();
+  d.cam[1].lens = DltLens::kBrown;
+  expect_message(error_of([&] { DltStereoModel m(d, "mixed.yml"); }),
+                 "mixed.yml", "lens_model", "the two cameras differ");
+}
+
 TEST(BadDlt, ThesisTextFile) {
   const std::string good = thesis_coefficients_text(dlt_from_rig());
   EXPECT_NO_THROW(load_stereo_calibration(write("good.txt", good)));

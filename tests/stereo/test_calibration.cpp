@@ -64,12 +64,15 @@ struct DltRun {
   double predicted_mm;
 };
 
-DltRun run_dlt(int order, uint32_t seed, bool print = true) {
+DltRun run_dlt(int order, uint32_t seed, bool print = true,
+               DltLens lens = DltLens::kPolynomial) {
   const PinholeStereoModel rig = cube_rig();
   const auto data =
       test::project_points(rig, cube(140, seed), kNoisePx, seed + 1);
   EXPECT_GE(data.size(), 100u);
-  const DltCalibration cal = calibrate_dlt(data, options(rig, order));
+  CalibrationOptions o = options(rig, order);
+  o.dlt_lens = lens;
+  const DltCalibration cal = calibrate_dlt(data, o);
   const DltStereoModel model(cal.params);
   DltRun r;
   for (int v = 0; v < 2; ++v)
@@ -81,14 +84,15 @@ DltRun run_dlt(int order, uint32_t seed, bool print = true) {
   r.cube = held_out_error(model, rig, cube(200, seed + 3));
   r.predicted_mm = cal.report.predicted_rms_mm;
   if (print)
-    std::printf("dlt order %d seed %u, %zu points: rms per coordinate %.4f / "
-                "%.4f px (staged %.4f / %.4f px vector); held-out at 1 m "
-                "%.4f mm (noisy pixels %.4f), whole cube %.4f mm; predicted "
-                "%.4f mm\n",
-                order, seed, data.size(), r.rms_coord_px[0], r.rms_coord_px[1],
-                cal.report.cameras[0].staged_rms_px,
-                cal.report.cameras[1].staged_rms_px, r.at_1m.rms_mm,
-                r.at_1m.noisy_rms_mm, r.cube.rms_mm, r.predicted_mm);
+    std::printf(
+        "dlt %s order %d seed %u, %zu points: rms per coordinate %.4f / "
+        "%.4f px (staged %.4f / %.4f px vector); held-out at 1 m "
+        "%.4f mm (noisy pixels %.4f), whole cube %.4f mm; predicted "
+        "%.4f mm\n",
+        to_string(lens), order, seed, data.size(), r.rms_coord_px[0],
+        r.rms_coord_px[1], cal.report.cameras[0].staged_rms_px,
+        cal.report.cameras[1].staged_rms_px, r.at_1m.rms_mm,
+        r.at_1m.noisy_rms_mm, r.cube.rms_mm, r.predicted_mm);
   return r;
 }
 
@@ -123,6 +127,23 @@ TEST(DltCalibration, CubeOrder3ThesisCubic) {
   const double rms = std::sqrt(ss / 3);
   std::printf("order 3 held-out RMS at 1 m over 3 seeds: %.4f mm\n", rms);
   EXPECT_LE(rms, 0.22);
+}
+
+// The Brown lens (16 parameters per camera instead of order 5's 47) has the
+// form of the rig's lens: at the noise like order 5 and closer held out
+// (measured 0.086 mm over the 3 seeds, order 5 0.107 mm), in 1 % of the
+// time.
+TEST(DltCalibration, CubeBrownLens) {
+  double ss = 0;
+  for (uint32_t seed : {21u, 321u, 521u}) {
+    const DltRun r = run_dlt(3, seed, true, DltLens::kBrown);
+    for (double rms : r.rms_coord_px)
+      EXPECT_LE(rms, 1.2 * kNoisePx);
+    ss += r.at_1m.rms_mm * r.at_1m.rms_mm;
+  }
+  const double rms = std::sqrt(ss / 3);
+  std::printf("brown lens held-out RMS at 1 m over 3 seeds: %.4f mm\n", rms);
+  EXPECT_LE(rms, 0.10);
 }
 
 // Without distortion the cubic is exact up to noise.

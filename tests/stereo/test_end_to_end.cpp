@@ -233,21 +233,46 @@ TEST(EndToEnd, CollectThenCalibrate) {
     *count = fp.targets.size();
     return std::sqrt(e / std::max<size_t>(1, fp.targets.size()));
   };
-  size_t n_dlt = 0, n_pin = 0, n_pin_lens = 0;
+  // The DLT with a Brown lens (k1 k2 p1 p2 k3, the form of the rendered
+  // lens) from the same corners.
+  co.dlt_lens = DltLens::kBrown;
+  const DltCalibration bcal = calibrate_dlt(corr, co);
+  const auto brown = std::make_shared<DltStereoModel>(bcal.params);
+  size_t n_dlt = 0, n_brown = 0, n_pin = 0, n_pin_lens = 0;
   const double rms_dlt_lens = located_rms(dlt, false, &n_dlt);
+  const double rms_brown = located_rms(brown, false, &n_brown);
   const double rms_pin = located_rms(pinhole, true, &n_pin);
   const double rms_pin_lens = located_rms(pinhole, false, &n_pin_lens);
   std::printf("[ figures  ] default cell, centre rms: dlt with its lens "
-              "correction in the detector %.4f mm (%zu targets), pinhole "
-              "inline %.4f mm (%zu), pinhole through edge_lens %.4f mm (%zu)\n",
-              rms_dlt_lens, n_dlt, rms_pin, n_pin, rms_pin_lens, n_pin_lens);
+              "correction in the detector %.4f mm (%zu targets), dlt with a "
+              "brown lens (rms %.4f / %.4f px) %.4f mm (%zu), pinhole inline "
+              "%.4f mm (%zu), pinhole through edge_lens %.4f mm (%zu); dlt / "
+              "pinhole %.2fx, brown / pinhole %.2fx\n",
+              rms_dlt_lens, n_dlt, bcal.report.cameras[0].rms_px,
+              bcal.report.cameras[1].rms_px, rms_brown, n_brown, rms_pin, n_pin,
+              rms_pin_lens, n_pin_lens, rms_dlt_lens / rms_pin,
+              rms_brown / rms_pin);
   EXPECT_EQ(n_dlt, 7u);
+  EXPECT_EQ(n_brown, 7u);
   EXPECT_EQ(n_pin, 7u);
-  // The goal is within 10 % of the pinhole path; measured 1.54x (0.0145 vs
-  // 0.0094 mm; 1.43x with a 5th-order polynomial): the cubic DLT fitted to
-  // 8 frames of corners models this lens (k1 -0.05, k2 0.012) less well
-  // than the pinhole fit. Its lens correction must still beat none.
+  // Why the cubic misses (measured on this frame and 6 frames of the
+  // cell): not its edge straightening (with the true lens in the detector
+  // the vertices are as far from the truth, 0.0145 px rms, and the cubic's
+  // poses 0.0144 mm) nor the triangulation (refined on project()), but the
+  // fit itself: its 25
+  // parameters per camera carry the corners' noise (0.015 px) into the
+  // model (0.0045 px at the cell's vertices, uncorrelated between the
+  // cameras, hence depth), and the cubic cannot follow the lens (k1 -0.05,
+  // k2 0.012: 0.0045 px residual on noise-free corners). With exact pixels
+  // the cubic's poses are 0.0087 mm off, the pinhole's 0.0047; 5th and 7th
+  // order follow the lens but carry more noise (1.43x, 1.83x). Measured
+  // 1.54x (0.0145 vs 0.0094 mm; 1.18x over 6 frames). Its lens correction
+  // must still beat none.
   EXPECT_LE(rms_dlt_lens, 1.6 * rms_pin);
   EXPECT_LT(rms_dlt_lens, rms);
+  // The Brown lens, 16 parameters per camera like the pinhole's 15: issue
+  // 13's "within 10 % of the pinhole path" holds. Measured 0.95x (0.0089 vs
+  // 0.0094 mm; 1.00x over 6 frames, 0.0160 mm both).
+  EXPECT_LE(rms_brown, 1.1 * rms_pin);
   EXPECT_NEAR(rms_pin_lens, rms_pin, 1e-3); // one mapping, two code paths
 }

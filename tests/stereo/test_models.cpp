@@ -211,6 +211,53 @@ TEST(DltModel, ThesisFileImportReproducesItsProjections) {
   EXPECT_GT(worst_corr, 1.0);
 }
 
+// A pinhole camera is a DLT with a Brown lens about its principal point:
+// the model reproduces the rig's distorted projections, and a .yml/.json
+// file round trip keeps them; the thesis's .txt layout cannot hold it.
+TEST(DltModel, BrownLensIsThePinholeCamera) {
+  const PinholeStereo p = test::make_rig(300, 1500, 1280, 1024, -0.15);
+  const PinholeStereoModel rig(p);
+  DltStereo d = dlt_from_rig(rig);
+  for (int v = 0; v < 2; ++v) {
+    const PinholeCamera &k = v ? p.right : p.left;
+    DltCamera &c = d.cam[v];
+    c.lens = DltLens::kBrown;
+    c.pixel_offset_px = {k.K(0, 2), k.K(1, 2)};
+    c.pixel_scale_px = {k.K(0, 0), k.K(1, 1)};
+    c.a = dlt_parameters(c.pixel_denormalisation().inverse() *
+                         rig.projection_matrix(v) *
+                         d.world_normalisation().inverse());
+    for (int j = 0; j < 5; ++j)
+      c.k[j] = k.D[j];
+  }
+  const DltStereoModel dlt(d);
+  for (const char *ext : {"yml", "json"}) {
+    const std::string path = tmp_path(std::string("brown.") + ext);
+    save_stereo_calibration(dlt, path);
+    const auto loaded = load_stereo_calibration(path);
+    std::remove(path.c_str());
+    double worst = 0, worst_mm = 0;
+    for (const auto &X :
+         test::box_points(50, {-300, -200, 700}, {300, 200, 1300}, 9))
+      for (int v = 0; v < 2; ++v) {
+        const Eigen::Vector2d px = *rig.project(v, X);
+        worst = std::max(worst, (*dlt.project(v, X) - px).norm());
+        worst = std::max(worst, (*loaded->project(v, X) - px).norm());
+        // undistort() is the inverse: a pixel and its ideal one.
+        worst = std::max(
+            worst,
+            (*loaded->distort(v, *loaded->undistort(v, px)) - px).norm());
+        const auto t =
+            loaded->triangulate(*rig.project(0, X), *rig.project(1, X));
+        ASSERT_TRUE(t);
+        worst_mm = std::max(worst_mm, (t->point_mm - X).norm());
+      }
+    EXPECT_LT(worst, 1e-8) << ext;
+    EXPECT_LT(worst_mm, 1e-6) << ext;
+  }
+  EXPECT_THROW(save_stereo_calibration(dlt, tmp_path("brown.txt")), Error);
+}
+
 TEST(DltModel, UsesCameraTwoDenominators) {
   // Appendix C's slip (camera 1's a8..a10 in camera 2's rows) would
   // triangulate a rig with different denominators wrongly.

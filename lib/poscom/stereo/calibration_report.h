@@ -5,6 +5,7 @@
 
 #include "poscom/stereo/camera_fit.h"
 #include "poscom/stereo/correspondences.h"
+#include "poscom/stereo/dlt_model.h"
 
 #include <array>
 #include <opencv2/core.hpp>
@@ -27,6 +28,9 @@ struct CalibrationOptions {
   /// the 15-row text file holds); 5 follows strong radial distortion
   /// closer, at 21 instead of 10 terms per axis.
   int lens_order = 3;
+  /// DLT lens: the thesis's polynomial (lens_order) or a Brown lens (k1 k2
+  /// p1 p2 k3 about the principal point; lens_order unused).
+  DltLens dlt_lens = DltLens::kPolynomial;
   LmOptions lm;
   /// A point whose residual exceeds this many RMS is reported an outlier.
   double outlier_sigma = 3.0;

@@ -53,6 +53,41 @@ void fit_lens(DltCamera &c, const std::vector<Eigen::Vector2d> &fn,
   }
 }
 
+// Least-squares Brown lens with measured - corrected = brown(F) - F; linear
+// in k1 k2 p1 p2 k3 at the DLT's corrected points F.
+void fit_brown(DltCamera &c, const std::vector<Eigen::Vector2d> &fn,
+               const std::vector<Eigen::Vector2d> &F) {
+  Eigen::MatrixXd A(2 * F.size(), 5);
+  Eigen::VectorXd b(2 * F.size());
+  for (size_t i = 0; i < F.size(); ++i) {
+    const double x = F[i].x(), y = F[i].y(), r2 = x * x + y * y;
+    const long r = 2 * long(i);
+    A.row(r) << x * r2, x * r2 * r2, 2 * x * y, r2 + 2 * x * x,
+        x * r2 * r2 * r2;
+    A.row(r + 1) << y * r2, y * r2 * r2, r2 + 2 * y * y, 2 * x * y,
+        y * r2 * r2 * r2;
+    b.segment<2>(r) = fn[i] - F[i];
+  }
+  const Eigen::VectorXd k = A.colPivHouseholderQr().solve(b);
+  for (int j = 0; j < 5; ++j)
+    c.k[j] = k[j];
+}
+
+// Principal point and focal lengths of a DLT (world mm -> pixel P):
+// K K^T = M M^T with M the left 3x3 scaled to a unit third row.
+void principal_point(const Eigen::Matrix<double, 3, 4> &P, Eigen::Vector2d &c,
+                     Eigen::Vector2d &f) {
+  const Eigen::Matrix3d M = P.leftCols<3>() / P.block<1, 3>(2, 0).norm();
+  const Eigen::Vector3d m1 = M.row(0), m2 = M.row(1), m3 = M.row(2);
+  c = {m1.dot(m3), m2.dot(m3)};
+  const double fy =
+      std::sqrt(std::max(m2.squaredNorm() - c.y() * c.y(), 1e-12));
+  const double skew = (m1.dot(m2) - c.x() * c.y()) / fy;
+  const double fx = std::sqrt(
+      std::max(m1.squaredNorm() - c.x() * c.x() - skew * skew, 1e-12));
+  f = {fx, fy};
+}
+
 // Thesis steps 1-6 for one camera, on normalised data.
 void staged_solution(DltCamera &c, const std::vector<Eigen::Vector3d> &Xn,
                      const std::vector<Eigen::Vector2d> &fn, int passes) {
@@ -62,9 +97,15 @@ void staged_solution(DltCamera &c, const std::vector<Eigen::Vector3d> &Xn,
     std::vector<Eigen::Vector2d> F(fn.size());
     for (size_t i = 0; i < fn.size(); ++i)
       F[i] = c.dlt(Xn[i]).value_or(fn[i]);
-    fit_lens(c, fn, F);
-    for (size_t i = 0; i < fn.size(); ++i)
+    if (c.lens == DltLens::kBrown)
+      fit_brown(c, fn, F);
+    else
+      fit_lens(c, fn, F);
+    for (size_t i = 0; i < fn.size(); ++i) {
       FF[i] = c.correct(fn[i]);
+      if (!FF[i].allFinite())
+        FF[i] = fn[i];
+    }
   }
 }
 
@@ -88,8 +129,16 @@ void fold_affine(DltCamera &c) {
   }
 }
 
-// theta = a0..a10, df[3..], dg[3..].
+// theta = a0..a10, then df[3..], dg[3..] (polynomial) or k1 k2 p1 p2 k3.
 Eigen::VectorXd pack(const DltCamera &c) {
+  if (c.lens == DltLens::kBrown) {
+    Eigen::VectorXd th(16);
+    for (int k = 0; k < 11; ++k)
+      th[k] = c.a[k];
+    for (int k = 0; k < 5; ++k)
+      th[11 + k] = c.k[k];
+    return th;
+  }
   const int nt = int(c.df.size());
   Eigen::VectorXd th(11 + 2 * (nt - 3));
   for (int k = 0; k < 11; ++k)
@@ -105,6 +154,11 @@ DltCamera unpack(DltCamera c, const Eigen::VectorXd &th) {
   const int nt = int(c.df.size());
   for (int k = 0; k < 11; ++k)
     c.a[k] = th[k];
+  if (c.lens == DltLens::kBrown) {
+    for (int k = 0; k < 5; ++k)
+      c.k[k] = th[11 + k];
+    return c;
+  }
   for (int k = 3; k < nt; ++k) {
     c.df[k] = th[11 + k - 3];
     c.dg[k] = th[11 + nt - 3 + k - 3];
@@ -112,10 +166,16 @@ DltCamera unpack(DltCamera c, const Eigen::VectorXd &th) {
   return c;
 }
 
-std::vector<std::string> names(int nt) {
+std::vector<std::string> names(const DltCamera &c) {
+  const int nt = int(c.df.size());
   std::vector<std::string> n;
   for (int k = 0; k < 11; ++k)
     n.push_back("a" + std::to_string(k));
+  if (c.lens == DltLens::kBrown) {
+    for (const char *p : {"k1", "k2", "p1", "p2", "k3"})
+      n.push_back(p);
+    return n;
+  }
   for (const char *p : {"df", "dg"})
     for (int k = 3; k < nt; ++k)
       n.push_back(std::string(p) + std::to_string(k));
@@ -203,8 +263,26 @@ DltCalibration calibrate_dlt(const std::vector<Correspondence> &c,
       fn.push_back(
           (p.px[v] - cam.pixel_offset_px).cwiseQuotient(cam.pixel_scale_px));
     }
-    staged_solution(cam, Xn, fn, opts.staged_passes);
-    fold_affine(cam);
+    if (opts.dlt_lens == DltLens::kBrown) {
+      // The lens about the principal point, in units of the focal lengths,
+      // as the pinhole model has it: the normalisation from a first linear
+      // DLT (its principal point is within a few px of the lens centre;
+      // the residual offset is first order in p1 p2, which absorb it).
+      cam.lens = DltLens::kBrown;
+      cam.a = solve_linear_dlt(Xn, fn);
+      Eigen::Vector2d centre, focal;
+      principal_point(cam.pixel_denormalisation() * dlt_matrix(cam) *
+                          s.world_normalisation(),
+                      centre, focal);
+      cam.pixel_offset_px = centre;
+      cam.pixel_scale_px = focal;
+      for (size_t i = 0; i < fn.size(); ++i)
+        fn[i] = (px[i] - centre).cwiseQuotient(focal);
+      staged_solution(cam, Xn, fn, opts.staged_passes);
+    } else {
+      staged_solution(cam, Xn, fn, opts.staged_passes);
+      fold_affine(cam);
+    }
     fns[v] = camera_function(s, cam);
     th[v] = pack(cam);
     CameraReport &cr = rep.cameras[v];
@@ -219,7 +297,7 @@ DltCalibration calibrate_dlt(const std::vector<Correspondence> &c,
       cam = unpack(cam, th[v]);
     }
     fill_camera_report(fns[v], th[v], X, px, opts.outlier_sigma, cr);
-    cr.param_names = names(int(cam.df.size()));
+    cr.param_names = names(cam);
     cov[v] = parameter_covariance(fns[v], th[v], X, px);
     cr.param_stddev = cov[v].diagonal().cwiseMax(0).cwiseSqrt();
     s.rms_px[v] = cr.rms_px;

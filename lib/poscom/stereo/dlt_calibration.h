@@ -6,6 +6,11 @@
 // Gauge: the constant and linear terms of the lens polynomial duplicate the
 // DLT's own affine freedom, so before refinement they are folded into the
 // DLT (exactly) and held at zero; only degree >= 2 terms are refined.
+//
+// With a Brown lens (CalibrationOptions::dlt_lens) the pixel normalisation
+// is moved to the first linear DLT's principal point and focal lengths, the
+// staged passes fit k1 k2 p1 p2 k3 linearly instead of the polynomial, and
+// the refinement takes the 11 + 5 parameters (no gauge to fix).
 #pragma once
 
 #include "poscom/stereo/calibration_report.h"

@@ -54,7 +54,57 @@ void DltCamera::set_order(int o) {
   dg.assign(term_count(o), 0.0);
 }
 
+const char *to_string(DltLens lens) {
+  return lens == DltLens::kBrown ? "brown" : "polynomial";
+}
+
+namespace {
+
+// OpenCV's 5-term distortion of a normalised point, and optionally its
+// Jacobian.
+Eigen::Vector2d brown_of(const std::array<double, 5> &k,
+                         const Eigen::Vector2d &p,
+                         Eigen::Matrix2d *J = nullptr) {
+  const double x = p.x(), y = p.y(), r2 = x * x + y * y;
+  const double k1 = k[0], k2 = k[1], p1 = k[2], p2 = k[3], k3 = k[4];
+  const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
+  if (J) {
+    const double dr = k1 + r2 * (2 * k2 + 3 * k3 * r2); // d radial / d r2
+    (*J)(0, 0) = radial + 2 * x * x * dr + 2 * p1 * y + 6 * p2 * x;
+    (*J)(0, 1) = 2 * x * y * dr + 2 * p1 * x + 2 * p2 * y;
+    (*J)(1, 0) = 2 * x * y * dr + 2 * p1 * x + 2 * p2 * y;
+    (*J)(1, 1) = radial + 2 * y * y * dr + 6 * p1 * y + 2 * p2 * x;
+  }
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
+          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+}
+
+} // namespace
+
+Eigen::Vector2d DltCamera::brown(const Eigen::Vector2d &FG) const {
+  return brown_of(k, FG);
+}
+
 Eigen::Vector2d DltCamera::correct(const Eigen::Vector2d &fg) const {
+  if (lens == DltLens::kBrown) {
+    // Newton from the measured point: converges in 3-5 steps over the
+    // image of a lens as the rendered ones (|k1| <= 0.1).
+    Eigen::Vector2d x = fg;
+    for (int it = 0; it < 50; ++it) {
+      Eigen::Matrix2d J;
+      const Eigen::Vector2d r = brown_of(k, x, &J) - fg;
+      if (r.squaredNorm() < 1e-30)
+        return x;
+      if (std::abs(J.determinant()) < 1e-6)
+        break; // the lens model folds over here
+      x -= J.inverse() * r;
+      if (!x.allFinite() || x.norm() > 1e3)
+        break;
+    }
+    if (x.allFinite() && (brown_of(k, x) - fg).norm() < 1e-12)
+      return x;
+    return Eigen::Vector2d::Constant(NAN);
+  }
   double t[kMaxTerms];
   terms_into(order, fg.x(), fg.y(), t);
   double F = fg.x(), G = fg.y();
@@ -67,6 +117,8 @@ Eigen::Vector2d DltCamera::correct(const Eigen::Vector2d &fg) const {
 
 std::optional<Eigen::Vector2d>
 DltCamera::uncorrect(const Eigen::Vector2d &FG) const {
+  if (lens == DltLens::kBrown)
+    return brown_of(k, FG);
   Eigen::Vector2d x = FG;
   double t[kMaxTerms], tf[kMaxTerms], tg[kMaxTerms];
   for (int it = 0; it < 50; ++it) {
@@ -188,6 +240,7 @@ DltStereoModel::DltStereoModel(DltStereo params, const std::string &source)
                   "_df: coefficient count does not match lens_order");
     check_finite(c.df.data(), int(c.df.size()), source, cam + "_df");
     check_finite(c.dg.data(), int(c.dg.size()), source, cam + "_dg");
+    check_finite(c.k.data(), 5, source, cam + "_lens_k");
     check_finite(c.pixel_offset_px.data(), 2, source, cam + "_pixel_offset_px");
     check_finite(c.pixel_scale_px.data(), 2, source, cam + "_pixel_scale_px");
     if ((c.pixel_scale_px.array() == 0).any())
@@ -199,6 +252,8 @@ DltStereoModel::DltStereoModel(DltStereo params, const std::string &source)
       throw Error(source + ": " + cam + "_dlt: degenerate (rank < 3)");
     depth_sign_[v] = det > 0 ? 1.0 : -1.0;
   }
+  if (p_.cam[0].lens != p_.cam[1].lens)
+    throw Error(source + ": lens_model: the two cameras differ");
   world_from_left_ = left_camera_pose(P_[0]);
 }
 
@@ -271,18 +326,35 @@ DltStereo read_dlt_stereo(const cv::FileStorage &fs,
   p.image_height = detail::read_int(fs, "image_height", source);
   get(fs, "world_offset_mm", source, p.world_offset_mm.data(), 3);
   get(fs, "world_scale_mm", source, p.world_scale_mm.data(), 3);
-  const int order = detail::has_key(fs, "lens_order")
-                        ? detail::read_int(fs, "lens_order", source)
-                        : 3;
+  DltLens lens = DltLens::kPolynomial;
+  if (detail::has_key(fs, "lens_model")) {
+    if (!fs["lens_model"].isString())
+      throw Error(source + ": lens_model: not a string");
+    const std::string m = static_cast<std::string>(fs["lens_model"]);
+    if (m == "brown")
+      lens = DltLens::kBrown;
+    else if (m != "polynomial")
+      throw Error(source + ": lens_model: '" + m +
+                  "' is not polynomial or brown");
+  }
+  const int order =
+      lens == DltLens::kPolynomial && detail::has_key(fs, "lens_order")
+          ? detail::read_int(fs, "lens_order", source)
+          : 3;
   if (order < 0 || order > 7)
     throw Error(source + ": lens_order: must be 0..7");
   const int nt = DltCamera::term_count(order);
   for (int v = 0; v < 2; ++v) {
     const std::string cam = "cam" + std::to_string(v + 1);
     p.cam[v].set_order(order);
+    p.cam[v].lens = lens;
     get(fs, cam + "_dlt", source, p.cam[v].a);
-    get(fs, cam + "_df", source, p.cam[v].df.data(), nt);
-    get(fs, cam + "_dg", source, p.cam[v].dg.data(), nt);
+    if (lens == DltLens::kBrown) {
+      get(fs, cam + "_lens_k", source, p.cam[v].k);
+    } else {
+      get(fs, cam + "_df", source, p.cam[v].df.data(), nt);
+      get(fs, cam + "_dg", source, p.cam[v].dg.data(), nt);
+    }
     get(fs, cam + "_pixel_offset_px", source, p.cam[v].pixel_offset_px.data(),
         2);
     get(fs, cam + "_pixel_scale_px", source, p.cam[v].pixel_scale_px.data(), 2);
@@ -300,12 +372,22 @@ void write_dlt_stereo(cv::FileStorage &fs, const DltStereo &p) {
   fs << "image_width" << p.image_width << "image_height" << p.image_height;
   put(fs, "world_offset_mm", p.world_offset_mm.data(), 3);
   put(fs, "world_scale_mm", p.world_scale_mm.data(), 3);
-  fs << "lens_order" << p.cam[0].order;
+  // Polynomial files stay as they were (no lens_model field), so that
+  // readers older than the Brown lens still load them.
+  const bool brown = p.cam[0].lens == DltLens::kBrown;
+  if (brown)
+    fs << "lens_model" << to_string(DltLens::kBrown);
+  else
+    fs << "lens_order" << p.cam[0].order;
   for (int v = 0; v < 2; ++v) {
     const std::string cam = "cam" + std::to_string(v + 1);
     put(fs, cam + "_dlt", p.cam[v].a);
-    put(fs, cam + "_df", p.cam[v].df.data(), int(p.cam[v].df.size()));
-    put(fs, cam + "_dg", p.cam[v].dg.data(), int(p.cam[v].dg.size()));
+    if (brown) {
+      put(fs, cam + "_lens_k", p.cam[v].k);
+    } else {
+      put(fs, cam + "_df", p.cam[v].df.data(), int(p.cam[v].df.size()));
+      put(fs, cam + "_dg", p.cam[v].dg.data(), int(p.cam[v].dg.size()));
+    }
     put(fs, cam + "_pixel_offset_px", p.cam[v].pixel_offset_px.data(), 2);
     put(fs, cam + "_pixel_scale_px", p.cam[v].pixel_scale_px.data(), 2);
   }
@@ -367,6 +449,10 @@ DltStereo parse_thesis_coefficients(const std::string &text,
 }
 
 std::string thesis_coefficients_text(const DltStereo &p) {
+  if (p.cam[0].lens != DltLens::kPolynomial ||
+      p.cam[1].lens != DltLens::kPolynomial)
+    throw Error("thesis coefficient file: lens_model: only the polynomial "
+                "fits the 15-row layout (write .yml for the brown lens)");
   if (p.cam[0].order != 3 || p.cam[1].order != 3)
     throw Error("thesis coefficient file: lens_order: only the cubic (3) "
                 "fits the 15-row layout");

@@ -7,13 +7,24 @@
 // per camera axis; world x = x_n * scale + offset per axis. Reference frame
 // of all results: the calibration's world (mm).
 //
+// Instead of the polynomial a camera may carry a Brown lens (`lens_model:
+// brown`), OpenCV's k1 k2 p1 p2 k3 about the principal point: measured
+// normalised pixel = brown(corrected one), with the pixel normalisation
+// offset/scale at the DLT's principal point/focal lengths, so that the
+// normalised pixel is the pinhole's normalised image coordinate. 5 lens
+// parameters instead of the cubic's 14 free ones; the form of the rendered
+// cameras' lens (and of most real ones).
+//
 // FileStorage fields (`model: dlt`):
 //   image_width, image_height
 //   world_offset_mm, world_scale_mm            (3 each: x, y, z)
+//   lens_model (optional, default polynomial): polynomial | brown
 //   lens_order (optional, default 3: the thesis's cubic; higher orders use
 //               the same term pattern: for degree n = 0..order, f^(n-j) g^j,
 //               j = 0..n, i.e. (order+1)(order+2)/2 terms)
-//   cam1_dlt (11: a0..a10), cam1_df, cam1_dg   ((order+1)(order+2)/2 each)
+//   cam1_dlt (11: a0..a10), cam1_df, cam1_dg   ((order+1)(order+2)/2 each;
+//                                              polynomial only)
+//   cam1_lens_k                                (5: k1 k2 p1 p2 k3; brown only)
 //   cam1_pixel_offset_px, cam1_pixel_scale_px  (2 each: f, g)
 //   cam2_... likewise.
 //
@@ -43,9 +54,17 @@
 
 namespace poscom {
 
+enum class DltLens {
+  kPolynomial, ///< the thesis's correction polynomial (eq. 5.2, 5.4)
+  kBrown,      ///< OpenCV's k1 k2 p1 p2 k3, measured = brown(corrected)
+};
+
 struct DltCamera {
   /// a(0..10) of eq. 5.1/5.3 (normalised world -> corrected normalised px).
   std::array<double, 11> a{};
+  DltLens lens = DltLens::kPolynomial;
+  /// Brown lens (lens == kBrown): k1 k2 p1 p2 k3 on normalised pixels.
+  std::array<double, 5> k{};
   /// Polynomial order of the correction (thesis: 3).
   int order = 3;
   /// Correction polynomials of eq. 5.2/5.4 (normalised px), term_count().
@@ -68,10 +87,13 @@ struct DltCamera {
                                    std::vector<double> *d_g = nullptr);
   /// Set the order and zero the coefficients.
   void set_order(int order);
-  /// Measured normalised pixel -> corrected (F, G).
+  /// Brown lens: corrected normalised (F, G) -> measured normalised.
+  Eigen::Vector2d brown(const Eigen::Vector2d &FG) const;
+  /// Measured normalised pixel -> corrected (F, G) (Brown: by Newton; NaN
+  /// where it does not converge).
   Eigen::Vector2d correct(const Eigen::Vector2d &fg) const;
-  /// Corrected (F, G) -> measured normalised pixel by Newton; nullopt when
-  /// it does not converge (far outside the calibrated field).
+  /// Corrected (F, G) -> measured normalised pixel (polynomial: by Newton);
+  /// nullopt when it does not converge (far outside the calibrated field).
   std::optional<Eigen::Vector2d> uncorrect(const Eigen::Vector2d &FG) const;
   /// Normalised world point -> corrected normalised pixel (eq. 5.1, 5.3);
   /// nullopt on a zero denominator.
@@ -141,6 +163,8 @@ DltStereo read_dlt_stereo(const cv::FileStorage &fs, const std::string &source);
 void write_dlt_stereo(cv::FileStorage &fs, const DltStereo &p);
 /// Thesis coefficient text (layout above). `width`/`height` are used when
 /// row 0 does not give a positive image size.
+/// lens_model field text: "polynomial" | "brown".
+const char *to_string(DltLens lens);
 DltStereo parse_thesis_coefficients(const std::string &text,
                                     const std::string &source, int width = 768,
                                     int height = 494);
