@@ -46,7 +46,7 @@ const ToolInfo kInfo = {
 
 struct Args {
   std::string model = "dlt", out, plot, csv;
-  bool model_given = false;
+  bool model_given = false, order_given = false;
   double plot_scale = 0;
   CalibrationOptions o;
   // Board route.
@@ -86,7 +86,21 @@ std::vector<Option> options(Args &a) {
        "lens polynomial order of the DLT model: 3 is the thesis's cubic and "
        "the only one the .txt file holds, 5 follows strong radial "
        "distortion closer (default: 3)",
-       [&](ArgReader &r) { a.o.lens_order = r.integer(1, 7); }},
+       [&](ArgReader &r) {
+         a.o.lens_order = r.integer(1, 7);
+         a.order_given = true;
+       }},
+      {"--lens", "polynomial|brown",
+       "lens of the DLT model: the thesis's correction polynomial (--order), "
+       "or brown, OpenCV's k1 k2 p1 p2 k3 about the principal point: 5 "
+       "terms instead of the cubic's 14, poses as the pinhole model's on a "
+       "lens of that form; .yml or .json only (default: polynomial)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         if (v != "polynomial" && v != "brown")
+           throw UsageError("--lens: '" + v + "' is not polynomial or brown");
+         a.o.dlt_lens = v == "brown" ? DltLens::kBrown : DltLens::kPolynomial;
+       }},
       {"--passes", "N",
        "staged passes (linear DLT, lens polynomial, corrected pixels), "
        "1..100 (default: 2, as the thesis)",
@@ -239,6 +253,16 @@ int run(int argc, char **argv) {
     throw UsageError("need a correspondence CSV and --out FILE");
   if (o.image_width == 0 || o.image_height == 0)
     throw UsageError("need --width and --height of the images");
+  if (o.dlt_lens == DltLens::kBrown) {
+    if (model != "dlt")
+      throw UsageError("--lens brown: a lens of the dlt model; the pinhole "
+                       "model has its own");
+    if (a.order_given)
+      throw UsageError("--order: a polynomial's order, not --lens brown's");
+    if (out.size() >= 4 && out.compare(out.size() - 4, 4, ".txt") == 0)
+      throw UsageError("--lens brown: the thesis's .txt file holds the "
+                       "polynomial only; write .yml or .json");
+  }
   const auto corr = load_correspondences_csv(csv);
   CalibrationReport rep;
   if (model == "dlt") {

@@ -138,6 +138,17 @@ const std::vector<Case> kCases = join({
               "missing.csv",
               "--order", kUsage},
              {"--width 768 --height 494 missing.csv", "--out", kUsage},
+             {"--width 768 --height 494 --lens fisheye --out o.yml "
+              "missing.csv",
+              "--lens", kUsage},
+             {"--model pinhole --lens brown --width 768 --height 494 --out "
+              "o.yml missing.csv",
+              "--lens brown", kUsage},
+             {"--lens brown --order 5 --width 768 --height 494 --out o.yml "
+              "missing.csv",
+              "--order", kUsage},
+             {"--lens brown --width 768 --height 494 --out o.txt missing.csv",
+              ".txt", kUsage},
              // --board
              {"--board chessboard:9x6 --left 'blank_*.png' --right "
               "'blank_*.png' --out o.yml",
@@ -200,6 +211,7 @@ const std::vector<Case> kCases = join({
              {"--poses abc", "--poses", kUsage},
              {"--order 4", "--order", kUsage},
              {"--thesis-csv missing.csv --order 4", "--order", kUsage},
+             {"--lens cubic", "--lens", kUsage},
              {"--seed x", "--seed", kUsage},
              {"--bogus", "--bogus", kUsage},
          }),

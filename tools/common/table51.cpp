@@ -186,9 +186,11 @@ Table51Result simulate_table51(std::vector<Table51Row> cases,
   co.image_width = 768;
   co.image_height = 494;
   co.lens_order = o.lens_order;
+  co.dlt_lens = o.dlt_lens;
   const DltCalibration cal = calibrate_dlt(corr, co, "table 5.1 calibration");
   res.calibration = cal.report;
   res.model = cal.params;
+  res.correspondences = corr;
   auto model = std::make_shared<DltStereoModel>(cal.params);
   const Locator loc(model, Catalog::thesis_default());
   std::mt19937 rng(uint32_t(o.seed) + 7);
@@ -198,6 +200,7 @@ Table51Result simulate_table51(std::vector<Table51Row> cases,
   for (Table51Row &r : cases) {
     place_target(s, facing_pose(r.true_mm, 0, 0, 0));
     s.conditions.seed = o.seed * 7919 + uint64_t(r.case_number);
+    res.case_scenes.push_back(s);
     ViewDetections v[2];
     for (int view = 0; view < 2; ++view) {
       TargetDetection d;

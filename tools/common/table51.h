@@ -8,6 +8,7 @@
 // Uses the renderer and the detector (or projected corners with noise).
 #pragma once
 
+#include "poscom/render/scene.h"
 #include "poscom/stereo/calibration_report.h"
 #include "poscom/stereo/dlt_model.h"
 
@@ -42,6 +43,9 @@ struct Table51Options {
   double read_noise_dn = 1.0;   // sensor noise of the renders
   /// DLT lens polynomial order (3 = thesis).
   int lens_order = 3;
+  /// The DLT's lens: the thesis's polynomial or a Brown lens (the form of
+  /// the rendered one).
+  DltLens dlt_lens = DltLens::kPolynomial;
   uint64_t seed = 1;
   /// Called after each calibration pose (done, calibration_poses); the tool
   /// draws its progress line with it.
@@ -66,6 +70,11 @@ struct Table51Result {
   int calibration_poses_used = 0;
   CalibrationReport calibration;
   DltStereo model;
+  /// The calibration's corners with their (CMM-measured) world points.
+  std::vector<Correspondence> correspondences;
+  /// The scene of each case as it was located (one target, its noise
+  /// seed), in the order of `rows`: render_view() gives its frames.
+  std::vector<Scene> case_scenes;
 };
 
 /// Rows of a table 5.1 CSV (tests/data/thesis/table_5_1_positions.csv):
