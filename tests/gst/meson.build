@@ -51,7 +51,7 @@ gst_test_deps = [gstposcom_dep, gstposcom_bridge_dep, gstcheck_dep, gstvideo_dep
 foreach t : ['test_meta', 'test_detect', 'test_stereo', 'test_locate',
              'test_json', 'test_overlay', 'test_pipelines',
              'test_stream_faults', 'test_hardening', 'test_plugin_isolation',
-             'test_live', 'test_calibration_files']
+             'test_live', 'test_calibration_files', 'test_table51_pipeline']
   test(t, executable(t, t + '.cpp', dependencies : gst_test_deps,
                      include_directories : [test_common_inc, gstposcom_inc]),
     env : gst_test_env, suite : 'gst', timeout : 300,
