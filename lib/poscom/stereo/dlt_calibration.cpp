@@ -266,8 +266,9 @@ DltCalibration calibrate_dlt(const std::vector<Correspondence> &c,
     if (opts.dlt_lens == DltLens::kBrown) {
       // The lens about the principal point, in units of the focal lengths,
       // as the pinhole model has it: the normalisation from a first linear
-      // DLT (its principal point is within a few px of the lens centre;
-      // the residual offset is first order in p1 p2, which absorb it).
+      // DLT (on the default cell its principal point is 0.5 / 1.8 px off
+      // the lens centre; such an offset is first order in p1 p2, which
+      // absorb it: 0.0003 px rms left on noise-free corners).
       cam.lens = DltLens::kBrown;
       cam.a = solve_linear_dlt(Xn, fn);
       Eigen::Vector2d centre, focal;
