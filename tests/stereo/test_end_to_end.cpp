@@ -10,6 +10,7 @@
 #include "poscom/stereo/pinhole_model.h"
 #include "true_model.h"
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -207,31 +208,40 @@ TEST(EndToEnd, CollectThenCalibrate) {
   // elements do this when given the calibration): the DLT's polynomial
   // through edge_lens(), the pinhole fit's OpenCV distortion inline.
   const auto pinhole = std::make_shared<PinholeStereoModel>(cal.params);
+  // Frame 0 (s) and 5 more of the cell (the effector moves, every frame
+  // its own noise), rendered once; every path locates the same frames.
+  std::vector<Scene> frames = {s};
+  for (int f = 1; f < 6; ++f) {
+    frames.push_back(cell_at_frame(base, f * 7));
+    frames.back().conditions.read_noise_dn = 1.0;
+  }
+  std::vector<std::array<cv::Mat, 2>> images;
+  for (const auto &sf : frames)
+    images.push_back({render_view(sf, 0).image, render_view(sf, 1).image});
   auto located_rms = [&](const std::shared_ptr<const StereoModel> &m,
-                         bool inline_pinhole, size_t *count) {
-    ViewDetections d[2];
-    for (int v = 0; v < 2; ++v) {
-      DetectorOptions o;
-      if (inline_pinhole)
-        o.camera = pinhole->camera(v);
-      else
-        o.lens = edge_lens(m, v);
-      d[v] = Detector(Catalog::thesis_default(), o)
-                 .detect(render_view(s, v).image);
-    }
-    const FramePoses fp =
-        Locator(m, Catalog::thesis_default()).locate(d[0], d[1]);
+                         bool inline_pinhole, size_t *count,
+                         size_t n_frames = 1) {
     double e = 0;
-    for (const auto &p : fp.targets) {
-      const Eigen::Vector3d truth =
-          truth_of(s, p.id)->T_world_target.translation();
-      e += (fp.reference == "world"
-                ? (p.position_mm() - truth)
-                : (p.position_mm() - truth)) // world = left camera here
-               .squaredNorm();
+    *count = 0;
+    for (size_t f = 0; f < n_frames; ++f) {
+      ViewDetections d[2];
+      for (int v = 0; v < 2; ++v) {
+        DetectorOptions o;
+        if (inline_pinhole)
+          o.camera = pinhole->camera(v);
+        else
+          o.lens = edge_lens(m, v);
+        d[v] = Detector(Catalog::thesis_default(), o).detect(images[f][v]);
+      }
+      const FramePoses fp =
+          Locator(m, Catalog::thesis_default()).locate(d[0], d[1]);
+      for (const auto &p : fp.targets) // world = left camera here
+        e += (p.position_mm() -
+              truth_of(frames[f], p.id)->T_world_target.translation())
+                 .squaredNorm();
+      *count += fp.targets.size();
     }
-    *count = fp.targets.size();
-    return std::sqrt(e / std::max<size_t>(1, fp.targets.size()));
+    return std::sqrt(e / double(std::max<size_t>(1, *count)));
   };
   // The DLT with a Brown lens (k1 k2 p1 p2 k3, the form of the rendered
   // lens) from the same corners.
@@ -255,6 +265,20 @@ TEST(EndToEnd, CollectThenCalibrate) {
   EXPECT_EQ(n_dlt, 7u);
   EXPECT_EQ(n_brown, 7u);
   EXPECT_EQ(n_pin, 7u);
+  // Issue 13's criterion on the 6 frames (42 poses): one frame's 7 poses
+  // move the ratios by +-20 % (frame 0 with clang ASan: cubic 0.90x, brown
+  // 1.09x; with gcc 1.54x and 0.95x).
+  size_t m_dlt = 0, m_brown = 0, m_pin = 0;
+  const double rms6_dlt = located_rms(dlt, false, &m_dlt, frames.size());
+  const double rms6_brown = located_rms(brown, false, &m_brown, frames.size());
+  const double rms6_pin = located_rms(pinhole, true, &m_pin, frames.size());
+  std::printf("[ figures  ] 6 frames of the cell, centre rms: dlt %.4f mm "
+              "(%zu poses), brown %.4f mm (%zu), pinhole %.4f mm (%zu); dlt / "
+              "pinhole %.2fx, brown / pinhole %.2fx\n",
+              rms6_dlt, m_dlt, rms6_brown, m_brown, rms6_pin, m_pin,
+              rms6_dlt / rms6_pin, rms6_brown / rms6_pin);
+  EXPECT_EQ(m_brown, m_pin);
+  EXPECT_GE(m_pin, 40u);
   // Why the cubic misses (measured on this frame and 6 frames of the
   // cell): not its edge straightening (with the true lens in the detector
   // the vertices are as far from the truth, 0.0145 px rms, and the cubic's
@@ -271,8 +295,10 @@ TEST(EndToEnd, CollectThenCalibrate) {
   EXPECT_LE(rms_dlt_lens, 1.6 * rms_pin);
   EXPECT_LT(rms_dlt_lens, rms);
   // The Brown lens, 16 parameters per camera like the pinhole's 15: issue
-  // 13's "within 10 % of the pinhole path" holds. Measured 0.95x (0.0089 vs
-  // 0.0094 mm; 1.00x over 6 frames, 0.0160 mm both).
-  EXPECT_LE(rms_brown, 1.1 * rms_pin);
+  // 13's "within 10 % of the pinhole path" holds. Measured over the 6
+  // frames 1.00x (0.0160 mm both; the cubic 1.18x, 0.0189 mm); frame 0
+  // alone 0.95x (0.0089 vs 0.0094 mm).
+  EXPECT_LE(rms6_brown, 1.1 * rms6_pin);
+  EXPECT_LE(rms6_dlt, 1.3 * rms6_pin);
   EXPECT_NEAR(rms_pin_lens, rms_pin, 1e-3); // one mapping, two code paths
 }
