@@ -296,8 +296,9 @@ TEST(EndToEnd, CollectThenCalibrate) {
   EXPECT_LT(rms_dlt_lens, rms);
   // The Brown lens, 16 parameters per camera like the pinhole's 15: issue
   // 13's "within 10 % of the pinhole path" holds. Measured over the 6
-  // frames 1.00x (0.0160 mm both; the cubic 1.18x, 0.0189 mm); frame 0
-  // alone 0.95x (0.0089 vs 0.0094 mm).
+  // frames 1.00x with gcc (0.0160 mm both; the cubic 1.18x, 0.0189 mm) and
+  // with clang ASan (0.0175 vs 0.0174 mm; the cubic 1.02x: its share of
+  // the corners' noise depends on their draw); frame 0 alone 0.95x.
   EXPECT_LE(rms6_brown, 1.1 * rms6_pin);
   EXPECT_LE(rms6_dlt, 1.3 * rms6_pin);
   EXPECT_NEAR(rms_pin_lens, rms_pin, 1e-3); // one mapping, two code paths
