@@ -46,7 +46,7 @@ const ToolInfo kInfo = {
 
 struct Args {
   std::string model = "dlt", out, plot, csv;
-  bool model_given = false, order_given = false;
+  bool model_given = false, order_given = false, lens_given = false;
   double plot_scale = 0;
   CalibrationOptions o;
   // Board route.
@@ -94,12 +94,14 @@ std::vector<Option> options(Args &a) {
        "lens of the DLT model: the thesis's correction polynomial (--order), "
        "or brown, OpenCV's k1 k2 p1 p2 k3 about the principal point: 5 "
        "terms instead of the cubic's 14, poses as the pinhole model's on a "
-       "lens of that form; .yml or .json only (default: polynomial)",
+       "lens of that form; .yml or .json only (default: brown for .yml and "
+       ".json, polynomial for .txt or with --order)",
        [&](ArgReader &r) {
          const std::string v = r.value();
          if (v != "polynomial" && v != "brown")
            throw UsageError("--lens: '" + v + "' is not polynomial or brown");
          a.o.dlt_lens = v == "brown" ? DltLens::kBrown : DltLens::kPolynomial;
+         a.lens_given = true;
        }},
       {"--passes", "N",
        "staged passes (linear DLT, lens polynomial, corrected pixels), "
@@ -253,6 +255,13 @@ int run(int argc, char **argv) {
     throw UsageError("need a correspondence CSV and --out FILE");
   if (o.image_width == 0 || o.image_height == 0)
     throw UsageError("need --width and --height of the images");
+  const bool txt_out =
+      out.size() >= 4 && out.compare(out.size() - 4, 4, ".txt") == 0;
+  // The Brown lens by default where the file can hold it: the cubic's 14
+  // lens terms carry the corners' noise into the poses (1.18x the pinhole
+  // model's pose error on 6 frames of the cell; Brown 1.00x).
+  if (!a.lens_given && model == "dlt" && !txt_out && !a.order_given)
+    o.dlt_lens = DltLens::kBrown;
   if (o.dlt_lens == DltLens::kBrown) {
     if (model != "dlt")
       throw UsageError("--lens brown: a lens of the dlt model; the pinhole "
