@@ -73,12 +73,7 @@ std::vector<Option> options(Args &a) {
        "in order (a target is named once two ids in view fix it; the "
        "estimate goes to stderr), fixed takes --gamma --black --white "
        "(default: auto; any of those three selects fixed)",
-       [&](ArgReader &r) {
-         const std::string v = r.value();
-         if (v != "auto" && v != "fixed")
-           throw UsageError("--response: '" + v + "' is not auto or fixed");
-         a.auto_response = v == "auto";
-       }},
+       [&](ArgReader &r) { a.auto_response = r.choice("auto", "fixed"); }},
       {"--response-file", "FILE",
        "camera response from a file (poscom-train --response-out; selects "
        "--response fixed; its values replace --gamma --black --white)",

@@ -93,12 +93,7 @@ std::vector<Option> options(Args &a) {
        "(two ids in view fix it; a target alone is reported unidentified, "
        "never located), fixed takes --gamma or --response-file (default: "
        "auto; either of those selects fixed)",
-       [&](ArgReader &r) {
-         const std::string v = r.value();
-         if (v != "auto" && v != "fixed")
-           throw UsageError("--response: '" + v + "' is not auto or fixed");
-         a.auto_response = v == "auto";
-       }},
+       [&](ArgReader &r) { a.auto_response = r.choice("auto", "fixed"); }},
       {"--response-file", "FILE",
        "camera response of both cameras from a file (poscom-train "
        "--response-out; selects --response fixed)",
@@ -120,12 +115,7 @@ std::vector<Option> options(Args &a) {
        "(its \"symmetry\" says \"continued:<rule>\"), so a turning target's "
        "rotation changes smoothly; off applies the fixed rule to every pair "
        "(default: on)",
-       [&](ArgReader &r) {
-         const std::string v = r.value();
-         if (v != "on" && v != "off")
-           throw UsageError("--continuity: '" + v + "' is not on or off");
-         a.continuity = v == "on";
-       }},
+       [&](ArgReader &r) { a.continuity = r.choice("on", "off"); }},
       {"--frame", "N",
        "\"frame\" of the first pair's line, >= 0; the next pairs count up "
        "(default: 0)",

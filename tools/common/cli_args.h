@@ -62,6 +62,14 @@ public:
   std::vector<double> numbers(size_t count = 0) {
     return parse_double_list(arg_, value(), count);
   }
+  /// The value as one of two words: true for `yes`, false for `no`;
+  /// UsageError("<arg>: 'v' is not <yes> or <no>") otherwise.
+  bool choice(const char *yes, const char *no) {
+    const std::string v = value();
+    if (v != yes && v != no)
+      throw UsageError(arg_ + ": '" + v + "' is not " + yes + " or " + no);
+    return v == yes;
+  }
   /// Throws UsageError("<arg>: unknown option (see --help)").
   [[noreturn]] void unknown() const;
 

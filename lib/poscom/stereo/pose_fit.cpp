@@ -85,6 +85,41 @@ Eigen::Matrix3d skew(const Eigen::Vector3d &v) {
   return S;
 }
 
+/// Normal equations of the reprojection error at T in the parameters
+/// (w, t): a rotation w about the centre c = T.translation() and a
+/// translation t of it, X' = exp(w)(X - c) + c + t, so rotation and
+/// translation stay decoupled far from the origin.
+struct NormalEquations {
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  double ss = 0; ///< sum of squared residuals (px^2)
+};
+
+std::optional<NormalEquations> normal_equations(
+    const StereoModel &model, const std::vector<Eigen::Vector3d> &points_target,
+    const std::vector<Eigen::Vector2d> *px[2], const Eigen::Isometry3d &T) {
+  NormalEquations ne;
+  const Eigen::Vector3d c = T.translation();
+  for (size_t i = 0; i < points_target.size(); ++i) {
+    const Eigen::Vector3d X = T * points_target[i];
+    Eigen::Matrix<double, 3, 6> dX;
+    dX.leftCols<3>() = -skew(X - c);
+    dX.rightCols<3>().setIdentity();
+    for (int v = 0; v < 2; ++v) {
+      Eigen::Vector2d p;
+      Eigen::Matrix<double, 2, 3> Jp;
+      if (!project_jacobian(model, v, X, p, Jp))
+        return std::nullopt;
+      const Eigen::Matrix<double, 2, 6> J = Jp * dX;
+      const Eigen::Vector2d r = p - (*px[v])[i];
+      ne.H += J.transpose() * J;
+      ne.g += J.transpose() * r;
+      ne.ss += r.squaredNorm();
+    }
+  }
+  return ne;
+}
+
 } // namespace
 
 std::optional<double> refine_pose_reprojection(
@@ -95,27 +130,12 @@ std::optional<double> refine_pose_reprojection(
   Eigen::Isometry3d T = T_ref_target;
   const std::vector<Eigen::Vector2d> *px[2] = {&px_left, &px_right};
   for (int it = 0; it < opts.iterations; ++it) {
-    // Perturbation about the target centre c: X' = exp(w)(X - c) + c + t,
-    // so rotation and translation stay decoupled far from the origin.
-    Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     const Eigen::Vector3d c = T.translation();
-    for (size_t i = 0; i < points_target.size(); ++i) {
-      const Eigen::Vector3d X = T * points_target[i];
-      Eigen::Matrix<double, 3, 6> dX;
-      dX.leftCols<3>() = -skew(X - c);
-      dX.rightCols<3>().setIdentity();
-      for (int v = 0; v < 2; ++v) {
-        Eigen::Vector2d p;
-        Eigen::Matrix<double, 2, 3> Jp;
-        if (!project_jacobian(model, v, X, p, Jp))
-          return std::nullopt;
-        const Eigen::Matrix<double, 2, 6> J = Jp * dX;
-        const Eigen::Vector2d r = p - (*px[v])[i];
-        H += J.transpose() * J;
-        g += J.transpose() * r;
-      }
-    }
+    const auto ne = normal_equations(model, points_target, px, T);
+    if (!ne)
+      return std::nullopt;
+    const Eigen::Matrix<double, 6, 6> &H = ne->H;
+    const Eigen::Matrix<double, 6, 1> &g = ne->g;
     const Eigen::Matrix<double, 6, 1> step = H.ldlt().solve(-g);
     if (!step.allFinite())
       return std::nullopt;
@@ -146,24 +166,11 @@ std::optional<Eigen::Matrix<double, 6, 6>> pose_covariance(
   if (n < 3 || px_left.size() != n || px_right.size() != n)
     return std::nullopt;
   // The parameters of refine_pose_reprojection: (w, t) about the centre.
-  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-  double ss = 0;
-  const Eigen::Vector3d c = T.translation();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d X = T * points_target[i];
-    Eigen::Matrix<double, 3, 6> dX;
-    dX.leftCols<3>() = -skew(X - c);
-    dX.rightCols<3>().setIdentity();
-    for (int v = 0; v < 2; ++v) {
-      Eigen::Vector2d p;
-      Eigen::Matrix<double, 2, 3> Jp;
-      if (!project_jacobian(model, v, X, p, Jp))
-        return std::nullopt;
-      const Eigen::Matrix<double, 2, 6> J = Jp * dX;
-      H += J.transpose() * J;
-      ss += (p - (*px[v])[i]).squaredNorm();
-    }
-  }
+  const auto ne = normal_equations(model, points_target, px, T);
+  if (!ne)
+    return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> &H = ne->H;
+  const double ss = ne->ss;
   const double sigma2 = ss / double(4 * n - 6);
   Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(H);
   if (!lu.isInvertible() || !std::isfinite(sigma2))
