@@ -245,8 +245,13 @@ std::vector<Eigen::Isometry3d> board_calibration_poses(const BoardSpec &spec,
         (Eigen::AngleAxisd(tilt, axis) *
          Eigen::AngleAxisd(10 * deg * std::sin(i), Eigen::Vector3d::UnitZ()))
             .toRotationMatrix();
-    const Eigen::Vector3d p(-120 + 80 * (i % 4) + 20 * u(rng),
-                            -90 + 90 * ((i / 4) % 3) + 20 * u(rng),
+    // Drawn in separate statements: as two arguments of one call their
+    // order was unspecified, and gcc (y first) and clang (x first) rendered
+    // different pose sets from the same seed. gcc's order is kept.
+    const double jy = u(rng);
+    const double jx = u(rng);
+    const Eigen::Vector3d p(-120 + 80 * (i % 4) + 20 * jx,
+                            -90 + 90 * ((i / 4) % 3) + 20 * jy,
                             (i / 2) % 2 ? 850 : 1150);
     T.translation() = p - T.linear() * centre;
     out.push_back(T);
