@@ -173,10 +173,16 @@ double check_rms(const char *what, const BoardCalibration &cal,
 
 } // namespace
 
-// 20 pairs of a 9x6 board of 40 mm squares (60 px at 1 m).
+// 30 pairs of a 9x6 board of 40 mm squares (60 px at 1 m). Positions
+// differ from the true calibration's mostly through the principal points
+// (0.1 px there turns the left frame by 0.07 mrad, 0.07 mm at 1 m), which
+// the corners' remaining bias (0.004 px) moves: 20 pairs gave worst 0.044
+// mm on this set and 0.067 mm on the set clang used to render (see
+// PoseSetIsTheSameInEveryBuild), 30 pairs 0.032 and 0.038 mm (seeds 5 and
+// 11: 0.025, 0.025 mm); 40 pairs no better.
 TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
-  const auto T = board_calibration_poses(spec, 20, 3);
+  const auto T = board_calibration_poses(spec, 30, 3);
   CornerError vs_truth[2];
   const auto pairs = rendered_pairs(spec, T, vs_truth);
   const double noise = two_seed_noise_px(spec, T, 4);
@@ -190,8 +196,8 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
               "(two seeds) %.4f px; calibration rms %.4f px = %.2fx the noise "
               "alone (vector rms)\n",
               noise, rms, rms / noise);
-  EXPECT_EQ(cal.stats.pairs_used, 20);
-  EXPECT_LE(rms, 0.03);
+  EXPECT_EQ(cal.stats.pairs_used, 30);
+  EXPECT_LE(rms, 0.008);
 
   const PoseDiff d = compare_poses(cal.params, 3);
   const double d_rms = std::sqrt(d.ss / std::max(1, d.n));
@@ -200,18 +206,16 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
               d.n, d.truth_poses, d_rms, d.worst);
   EXPECT_EQ(d.n, d.truth_poses);
   EXPECT_GE(d.n, 18);
-  // Issue 13 asks 0.05 mm; reached by the gcc build (worst 0.017 mm) but
-  // not by the clang sanitizer build on the same seeds (0.105 mm, with fx
-  // and |T| as close to the truth): the route is that sensitive to the last
-  // bits of the corners. This asserts what both reach; the miss is open.
-  EXPECT_LE(d.worst, 0.12);
+  // Issue 13 item 5.
+  EXPECT_LE(d.worst, 0.05);
 }
 
 // ChArUco 9x6 squares of 50 mm, 30 mm markers: the same route. The corner
-// window must stay inside the 10 mm (15 px) margin to the markers, half the
-// chessboard's, so corners are about 2x less accurate (measured 0.032 px)
-// and poses 3x (0.058..0.140 mm worst over pose sets 7..10 in the gcc
-// build; 0.181 mm for set 7 in the clang sanitizer build).
+// disc must end before the markers (sqrt 2 x the 10 mm margin, 21 px) where
+// the chessboard's reaches the next corners, so corners are about 2.5x less
+// accurate (0.014 px against 0.0056) and poses further off: 0.043..0.087
+// mm worst over pose sets 7, 8, 9 and set 7 in clang's old order (was
+// 0.058..0.18 mm with the Gaussian-weighted window); 24 pairs no better.
 TEST(BoardCalibration, CharucoRoute) {
   const BoardSpec spec = parse_board_spec("charuco:9x6:50:30:DICT_5X5_100");
   const auto T = board_calibration_poses(spec, 16, 7);
@@ -224,14 +228,15 @@ TEST(BoardCalibration, CharucoRoute) {
   print_calibration("charuco 9x6", cal, truth->params());
   const double rms = check_rms("charuco", cal, vs_truth);
   EXPECT_GE(cal.stats.pairs_used, 14);
-  EXPECT_LE(rms, 0.05);
+  EXPECT_LE(rms, 0.02);
   EXPECT_NEAR(cal.params.left.K(0, 0), 1500, 1.0);
   EXPECT_NEAR(cal.params.T.norm(), 300, 0.1);
   const PoseDiff d = compare_poses(cal.params, 1);
   std::printf("[ figures  ] charuco: default cell, position difference rms "
               "%.4f mm, worst %.4f mm (%d poses)\n",
               std::sqrt(d.ss / std::max(1, d.n)), d.worst, d.n);
-  EXPECT_LE(d.worst, 0.2);
+  // Issue 13's 0.05 mm is not reached on every set (open).
+  EXPECT_LE(d.worst, 0.1);
 }
 
 TEST(BoardCalibration, BadBoardStrings) {
@@ -284,4 +289,18 @@ TEST(BoardCalibration, NoBoardAndTooFewPairs) {
     EXPECT_NE(std::string(err.what()).find("camera 2"), std::string::npos)
         << err.what();
   }
+}
+
+// The pose sets are rendered from a seed: the same poses whatever the
+// compiler. Its two jitters were once drawn as two arguments of one call,
+// whose order C++ leaves open; gcc and clang then rendered different sets
+// from one seed (20 pairs: 0.017 against 0.105 mm worst).
+TEST(BoardCalibration, PoseSetIsTheSameInEveryBuild) {
+  const auto T =
+      board_calibration_poses(parse_board_spec("chessboard:9x6:40"), 2, 3);
+  // gcc's order of old, the one the figures in this file were measured on.
+  EXPECT_NEAR(T[0].translation().x(), -306.402038301, 1e-6);
+  EXPECT_NEAR(T[0].translation().y(), -234.054094967, 1e-6);
+  EXPECT_NEAR(T[1].translation().x(), -188.823358606, 1e-6);
+  EXPECT_NEAR(T[1].translation().y(), -244.790693182, 1e-6);
 }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -25,52 +26,57 @@ cv::Mat to_8bit(const cv::Mat &gray) {
 }
 
 /// Sub-pixel corner as cv::cornerSubPix finds it (the point every
-/// gradient in the window is orthogonal to: sum w g g^T (p - q) = 0), but on
-/// the image's own pixels, with Gaussian weights centred on the estimate,
-/// instead of a bilinearly resampled window. `start` if it does not
-/// converge within `half` px.
+/// gradient around it is orthogonal to: sum w g g^T (p - q) = 0), but on
+/// the image's own pixels and with weights (1 - r^2/R^2)^2 over the whole
+/// disc of radius R about the estimate: a weight that falls to zero at the
+/// disc's rim is point-symmetric about the estimate whatever its sub-pixel
+/// phase, so an X-junction (point-symmetric under any perspective) gives no
+/// bias. `start` if it does not converge or leaves the disc.
 cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
-                            cv::Point2f start, int half) {
+                            cv::Point2f start, double R) {
   Eigen::Vector2d q(start.x, start.y);
-  const double s2 = 2 * (0.5 * half) * (0.5 * half);
-  for (int it = 0; it < 30; ++it) {
-    const int cx = int(std::lround(q.x())), cy = int(std::lround(q.y()));
+  const double R2 = R * R;
+  for (int it = 0; it < 50; ++it) {
     Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
     Eigen::Vector2d b = Eigen::Vector2d::Zero();
-    for (int y = std::max(1, cy - half); y <= std::min(gx.rows - 2, cy + half);
-         ++y)
-      for (int x = std::max(1, cx - half);
-           x <= std::min(gx.cols - 2, cx + half); ++x) {
-        const Eigen::Vector2d g(gx.at<float>(y, x), gy.at<float>(y, x));
+    const int y0 = std::max(1, int(std::ceil(q.y() - R)));
+    const int y1 = std::min(gx.rows - 2, int(std::floor(q.y() + R)));
+    const int x0 = std::max(1, int(std::ceil(q.x() - R)));
+    const int x1 = std::min(gx.cols - 2, int(std::floor(q.x() + R)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
         const Eigen::Vector2d p(x, y);
-        const double w = std::exp(-(p - q).squaredNorm() / s2);
-        const Eigen::Matrix2d G = w * g * g.transpose();
+        const double r2 = (p - q).squaredNorm();
+        if (r2 >= R2)
+          continue;
+        const double u = 1 - r2 / R2;
+        const Eigen::Vector2d g(gx.at<float>(y, x), gy.at<float>(y, x));
+        const Eigen::Matrix2d G = (u * u) * g * g.transpose();
         A += G;
         b += G * p;
       }
     if (!(std::abs(A.determinant()) > 1e-12 * A.squaredNorm()))
       return start;
     const Eigen::Vector2d qn = A.inverse() * b;
-    if (!qn.allFinite() ||
-        (qn - Eigen::Vector2d(start.x, start.y)).norm() > half)
+    if (!qn.allFinite() || (qn - Eigen::Vector2d(start.x, start.y)).norm() > R)
       return start;
     const double step = (qn - q).norm();
     q = qn;
-    if (step < 1e-5)
+    if (step < 1e-6)
       break;
   }
   return {float(q.x()), float(q.y())};
 }
 
-/// Sub-pixel corners on a blurred copy by gradient_corner(). On the
-/// rendered pairs of test_board_calibration (blur 0.6 px, 1 DN noise, 60 px
-/// squares) cv::cornerSubPix with a 5x5 window is 0.049 px off the true
-/// corners (its bilinear resampling biases a corner with its sub-pixel
-/// phase); gradient_corner() after a 2.5 px blur with a 31x31 window is
-/// 0.013 px off, 0.0067 px of it sensor noise. `free_fraction` of the
-/// corner spacing is how far from a corner the image shows only its four
-/// squares (a chessboard: half; ChArUco: the margin to the markers): window
-/// and blur stay inside it.
+/// Sub-pixel corners by gradient_corner() on a copy blurred by 1.5 px, the
+/// disc filling 90 % of `free_fraction` of the corner spacing (how far from
+/// a corner the image shows only its four squares: a chessboard's whole
+/// spacing; ChArUco: to the nearest marker corner, sqrt 2 times the margin)
+/// less the blur's reach. On the rendered pairs of test_board_calibration
+/// (blur 0.6 px, 1 DN noise) the corners are 0.0056 px off the true ones,
+/// 0.0036 px of it sensor noise (ChArUco 0.012 / 0.006 px); the former
+/// 31 px Gaussian-weighted square window, truncated off-centre, was 0.013 px
+/// off (ChArUco 0.028 / 0.009), cv::cornerSubPix 5x5 0.049 px.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
@@ -79,18 +85,16 @@ void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
   for (size_t a = 0; a < px.size(); ++a)
     for (size_t b = a + 1; b < px.size(); ++b)
       spacing = std::min(spacing, double(cv::norm(px[a] - px[b])));
-  const double free_px = spacing * free_fraction;
-  const int half = std::clamp(int(free_px / 2), 2, 15);
-  const double sigma = std::min(2.5, free_px / 12);
+  const double sigma = 1.5;
+  const double R = std::max(3.0, 0.9 * spacing * free_fraction - 2 * sigma);
   cv::Mat smooth;
   g8.convertTo(smooth, CV_32F);
-  if (sigma >= 0.3)
-    cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), sigma);
+  cv::GaussianBlur(smooth, smooth, cv::Size(0, 0), sigma);
   cv::Mat gx, gy;
   cv::Sobel(smooth, gx, CV_32F, 1, 0, 1, 0.5);
   cv::Sobel(smooth, gy, CV_32F, 0, 1, 1, 0.5);
   for (cv::Point2f &p : px)
-    p = gradient_corner(gx, gy, p, half);
+    p = gradient_corner(gx, gy, p, R);
 }
 
 BoardDetection detect_chessboard(const cv::Mat &g8, const BoardSpec &b) {
@@ -110,7 +114,7 @@ BoardDetection detect_chessboard(const cv::Mat &g8, const BoardSpec &b) {
   const cv::Point2f span = d.px.back() - d.px.front();
   if (span.x + span.y < 0)
     std::reverse(d.px.begin(), d.px.end());
-  refine_corners(g8, d.px, 0.5);
+  refine_corners(g8, d.px, 1.0);
   d.ids.resize(d.px.size());
   for (size_t k = 0; k < d.ids.size(); ++k)
     d.ids[k] = int(k);
@@ -129,7 +133,7 @@ BoardDetection detect_charuco(const cv::Mat &g8, const BoardSpec &b,
   BoardDetection d;
   cv::aruco::interpolateCornersCharuco(markers, marker_ids, g8, board, d.px,
                                        d.ids);
-  refine_corners(g8, d.px, 0.5 * (1 - b.marker_mm / b.square_mm));
+  refine_corners(g8, d.px, std::sqrt(0.5) * (1 - b.marker_mm / b.square_mm));
   d.found = int(d.ids.size()) >= min_corners;
   return d;
 }
