@@ -74,9 +74,12 @@ cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
 /// spacing; ChArUco: to the nearest marker corner, sqrt 2 times the margin)
 /// less the blur's reach. On the rendered pairs of test_board_calibration
 /// (blur 0.6 px, 1 DN noise) the corners are 0.0056 px off the true ones,
-/// 0.0036 px of it sensor noise (ChArUco 0.012 / 0.006 px); the former
-/// 31 px Gaussian-weighted square window, truncated off-centre, was 0.013 px
-/// off (ChArUco 0.028 / 0.009), cv::cornerSubPix 5x5 0.049 px.
+/// 0.0036 px of it sensor noise (ChArUco 0.015 / 0.007 px); the former
+/// Gaussian-weighted square window (a quarter of the spacing, truncated
+/// about the rounded estimate) was 0.013 / 0.0065 px (ChArUco 0.032 /
+/// 0.0085), cv::cornerSubPix 5x5 0.049 px. A wider disc lowers both parts
+/// (0.3 of the spacing: 0.016 px, 0.45: 0.010 px); a disc cut by the image
+/// border is not symmetric, so corners there keep a bias.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
