@@ -91,13 +91,12 @@ double two_seed_noise_px(const BoardSpec &spec,
 }
 
 FramePoses locate_with(const std::shared_ptr<const PinholeStereoModel> &m,
-                       const Scene &s) {
+                       const cv::Mat image[2]) {
   ViewDetections d[2];
   for (int v = 0; v < 2; ++v) {
     DetectorOptions o;
     o.camera = m->camera(v);
-    d[v] =
-        Detector(Catalog::thesis_default(), o).detect(render_view(s, v).image);
+    d[v] = Detector(Catalog::thesis_default(), o).detect(image[v]);
   }
   LocatorOptions lo;
   lo.reference = "left-camera";
@@ -119,7 +118,10 @@ PoseDiff compare_poses(const PinholeStereo &cal, int frames) {
   for (int f = 0; f < frames; ++f) {
     Scene s = cell_at_frame(base, f * 11);
     s.conditions.read_noise_dn = kNoiseDn;
-    const FramePoses a = locate_with(truth, s), b = locate_with(board, s);
+    // Rendered once for both calibrations (a render is 2-3 s under ASan).
+    const cv::Mat image[2] = {render_view(s, 0).image, render_view(s, 1).image};
+    const FramePoses a = locate_with(truth, image),
+                     b = locate_with(board, image);
     d.truth_poses += int(a.targets.size());
     for (const auto &pa : a.targets)
       for (const auto &pb : b.targets)
