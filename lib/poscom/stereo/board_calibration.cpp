@@ -30,8 +30,10 @@ cv::Mat to_8bit(const cv::Mat &gray) {
 /// the image's own pixels and with weights (1 - r^2/R^2)^2 over the whole
 /// disc of radius R about the estimate: a weight that falls to zero at the
 /// disc's rim is point-symmetric about the estimate whatever its sub-pixel
-/// phase, so an X-junction (point-symmetric under any perspective) gives no
-/// bias. `start` if it does not converge or leaves the disc.
+/// phase, as an X-junction is under any perspective; a window cut about the
+/// rounded estimate is not, and biased the corner with its phase. Some bias
+/// is left (refine_corners), smaller the larger R. `start` if it does not
+/// converge or leaves the disc.
 cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
                             cv::Point2f start, double R) {
   Eigen::Vector2d q(start.x, start.y);
@@ -77,9 +79,11 @@ cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
 /// 0.0036 px of it sensor noise (ChArUco 0.015 / 0.007 px); the former
 /// Gaussian-weighted square window (a quarter of the spacing, truncated
 /// about the rounded estimate) was 0.013 / 0.0065 px (ChArUco 0.032 /
-/// 0.0085), cv::cornerSubPix 5x5 0.049 px. A wider disc lowers both parts
-/// (0.3 of the spacing: 0.016 px, 0.45: 0.010 px); a disc cut by the image
-/// border is not symmetric, so corners there keep a bias.
+/// 0.0085), cv::cornerSubPix 5x5 0.049 px. A wider disc lowers noise and
+/// bias (0.3 of the spacing: 0.016 px, 0.45: 0.010 px); where the 0.004 px
+/// of bias left comes from is not known (not the lens distortion: 0.004
+/// without it). A disc cut by the image border is not symmetric: corners
+/// there keep a bias.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
