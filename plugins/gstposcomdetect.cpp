@@ -42,15 +42,13 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
+#include "gstposcomdetectengine.h"
 #include "gstposcomdetectframe.h"
 #include "gstposcomdetectproperties.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/auto_response.h"
 #include "poscom/detect/detector.h"
-#include "poscom/detect/response_file.h"
-#include "poscom/stereo/pinhole_model.h"
 
-#include <atomic>
 #include <gst/video/gstvideometa.h>
 #include <memory>
 #include <mutex>
@@ -61,32 +59,6 @@ GST_DEBUG_CATEGORY_STATIC(gst_poscom_detect_debug);
 #define GST_CAT_DEFAULT gst_poscom_detect_debug
 
 using namespace poscom::gstelement;
-
-// The detector of one configuration. response=auto: the response
-// estimate lives in `automatic` and changes with every frame; only the
-// streaming thread calls it (one buffer at a time), and a property change
-// builds a new engine (the estimate starts again).
-struct DetectEngine {
-  std::shared_ptr<const poscom::Detector> fixed;
-  std::unique_ptr<poscom::AutoResponseDetector> automatic;
-  /// tracking=true with a fixed response (auto tracks inside `automatic`).
-  std::unique_ptr<poscom::Tracker> tracker;
-  const poscom::DetectorOptions &options() const { return fixed->options(); }
-};
-
-struct _GstPoscomDetectState : EngineState<DetectEngine> {
-  /// Pixels of the negotiated frame (0 before caps): sizes the automatic
-  /// latency budget. Under the object lock.
-  guint64 frame_px = 0;
-  /// The caps say limited-range luma (16-235): the camera response's black
-  /// and white levels are mapped onto that range. Under the object lock.
-  bool limited_range = false;
-  /// Monotonic time (us) of the last exposure warning; streaming thread.
-  gint64 last_exposure_warning_us = 0;
-  /// A flush, a new stream or new caps broke the motion: the streaming
-  /// thread forgets the tracks before its next frame.
-  std::atomic<bool> reset_tracks{false};
-};
 
 /* Automatic latency budget (processing-latency=-1). poscom-bench at
  * 1280x1024 on the shared 2-core machine: p99 29 ms plain, 65 ms on photo
@@ -112,63 +84,6 @@ G_DEFINE_TYPE_WITH_CODE(GstPoscomDetect, gst_poscom_detect,
                                                 "POSCOM target detector"));
 GST_ELEMENT_REGISTER_DEFINE(poscomdetect, "poscomdetect", GST_RANK_NONE,
                             GST_TYPE_POSCOM_DETECT);
-
-// Detector from the current properties; throws poscom::Error naming the
-// file and the problem.
-static std::shared_ptr<const DetectEngine>
-build_detector(GstPoscomDetect *self) {
-  const std::string catalog_path =
-      locked_string(GST_OBJECT(self), &self->catalog);
-  const std::string calib_path =
-      locked_string(GST_OBJECT(self), &self->calibration);
-  const std::string response_path =
-      locked_string(GST_OBJECT(self), &self->response_file);
-  const std::optional<poscom::ResponseFile> response_file =
-      response_path.empty()
-          ? std::nullopt
-          : std::optional(poscom::load_response_file(response_path));
-  poscom::DetectorOptions opts;
-  GST_OBJECT_LOCK(self);
-  opts.response.gamma = self->gamma;
-  opts.response.black_level_dn = self->black_level;
-  opts.response.white_level_dn = self->white_level;
-  if (response_file)
-    opts.response = response_file->response;
-  opts.scan_spacing_px = self->scan_spacing;
-  opts.min_gradient = self->min_gradient;
-  const bool automatic = self->response == GST_POSCOM_RESPONSE_AUTO;
-  std::optional<poscom::TrackerOptions> tracking;
-  if (self->tracking) {
-    tracking.emplace();
-    tracking->full_scan_period = self->full_scan_period;
-  }
-  if (self->state->limited_range)
-    opts.response = limited_range_response(opts.response);
-  const int view = self->view == GST_POSCOM_VIEW_RIGHT ? 1 : 0;
-  GST_OBJECT_UNLOCK(self);
-  if (!calib_path.empty()) {
-    auto model = load_calibration(calib_path.c_str(), "calibration");
-    // Pinhole: the detector's own inline distortion (its fast path); any
-    // other model (the thesis DLT) through the model's lens correction.
-    if (auto *pinhole =
-            dynamic_cast<const poscom::PinholeStereoModel *>(model.get()))
-      opts.camera = pinhole->camera(view);
-    else
-      opts.lens = poscom::edge_lens(model, view);
-  }
-  auto engine = std::make_shared<DetectEngine>();
-  const poscom::Catalog catalog = catalog_or_default(catalog_path.c_str());
-  engine->fixed = std::make_shared<const poscom::Detector>(catalog, opts);
-  if (automatic) {
-    engine->automatic =
-        std::make_unique<poscom::AutoResponseDetector>(catalog, opts);
-    engine->automatic->set_tracking(tracking);
-  } else if (tracking) {
-    engine->tracker =
-        std::make_unique<poscom::Tracker>(engine->fixed, *tracking);
-  }
-  return engine;
-}
 
 // Rebuild after a property change while running; a bad value keeps the
 // detector that works and warns.
@@ -413,36 +328,6 @@ static void warn_exposure(GstPoscomDetect *self,
                        stats.targets));
 }
 
-// One frame through the engine: tracked (tracking=true, and with
-// response=auto once the response is established) or in full. `full_scan`
-// gets why it was searched in full ("none": the tracks' regions only).
-static poscom::ViewDetections detect_frame(const DetectEngine &det,
-                                           const cv::Mat &image, bool reset,
-                                           poscom::DetectorStats *stats,
-                                           const char **full_scan) {
-  if (det.automatic) {
-    if (reset)
-      det.automatic->reset_tracks();
-    poscom::AutoResponseStats as;
-    poscom::ViewDetections d = det.automatic->detect(image, stats, &as);
-    if (as.tracked) {
-      *full_scan = poscom::to_string(as.tracking.full_scan);
-      stats->total_ms = as.tracking.total_ms;
-    }
-    return d;
-  }
-  if (!det.tracker)
-    return det.fixed->detect(image, stats);
-  if (reset)
-    det.tracker->reset();
-  poscom::TrackerStats ts;
-  poscom::ViewDetections d = det.tracker->track(image, &ts);
-  *stats = ts.detector;
-  stats->total_ms = ts.total_ms;
-  *full_scan = poscom::to_string(ts.full_scan);
-  return d;
-}
-
 static GstFlowReturn
 gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
@@ -456,19 +341,19 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   const int width = GST_VIDEO_FRAME_WIDTH(frame);
   const int height = GST_VIDEO_FRAME_HEIGHT(frame);
   const cv::Mat image = luma_view(frame);
-  poscom::ViewDetections dets;
-  poscom::DetectorStats stats;
-  const char *full_scan = "untracked";
+  FrameResult r;
   try {
     const bool reset =
         self->state->reset_tracks.exchange(false) ||
         GST_BUFFER_FLAG_IS_SET(frame->buffer, GST_BUFFER_FLAG_DISCONT);
-    dets = detect_frame(*det, image, reset, &stats, &full_scan);
+    r = detect_frame(*det, image, reset);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, STREAM, FAILED, ("Detection failed: %s", e.what()),
                       (nullptr));
     return GST_FLOW_ERROR;
   }
+  const poscom::ViewDetections &dets = r.detections;
+  const poscom::DetectorStats &stats = r.stats;
   const auto c_dets = poscom::gstbridge::to_c_view(dets);
   const auto &targets = c_dets.targets;
   GstBuffer *buf = frame->buffer;
@@ -501,9 +386,8 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->unidentified += dets.unidentified.size();
   self->saturated += guint64(stats.saturated_targets);
   self->dim += guint64(stats.dim_targets);
-  const bool tracked_only = std::string(full_scan) == "none";
-  self->tracked_frames += tracked_only;
-  self->full_scan_frames += !tracked_only;
+  self->tracked_frames += r.tracked_only;
+  self->full_scan_frames += !r.tracked_only;
   GST_OBJECT_UNLOCK(self);
   warn_exposure(self, stats);
   if (post && meta) {
@@ -513,7 +397,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                       G_TYPE_UINT, guint(dets.unidentified.size()), "saturated",
                       G_TYPE_UINT, guint(stats.saturated_targets), "dim",
                       G_TYPE_UINT, guint(stats.dim_targets), "full-scan",
-                      G_TYPE_STRING, full_scan, nullptr);
+                      G_TYPE_STRING, r.full_scan, nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));
   }
