@@ -16,6 +16,7 @@ struct ScanLimits {
   /// saturated sides through when saturated seeds are collected.
   float flag_saturation, saturation;
   float flat_fraction, flat_floor;
+  const NoiseProfile *noise = nullptr;
   int half_window, probe;
   /// The gradient-maximum test runs in flag_gradient_maxima: its window
   /// stays inside [1, n - 2] (half_window <= probe + 1, as by default).
@@ -121,13 +122,21 @@ void scan_line(const float *v, int n, float *grad, uint8_t *cand,
     // card's margin or the gap, both as wide as a stripe, >= 8 px) one pixel
     // farther out too: 5100 seeds on the photographs, 27 % fewer than the
     // 7019 of the 3 px test alone, with the same recognition.
+    // On a noisy frame the step must stand out of the noise, and a flat
+    // face's range grows with it.
+    if (lim.noise && bright - dark < kStepNoiseSigmas * lim.noise->at(bright))
+      continue;
     const float flat =
         std::max(lim.flat_floor, lim.flat_fraction * (bright - dark));
     const bool left_dark = s1 < s2;
+    const float flat_left =
+        lim.noise ? std::max(flat, kFlatNoiseSigmas * lim.noise->at(s1)) : flat;
+    const float flat_right =
+        lim.noise ? std::max(flat, kFlatNoiseSigmas * lim.noise->at(s2)) : flat;
     const int p = lim.probe;
     if (side_range(v, left_dark ? i - p - 1 : i - p - 2, left_dark ? 3 : 4) >
-            flat ||
-        side_range(v, i + p - 1, left_dark ? 4 : 3) > flat)
+            flat_left ||
+        side_range(v, i + p - 1, left_dark ? 4 : 3) > flat_right)
       continue;
     EdgeSeed s;
     s.x = axis == 0 ? i : b;
@@ -206,8 +215,10 @@ void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
 std::vector<EdgeSeed> coarse_search(const LinearImage &img,
                                     const DetectorOptions &o, double ratio_lo,
                                     double ratio_hi, DetectorStats &stats,
-                                    std::vector<EdgeSeed> *saturated) {
+                                    std::vector<EdgeSeed> *saturated,
+                                    const NoiseProfile *noise) {
   ScanLimits lim;
+  lim.noise = noise;
   lim.min_gradient = static_cast<float>(o.min_gradient);
   lim.min_contrast = static_cast<float>(o.min_contrast);
   lim.ratio_lo =

@@ -67,6 +67,8 @@ void check_options(const DetectorOptions &o) {
     fail("min_contrast", "must be > 0");
   if (o.min_segment_points < 3)
     fail("min_segment_points", "must be >= 3");
+  if (!(o.max_stripe_span_px >= 0))
+    fail("max_stripe_span_px", "must be >= 0 (0: from the image size)");
   if (o.max_graph_tests < 1)
     fail("max_graph_tests", "must be >= 1");
   if (o.max_hypotheses < 1)
@@ -256,7 +258,9 @@ std::vector<Accepted> targets_from_seeds(const Catalog &catalog,
   const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
-  const auto stripes = find_stripe_candidates(segs, o, &st.graph_truncated);
+  const auto stripes = find_stripe_candidates(
+      segs, o, stripe_span_limit(o, img.width, img.height),
+      &st.graph_truncated);
   st.stripe_candidates = static_cast<int>(stripes.size());
   st.graph_ms = ms_since(t);
   t = Clock::now();
@@ -359,9 +363,11 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   const auto [ratio_lo, ratio_hi] = ratio_span(catalog_, o);
   std::vector<EdgeSeed> saturated_seeds;
   auto t = Clock::now();
+  const NoiseProfile noise = estimate_noise(img);
+  st.noise_dn = noise.sigma_dn;
   const auto seeds =
       coarse_search(img, o, ratio_lo, ratio_hi, st,
-                    o.report_saturated ? &saturated_seeds : nullptr);
+                    o.report_saturated ? &saturated_seeds : nullptr, &noise);
   st.coarse_ms = ms_since(t);
   std::vector<Accepted> accepted =
       targets_from_seeds(catalog_, o, img, seeds, st);

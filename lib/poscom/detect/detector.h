@@ -128,8 +128,10 @@ struct DetectorOptions {
   /// bright, through the homography) that must agree.
   double min_photometric_agreement = 0.85;
   /// Largest distance (px) between two sides of one stripe: bounds the
-  /// search of the target graph on busy images (stripes up to ~150 px).
-  double max_stripe_span_px = 160.0;
+  /// search of the target graph on busy images. 0: 45 % of the image's
+  /// larger side (at least 160 px), so a target filling most of the
+  /// picture is still found (stripes 256 px wide, 512 long at 1280x1024).
+  double max_stripe_span_px = 0.0;
   /// Smallest accepted stripe width in the image (px).
   double min_stripe_width_px = 8.0;
 
@@ -178,6 +180,8 @@ struct DetectorStats {
   int saturated_targets = 0;
   /// Targets found (named or not) whose card is below dim_level.
   int dim_targets = 0;
+  /// Estimated sensor noise sigma (DN of the image type; noise_estimate.h).
+  double noise_dn = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;
 
   int rejected(DetectorRejection r) const {

@@ -12,6 +12,7 @@ poscom_detect_sources = files(
   'homography.cpp',
   'identification.cpp',
   'line_fit.cpp',
+  'noise_estimate.cpp',
   'order_statistic.cpp',
   'response_estimate.cpp',
   'response_file.cpp',

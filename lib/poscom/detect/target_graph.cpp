@@ -14,6 +14,18 @@ constexpr double kPi = 3.14159265358979323846;
 // the longer side plus kReachSlackPx.
 constexpr double kReachPerLength = 6.0;
 constexpr double kReachSlackPx = 15.0;
+// A stripe's hypotheses take its perspective (a homography of its corners
+// instead of an affine map) when its shortest side is at least
+// kPerspectiveStripePx and that moves the other stripe by more than
+// kPerspectiveApartPx.
+constexpr double kPerspectiveStripePx = 24.0;
+constexpr double kPerspectiveApartPx = 1.0;
+// Side pairs farther apart than kNearSpanPx (in x) are sought only among
+// segments at least kLongSidePx long: a stripe whose sides are that far
+// apart is at least 80 px wide, and even foreshortened and partly traced
+// its sides are longer than this.
+constexpr double kNearSpanPx = 160.0;
+constexpr double kLongSidePx = 60.0;
 
 struct SegmentPair {
   int a = 0, b = 0;
@@ -213,7 +225,8 @@ std::vector<PairKey> sorted_pair_keys(const std::vector<EdgeSegment> &segs,
 
 std::vector<StripeCandidate>
 find_stripe_candidates(const std::vector<EdgeSegment> &segs,
-                       const DetectorOptions &o, bool *truncated) {
+                       const DetectorOptions &o, double max_span_px,
+                       bool *truncated) {
   long budget = o.max_graph_tests;
   if (truncated)
     *truncated = false;
@@ -234,25 +247,43 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   // segments themselves missed the cache.
   const std::vector<SegmentKey> key = sorted_keys(segs);
   std::vector<SegmentPair> pairs;
-  for (size_t oi = 0; oi < key.size() && budget >= 0; ++oi) {
-    const SegmentKey &ka = key[oi];
-    const double reach = std::min(o.max_stripe_span_px,
-                                  kReachPerLength * ka.length + kReachSlackPx);
-    for (size_t oj = oi + 1; oj < key.size() && spend(); ++oj) {
-      const SegmentKey &kb = key[oj];
-      if (kb.centre.x() - ka.centre.x() > o.max_stripe_span_px)
-        break;
-      // Cheapest tests first: opposite normals, similar ratio.
-      if (ka.normal.dot(kb.normal) > -cos_parallel ||
-          std::abs(ka.ratio - kb.ratio) > o.trace_ratio_tolerance)
-        continue;
-      const double reach_ab = reach + kReachPerLength * kb.length;
-      if ((kb.centre - ka.centre).squaredNorm() > reach_ab * reach_ab)
-        continue;
-      if (is_stripe_pair(segs[ka.index], segs[kb.index], o, cos_parallel))
-        pairs.push_back(
-            {std::min(ka.index, kb.index), std::max(ka.index, kb.index)});
+  // Pairs of keys whose centres are (dx_lo, dx_hi] apart in x.
+  auto add_pairs = [&](const std::vector<SegmentKey> &keys, double dx_lo,
+                       double dx_hi) {
+    for (size_t oi = 0; oi < keys.size() && budget >= 0; ++oi) {
+      const SegmentKey &ka = keys[oi];
+      const double reach =
+          std::min(dx_hi, kReachPerLength * ka.length + kReachSlackPx);
+      for (size_t oj = oi + 1; oj < keys.size() && spend(); ++oj) {
+        const SegmentKey &kb = keys[oj];
+        const double dx = kb.centre.x() - ka.centre.x();
+        if (dx > dx_hi)
+          break;
+        // Cheapest tests first: opposite normals, similar ratio.
+        if (dx <= dx_lo || ka.normal.dot(kb.normal) > -cos_parallel ||
+            std::abs(ka.ratio - kb.ratio) > o.trace_ratio_tolerance)
+          continue;
+        const double reach_ab = reach + kReachPerLength * kb.length;
+        if ((kb.centre - ka.centre).squaredNorm() > reach_ab * reach_ab)
+          continue;
+        if (is_stripe_pair(segs[ka.index], segs[kb.index], o, cos_parallel))
+          pairs.push_back(
+              {std::min(ka.index, kb.index), std::max(ka.index, kb.index)});
+      }
     }
+  };
+  // Every segment against its neighbours up to kNearSpanPx away; only the
+  // long ones, which a stripe that large has, against the long ones
+  // farther out. The near pass alone with the whole span made the graph
+  // 9x slower on photographs.
+  const double near_span = std::min(max_span_px, kNearSpanPx);
+  add_pairs(key, -1, near_span);
+  if (max_span_px > near_span) {
+    std::vector<SegmentKey> long_keys;
+    for (const SegmentKey &k : key)
+      if (k.length >= kLongSidePx)
+        long_keys.push_back(k);
+    add_pairs(long_keys, near_span, max_span_px);
   }
   const std::vector<PairKey> pkey = sorted_pair_keys(segs, pairs);
   std::vector<StripeCandidate> out;
@@ -263,10 +294,16 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
     // The short sides' centres lie within half a stripe length of the
     // stripe centre: the span never needs to exceed max_stripe_span_px
     // (long photo edges would otherwise pair with everything around).
+    // Beyond kNearSpanPx only for a pair of long sides as far apart as a
+    // stripe that large has (its other sides' centres then lie within half
+    // its length, which is at most its sides' distance).
+    const double apart = (P.centre_a - P.centre_b).norm();
+    const double len_a = segs[P.pair.a].length(),
+                 len_b = segs[P.pair.b].length();
+    const bool large =
+        apart > kNearSpanPx && len_a >= kLongSidePx && len_b >= kLongSidePx;
     const double span =
-        std::min(o.max_stripe_span_px, (P.centre_a - P.centre_b).norm() +
-                                           segs[P.pair.a].length() +
-                                           segs[P.pair.b].length());
+        std::min(large ? max_span_px : kNearSpanPx, apart + len_a + len_b);
     const double span2 = span * span;
     for (size_t q = p + 1; q < pkey.size() && spend(); ++q) {
       const PairKey &Q = pkey[q];
@@ -305,19 +342,44 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
   return unique_quads(out);
 }
 
+double stripe_span_limit(const DetectorOptions &o, int width, int height) {
+  if (o.max_stripe_span_px > 0)
+    return o.max_stripe_span_px;
+  return std::max(160.0, 0.45 * std::max(width, height));
+}
+
 std::vector<TargetHypothesis>
 stripe_hypotheses(const StripeCandidate &stripe, int index,
                   const TargetGeometry &geometry) {
   const auto v = geometry.vertices_2d_mm();
   const std::vector<Eigen::Vector2d> model = {v[0], v[1], v[2], v[3]};
+  // Under perspective (strong tilt, or 17 deg of yaw at 600 mm with
+  // stripes 85 px wide) the affine map of one stripe's corners puts the
+  // other stripe's far side 3-5 px off, beyond the first refit's reach;
+  // the homography of the corners carries the perspective. A small stripe's
+  // corners are too rough for that (the homography extrapolates them
+  // badly), and its perspective over the target is small anyway.
+  const auto &c = stripe.corners;
+  const double side = std::min({(c[1] - c[0]).norm(), (c[2] - c[1]).norm(),
+                                (c[3] - c[2]).norm(), (c[0] - c[3]).norm()});
   std::vector<TargetHypothesis> out;
   for (int k = 0; k < 4; ++k) {
     std::vector<Eigen::Vector2d> img(4);
     for (int i = 0; i < 4; ++i)
       img[i] = stripe.corners[(k + i) % 4];
-    const auto H = fit_affine(model, img);
+    auto H = fit_affine(model, img);
     if (!H)
       continue;
+    if (side >= kPerspectiveStripePx)
+      if (const auto P = fit_homography(model, img)) {
+        double apart = 0;
+        for (int i = 4; i < 8; ++i)
+          apart = std::max(
+              apart,
+              (apply_homography(*P, v[i]) - apply_homography(*H, v[i])).norm());
+        if (apart > kPerspectiveApartPx && std::isfinite(apart))
+          H = P;
+      }
     TargetHypothesis h;
     h.H = *H;
     h.ratio = stripe.ratio;

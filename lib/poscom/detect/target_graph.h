@@ -24,17 +24,21 @@ struct StripeCandidate {
   int points = 0; // edge points of the 4 segments
 };
 
-/// Stripe candidates, strongest (most edge points) first, near-duplicates
-/// (same corners within 2 px) merged.
-/// Stripe candidates from the traced segments. At most
-/// options.max_graph_tests side pairs and pairs of pairs are examined (a
-/// frame full of stripe-like texture would otherwise cost seconds); when
-/// the budget runs out the candidates found so far are returned and
-/// `*truncated` is set.
+/// Stripe candidates from the traced segments, strongest (most edge
+/// points) first, near-duplicates (same corners within 2 px) merged. Two
+/// sides of one stripe are at most `max_span_px` apart
+/// (stripe_span_limit()). At most options.max_graph_tests side pairs and
+/// pairs of pairs are examined (a frame full of stripe-like texture would
+/// otherwise cost seconds); when the budget runs out the candidates found
+/// so far are returned and `*truncated` is set.
 std::vector<StripeCandidate>
 find_stripe_candidates(const std::vector<EdgeSegment> &segments,
-                       const DetectorOptions &options,
+                       const DetectorOptions &options, double max_span_px,
                        bool *truncated = nullptr);
+
+/// options.max_stripe_span_px, or when that is 0 the span for an image of
+/// this size: 45 % of its larger side, at least 160 px.
+double stripe_span_limit(const DetectorOptions &options, int width, int height);
 
 /// A guess of where the whole target is: model (mm) -> fit pixels.
 struct TargetHypothesis {
@@ -44,7 +48,9 @@ struct TargetHypothesis {
 };
 
 /// The 4 labellings of a stripe as stripe 0 of `geometry` (mirror images
-/// excluded: the printed face is the one seen).
+/// excluded: the printed face is the one seen), each by an affine map of
+/// the stripe's corners, or by their homography where the stripe is large
+/// and perspective moves the other stripe by more than a pixel.
 std::vector<TargetHypothesis> stripe_hypotheses(const StripeCandidate &stripe,
                                                 int index,
                                                 const TargetGeometry &geometry);

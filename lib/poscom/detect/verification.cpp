@@ -167,7 +167,9 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
   for (int l = 0; l < 6; ++l) {
     const ModelLine &ml = kModelLines[l];
     Support s;
+    int parts_seen = 0;
     for (int p = 0; p < ml.parts; ++p) {
+      const size_t before = s.pts.size();
       const int i = ml.ends[p][0], j = ml.ends[p][1];
       const Eigen::Vector2d &P = v[i], &Q = v[j];
       Part q;
@@ -185,13 +187,16 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
       q.cross_a = (CA - q.A).normalized();
       q.cross_b = (CB - q.B).normalized();
       gather_part(q, ratio, tol, segs, img, o, s);
+      parts_seen += s.pts.size() > before;
     }
     const double coverage = s.usable_px > 0 ? s.covered_px / s.usable_px : 0;
     out.min_coverage = std::min(out.min_coverage, coverage);
     // Short lines of small targets have few usable points; 4 still fix a
     // line when the coverage is there (3 for a short line, whose two parts
-    // span the whole target: under strong tilt one part may be untraced).
-    const size_t min_points = ml.parts == 2 ? 3 : 4;
+    // span the whole target: under strong tilt one part may be untraced;
+    // 2 when they come from both parts, as on stripes 8-12 px wide, whose
+    // ends leave one or two profiles clear of the corners' blur).
+    const size_t min_points = ml.parts == 1 ? 4 : parts_seen == 2 ? 2 : 3;
     if (coverage < o.min_edge_coverage || s.pts.size() < min_points)
       return false;
     const auto line = fit_line_robust(s.pts);
@@ -351,9 +356,12 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
     std::sort(r.begin(), r.end());
     return ratio_agrees(r[2], hyp.ratio);
   };
-  const double x0 = -h - w / 2, x1 = h + w / 2;
-  return median_ratio_agrees(x0, 0) && median_ratio_agrees(x1, 0) &&
-         median_ratio_agrees(x1, h + w + off);
+  // Each stripe against the gap or, where that fails, against its outer
+  // margin: a shadow strip lying along the gap halves the gap's light
+  // (ratio 0.436 read for 0.218), one along a margin the margin's.
+  const double x0 = -h - w / 2, x1 = h + w / 2, xm = h + w + off;
+  return (median_ratio_agrees(x0, 0) || median_ratio_agrees(x0, -xm)) &&
+         (median_ratio_agrees(x1, 0) || median_ratio_agrees(x1, xm));
 }
 
 std::optional<VerifiedTarget>

@@ -1,0 +1,132 @@
+// Recall per class of real light and real lenses (recall_classes.h): what
+// must hold on seeded renders, with the figures printed. Every class: no
+// wrong id and no false target. bench_recall prints the same figures per id
+// and the rejection reasons of the misses.
+#include "recall_classes.h"
+#include "test_env.h"
+
+#include <gtest/gtest.h>
+
+namespace poscom {
+namespace {
+
+using namespace poscom::test;
+
+struct Figures {
+  int total = 0, found = 0, wrong = 0, false_targets = 0;
+  double ss = 0, outward = 0;
+  int vertices = 0;
+  double recall() const { return total ? double(found) / total : 0; }
+  double rms() const { return vertices ? std::sqrt(ss / vertices) : 0; }
+  double bias() const { return vertices ? outward / vertices : 0; }
+};
+
+Figures run(const std::string &name, int frames) {
+  RecallClass cls;
+  for (const auto &c : recall_classes())
+    if (c.name == name)
+      cls = c;
+  EXPECT_FALSE(cls.name.empty()) << name;
+  Figures f;
+  std::mt19937_64 rng(14);
+  for (int i = 0; i < frames && cls.make; ++i) {
+    const RecallFrame rf = cls.make(rng);
+    const RenderedView v = render_view(rf.scene, 0);
+    const ViewDetections d =
+        Detector(Catalog::thesis_default(), rf.options).detect(v.image);
+    for (const TargetTruth &t : v.truth) {
+      if (!t.in_view || !t.facing)
+        continue;
+      ++f.total;
+      const TruthMatch m = match_truth(t, d);
+      if (!m.found)
+        continue;
+      if (m.id != t.id) {
+        ++f.wrong;
+        continue;
+      }
+      ++f.found;
+      for (int k = 0; k < 8; ++k) {
+        const auto &p = t.vertices_px;
+        const Eigen::Vector2d c = k < 4 ? 0.25 * (p[0] + p[1] + p[2] + p[3])
+                                        : 0.25 * (p[4] + p[5] + p[6] + p[7]);
+        f.ss += m.error_px[k].squaredNorm();
+        f.outward += m.error_px[k].dot((p[k] - c).normalized());
+        ++f.vertices;
+      }
+    }
+    f.false_targets += unmatched_detections(v.truth, d);
+  }
+  printf("%-13s %d/%d found (%.2f %%), wrong %d, false %d, vertex RMS %.4f px, "
+         "bias %+.4f px\n",
+         name.c_str(), f.found, f.total, 100 * f.recall(), f.wrong,
+         f.false_targets, f.rms(), f.bias());
+  EXPECT_EQ(f.wrong, 0) << name;
+  EXPECT_EQ(f.false_targets, 0) << name;
+  return f;
+}
+
+// 40 frames (280 targets) per class in the release build, a quarter of
+// that under the sanitizers; the seeds are fixed, so the figures repeat.
+int frames() { return kInstrumentedDivisor > 1 ? 10 : 40; }
+
+TEST(Recall, PlainConditions) {
+  const Figures f = run("plain", frames());
+  EXPECT_GE(f.recall(), 0.995);
+  EXPECT_LT(f.rms(), 0.017);
+  EXPECT_LT(std::abs(f.bias()), 0.003);
+}
+
+// The thesis's own camera close up: stripes 80-110 px wide, edges curved
+// by k1 -0.2, no intrinsics given. The affine prediction of the other
+// stripe from one stripe missed it by 4-5 px under 17 deg of yaw (9 of 20
+// lost); the stripe's homography carries the perspective.
+TEST(Recall, LargeCloseTargets) {
+  const Figures f = run("close", frames());
+  EXPECT_GE(f.recall(), 0.995);
+  EXPECT_LT(f.rms(), 0.06);
+}
+
+// Gamma 0.45 and read noise 3 DN: the palest target (ratio 0.82) has a
+// 0.14 step in 0.023 of noise, and a fixed flatness floor rejected every
+// seed of it (0 of 40); the coarse search now scales with the frame's noise.
+TEST(Recall, LowContrastWithNoise) {
+  const Figures f = run("low-contrast", frames());
+  EXPECT_GE(f.recall(), 0.96);
+}
+
+TEST(Recall, StrongDistortionWithoutIntrinsics) {
+  const Figures f = run("distorted", frames());
+  EXPECT_GE(f.recall(), 0.995);
+  EXPECT_LT(f.rms(), 0.05);
+}
+
+TEST(Recall, SteepTilt) {
+  const Figures f = run("tilt", frames());
+  EXPECT_GE(f.recall(), 0.98);
+}
+
+TEST(Recall, DimLightWithGradients) {
+  const Figures f = run("gain", frames());
+  EXPECT_GE(f.recall(), 0.995);
+}
+
+// Stripes 8 to 256 px wide: the span of the target graph follows the image
+// size, and the short lines of the smallest targets may rest on one
+// profile per stripe end.
+TEST(Recall, StripeWidths) {
+  const Figures f = run("stripe-width", frames());
+  EXPECT_GE(f.recall(), 0.9);
+}
+
+// Half-light strips across the cards, one along the gap, up to three per
+// frame. Still short of the goal (99.5 %): a strip along the gap that
+// also covers the stripes' inner sides leaves those sides unfound or of
+// reversed polarity.
+TEST(Recall, ShadowStrips) {
+  const Figures f = run("shadows", frames());
+  EXPECT_GE(f.recall(), 0.85);
+}
+
+} // namespace
+} // namespace poscom
