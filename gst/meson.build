@@ -50,3 +50,34 @@ pkgconfig.generate(libgstposcom,
 
 gstposcom_dep = declare_dependency(link_with : libgstposcom,
   include_directories : gstposcom_inc, dependencies : [gst_dep, gstvideo_dep])
+
+# GstPoscom-1.0.gir / .typelib: the metas from Python (python3-gi) and other
+# GI languages. The scanner reads the C headers and runs a C dumper linked
+# against the library; in sanitizer or fuzzing builds that dumper would need
+# the instrumented runtime, so introspection is off there unless enabled.
+gir_req = get_option('introspection').disable_auto_if(
+  get_option('b_sanitize') != 'none' or get_option('fuzzing'))
+gir_dep = dependency('gobject-introspection-1.0', required : gir_req)
+gstposcom_gir = []
+if gir_dep.found() and add_languages('c', required : gir_req, native : false)
+  gnome = import('gnome')
+  gstposcom_gir = gnome.generate_gir(libgstposcom,
+    sources : gstposcom_headers,
+    namespace : 'GstPoscom',
+    nsversion : '1.0',
+    identifier_prefix : 'Gst',
+    symbol_prefix : 'gst',
+    export_packages : 'gstreamer-poscom-1.0',
+    includes : ['Gst-1.0', 'GstVideo-1.0'],
+    header : 'gst/poscom/poscom.h',
+    dependencies : [gst_dep, gstvideo_dep],
+    # As GStreamer's own GIRs: the dumper initialises GStreamer without
+    # scanning any plugin registry.
+    extra_args : ['--quiet',
+      '--add-init-section=extern void gst_init(gint*,gchar**);' +
+      'g_setenv("GST_REGISTRY_DISABLE", "yes", TRUE);' +
+      'g_setenv("GST_PLUGIN_SYSTEM_PATH_1_0", "", TRUE);' +
+      'g_setenv("GST_PLUGIN_PATH_1_0", "", TRUE);' +
+      'gst_init(NULL,NULL);'],
+    install : true)
+endif

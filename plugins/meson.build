@@ -29,3 +29,8 @@ gstposcom_plugin = shared_module('gstposcom',
   gnu_symbol_visibility : 'hidden',
   install : true,
   install_dir : get_option('libdir') / 'gstreamer-1.0')
+
+# `meson devenv -C <build>` finds the plugin (examples/README.md).
+plugin_devenv = environment()
+plugin_devenv.prepend('GST_PLUGIN_PATH_1_0', meson.current_build_dir())
+meson.add_devenv(plugin_devenv)

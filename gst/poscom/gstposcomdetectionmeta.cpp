@@ -61,6 +61,38 @@ void gst_poscom_view_detections_scale(GstPoscomViewDetections *dets,
   dets->height = new_height;
 }
 
+// Accessors for bindings (GI), which cannot index the structs' C arrays.
+const gdouble *gst_poscom_target_get_vertices_px(const GstPoscomTarget *t) {
+  g_return_val_if_fail(t != nullptr, nullptr);
+  return &t->vertices_px[0][0];
+}
+
+const gdouble *gst_poscom_target_get_center_px(const GstPoscomTarget *t) {
+  g_return_val_if_fail(t != nullptr, nullptr);
+  return t->center_px;
+}
+
+const GstPoscomTarget *
+gst_poscom_view_detections_get_target(const GstPoscomViewDetections *dets,
+                                      guint index) {
+  g_return_val_if_fail(dets != nullptr, nullptr);
+  return index < dets->n_targets ? &dets->targets[index] : nullptr;
+}
+
+const GstPoscomTarget *
+gst_poscom_view_detections_get_unidentified(const GstPoscomViewDetections *dets,
+                                            guint index) {
+  g_return_val_if_fail(dets != nullptr, nullptr);
+  return index < dets->n_unidentified ? &dets->unidentified[index] : nullptr;
+}
+
+const GstPoscomTarget *
+gst_poscom_view_detections_get_saturated(const GstPoscomViewDetections *dets,
+                                         guint index) {
+  g_return_val_if_fail(dets != nullptr, nullptr);
+  return index < dets->n_saturated ? &dets->saturated[index] : nullptr;
+}
+
 static gboolean detection_meta_init(GstMeta *meta, gpointer, GstBuffer *) {
   auto *m = reinterpret_cast<GstPoscomDetectionMeta *>(meta);
   m->frame = 0;
@@ -166,6 +198,12 @@ GstPoscomDetectionMeta *
 gst_buffer_get_poscom_detection_meta(GstBuffer *buffer) {
   return reinterpret_cast<GstPoscomDetectionMeta *>(
       gst_buffer_get_meta(buffer, GST_POSCOM_DETECTION_META_API_TYPE));
+}
+
+const GstPoscomViewDetections *
+gst_poscom_detection_meta_get_detections(const GstPoscomDetectionMeta *meta) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  return &meta->detections;
 }
 
 gchar *gst_poscom_view_detections_to_json(const GstPoscomViewDetections *dets,

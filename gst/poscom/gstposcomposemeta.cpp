@@ -11,6 +11,32 @@ using namespace poscom::gstbridge;
 
 extern "C" {
 
+// Accessors for bindings (GI), which cannot index the structs' C arrays.
+const gdouble *gst_poscom_pose_get_position_mm(const GstPoscomPose *pose) {
+  g_return_val_if_fail(pose != nullptr, nullptr);
+  return pose->position_mm;
+}
+
+const gdouble *gst_poscom_pose_get_rotation(const GstPoscomPose *pose) {
+  g_return_val_if_fail(pose != nullptr, nullptr);
+  return pose->rotation;
+}
+
+const gdouble *gst_poscom_pose_get_quaternion_wxyz(const GstPoscomPose *pose) {
+  g_return_val_if_fail(pose != nullptr, nullptr);
+  return pose->quaternion_wxyz;
+}
+
+const gdouble *gst_poscom_pose_get_vertices_mm(const GstPoscomPose *pose) {
+  g_return_val_if_fail(pose != nullptr, nullptr);
+  return &pose->vertices_mm[0][0];
+}
+
+const gdouble *gst_poscom_pose_get_covariance(const GstPoscomPose *pose) {
+  g_return_val_if_fail(pose != nullptr, nullptr);
+  return pose->has_covariance ? pose->covariance : nullptr;
+}
+
 static gboolean pose_meta_init(GstMeta *meta, gpointer, GstBuffer *) {
   auto *m = reinterpret_cast<GstPoscomPoseMeta *>(meta);
   const size_t offset = sizeof(GstMeta);
@@ -136,6 +162,33 @@ void gst_poscom_pose_meta_set_rig_pose(GstPoscomPoseMeta *meta,
   memcpy(meta->rig_position_mm, position_mm, sizeof(meta->rig_position_mm));
   memcpy(meta->rig_rotation, rotation, sizeof(meta->rig_rotation));
   meta->has_rig_pose = TRUE;
+}
+
+const GstPoscomPose *
+gst_poscom_pose_meta_get_pose(const GstPoscomPoseMeta *meta, guint index) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  return index < meta->n_poses ? &meta->poses[index] : nullptr;
+}
+
+const gchar *gst_poscom_pose_meta_get_reason_at(const GstPoscomPoseMeta *meta,
+                                                guint index, guint *count) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  const bool in_range = index < meta->n_reasons;
+  if (count)
+    *count = in_range ? meta->reasons[index].count : 0;
+  return in_range ? meta->reasons[index].reason : nullptr;
+}
+
+const gdouble *
+gst_poscom_pose_meta_get_rig_position_mm(const GstPoscomPoseMeta *meta) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  return meta->has_rig_pose ? meta->rig_position_mm : nullptr;
+}
+
+const gdouble *
+gst_poscom_pose_meta_get_rig_rotation(const GstPoscomPoseMeta *meta) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  return meta->has_rig_pose ? meta->rig_rotation : nullptr;
 }
 
 gchar *gst_poscom_pose_meta_to_json(const GstPoscomPoseMeta *meta,

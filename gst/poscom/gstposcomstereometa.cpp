@@ -127,6 +127,33 @@ GstPoscomStereoMeta *gst_buffer_get_poscom_stereo_meta(GstBuffer *buffer) {
       gst_buffer_get_meta(buffer, GST_POSCOM_STEREO_META_API_TYPE));
 }
 
+// Accessors for bindings (GI), which cannot index the struct's C arrays.
+const GstPoscomViewDetections *
+gst_poscom_stereo_meta_get_view(const GstPoscomStereoMeta *meta,
+                                GstPoscomView view) {
+  g_return_val_if_fail(meta != nullptr, nullptr);
+  return &meta->views[view == GST_POSCOM_VIEW_RIGHT ? 1 : 0];
+}
+
+GstClockTime gst_poscom_stereo_meta_get_pts(const GstPoscomStereoMeta *meta,
+                                            GstPoscomView view) {
+  g_return_val_if_fail(meta != nullptr, GST_CLOCK_TIME_NONE);
+  return meta->pts[view == GST_POSCOM_VIEW_RIGHT ? 1 : 0];
+}
+
+gboolean gst_poscom_stereo_meta_get_pair(const GstPoscomStereoMeta *meta,
+                                         guint index, guint *left,
+                                         guint *right) {
+  g_return_val_if_fail(meta != nullptr, FALSE);
+  if (index >= meta->n_pairs)
+    return FALSE;
+  if (left)
+    *left = meta->pairs[index].left;
+  if (right)
+    *right = meta->pairs[index].right;
+  return TRUE;
+}
+
 gchar *gst_poscom_stereo_meta_to_json(const GstPoscomStereoMeta *meta,
                                       GstClockTime pts) {
   return gst_poscom_stereo_meta_to_json_at(meta, pts, -1);
