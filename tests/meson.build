@@ -34,5 +34,6 @@ subdir('cell')
 subdir('fuzz')
 if gst_dep.found() and gstcheck_dep.found()
   subdir('gst')
+  subdir('python')
 endif
 subdir('docs')
