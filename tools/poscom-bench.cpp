@@ -217,16 +217,19 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
     sum.seeds += st.seeds;
     sum.segments += st.segments;
     sum.hypotheses += st.hypotheses;
+    sum.quick_rejected += st.quick_rejected;
     ++calls;
     return k;
   });
   progress->finish();
   print(label, t, nullptr);
   printf("  per stage (mean ms): coarse %.3f  fine %.3f  graph %.3f  "
-         "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f\n",
+         "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f (%.0f "
+         "past the quick check)\n",
          sum.coarse_ms / calls, sum.fine_ms / calls, sum.graph_ms / calls,
          sum.verify_ms / calls, double(sum.seeds) / calls,
-         double(sum.segments) / calls, double(sum.hypotheses) / calls);
+         double(sum.segments) / calls, double(sum.hypotheses) / calls,
+         double(sum.hypotheses - sum.quick_rejected) / calls);
   return t;
 }
 

@@ -92,7 +92,7 @@ TEST(Recall, LargeCloseTargets) {
 // seed of it (0 of 40); the coarse search now scales with the frame's noise.
 TEST(Recall, LowContrastWithNoise) {
   const Figures f = run("low-contrast", frames());
-  EXPECT_GE(f.recall(), 0.96);
+  EXPECT_GE(f.recall(), 0.98);
 }
 
 TEST(Recall, StrongDistortionWithoutIntrinsics) {

@@ -8,44 +8,46 @@
 namespace poscom {
 namespace {
 
-// Rows sampled, every other pixel of each: 32 rows of a 1280x1024 frame
-// are 20 k second differences, counted in a histogram (no sort), about
-// 0.03 ms; the quartile is stable to a few per cent.
+// Rows sampled: 32 rows of a 1280x1024 frame are 40 k second differences
+// in 1280 blocks, about 0.05 ms.
 constexpr int kRows = 32;
-// For Gaussian noise of sigma s, a second difference has sigma s sqrt(6)
-// and its absolute value has its lower quartile at 0.3186 of that. The
-// lower quartile rather than the median: edges and texture only add large
-// differences, so they move it less.
-constexpr double kQuartileOfAbs = 0.3186;
-// Histogram bins: 1 DN wide for 8-bit data, 64 DN (a quarter of an 8-bit
-// DN) for 16-bit; larger differences share the last bin.
-constexpr int kBins = 1024;
+// Second differences per block: the mean of their absolute values is the
+// noise where the block is flat, more where it has edges or texture.
+constexpr int kBlock = 32;
+// The blocks' 20th percentile: the flat ones. On the photo backgrounds of
+// the bench (read noise 2 DN) the lower quartile of all differences said
+// 2.4 DN, texture leaking in; the flat blocks say 2.0.
+constexpr double kBlockQuantile = 0.2;
+// For Gaussian noise of sigma s a second difference has sigma s sqrt(6), and
+// its absolute value the mean s sqrt(6) sqrt(2 / pi). The 20th percentile
+// of 32-sample block means lies 0.84 of their spread (0.755 / sqrt(32) of
+// the mean) below it.
+const double kFlatBlockMean = std::sqrt(6.0) *
+                              std::sqrt(2.0 / 3.14159265358979) *
+                              (1 - 0.84 * 0.755 / std::sqrt(double(kBlock)));
 
-template <typename T>
-double lower_quartile_d2(const LinearImage &img, int shift) {
-  std::vector<int> hist(kBins, 0);
+template <typename T> double flat_block_mean_d2(const LinearImage &img) {
+  std::vector<float> blocks;
   const int rows = std::min(kRows, img.height);
-  long n = 0;
   for (int r = 0; r < rows; ++r) {
     const int y = static_cast<int>((r + 0.5) * img.height / rows);
     const uchar *row = img.data + static_cast<size_t>(y) * img.step;
     const auto at = [&](int x) {
-      return static_cast<int>(*reinterpret_cast<const T *>(
+      return static_cast<long>(*reinterpret_cast<const T *>(
           row + static_cast<size_t>(x) * img.pixel_step));
     };
-    for (int x = 1; x + 1 < img.width; x += 2) {
-      const int d = std::abs(at(x - 1) - 2 * at(x) + at(x + 1)) >> shift;
-      ++hist[std::min(d, kBins - 1)];
-      ++n;
+    for (int x0 = 1; x0 + kBlock < img.width; x0 += kBlock) {
+      long sum = 0;
+      for (int x = x0; x < x0 + kBlock; ++x)
+        sum += std::abs(at(x - 1) - 2 * at(x) + at(x + 1));
+      blocks.push_back(static_cast<float>(sum) / kBlock);
     }
   }
-  long seen = 0;
-  for (int b = 0; b < kBins; ++b) {
-    seen += hist[b];
-    if (4 * seen >= n)
-      return static_cast<double>(b) * (1 << shift);
-  }
-  return static_cast<double>(kBins) * (1 << shift);
+  if (blocks.empty())
+    return 0;
+  const size_t q = static_cast<size_t>(kBlockQuantile * (blocks.size() - 1));
+  std::nth_element(blocks.begin(), blocks.begin() + q, blocks.end());
+  return blocks[q];
 }
 
 // Smallest raw value whose linear value reaches `level` (the table is
@@ -61,9 +63,9 @@ NoiseProfile estimate_noise(const LinearImage &img) {
   NoiseProfile n;
   if (img.width < 3 || img.height < 1)
     return n;
-  const double q = img.is16 ? lower_quartile_d2<uint16_t>(img, 6)
-                            : lower_quartile_d2<uint8_t>(img, 0);
-  n.sigma_dn = static_cast<float>(q / kQuartileOfAbs / std::sqrt(6.0));
+  const double m = img.is16 ? flat_block_mean_d2<uint16_t>(img)
+                            : flat_block_mean_d2<uint8_t>(img);
+  n.sigma_dn = static_cast<float>(m / kFlatBlockMean);
   const int max_value = img.is16 ? 65535 : 255;
   const int h = img.is16 ? 64 : 1; // slope over a few DN of 8-bit scale
   for (int k = 0; k < NoiseProfile::kBins; ++k) {

@@ -24,9 +24,9 @@ struct NoiseProfile {
   }
 };
 
-/// Raw noise from the second differences along a sample of rows (their
-/// lower quartile: robust to the edges and texture of the scene), and its
-/// profile through the response table of `img`.
+/// Raw noise from the second differences along a sample of rows (in the
+/// flattest fifth of their blocks: robust to the edges and texture of the
+/// scene), and its profile through the response table of `img`.
 NoiseProfile estimate_noise(const LinearImage &img);
 
 } // namespace poscom

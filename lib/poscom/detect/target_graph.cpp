@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <unordered_map>
 
 namespace poscom {
@@ -362,21 +363,30 @@ stripe_hypotheses(const StripeCandidate &stripe, int index,
   const auto &c = stripe.corners;
   const double side = std::min({(c[1] - c[0]).norm(), (c[2] - c[1]).norm(),
                                 (c[3] - c[2]).norm(), (c[0] - c[3]).norm()});
+  // One homography of the corners serves all four labellings: labelling k
+  // is it after the model's own map of corner i onto corner i + k (affine,
+  // the stripe being a rectangle), which costs less than three more DLTs.
+  std::optional<Eigen::Matrix3d> P0;
+  if (side >= kPerspectiveStripePx)
+    P0 = fit_homography(model, {c.begin(), c.end()});
   std::vector<TargetHypothesis> out;
   for (int k = 0; k < 4; ++k) {
-    std::vector<Eigen::Vector2d> img(4);
-    for (int i = 0; i < 4; ++i)
-      img[i] = stripe.corners[(k + i) % 4];
+    std::vector<Eigen::Vector2d> img(4), turned(4);
+    for (int i = 0; i < 4; ++i) {
+      img[i] = c[(k + i) % 4];
+      turned[i] = model[(k + i) % 4];
+    }
     auto H = fit_affine(model, img);
     if (!H)
       continue;
-    if (side >= kPerspectiveStripePx)
-      if (const auto P = fit_homography(model, img)) {
+    if (P0)
+      if (const auto R = fit_affine(model, turned)) {
+        const Eigen::Matrix3d P = *P0 * *R;
         double apart = 0;
         for (int i = 4; i < 8; ++i)
           apart = std::max(
               apart,
-              (apply_homography(*P, v[i]) - apply_homography(*H, v[i])).norm());
+              (apply_homography(P, v[i]) - apply_homography(*H, v[i])).norm());
         if (apart > kPerspectiveApartPx && std::isfinite(apart))
           H = P;
       }

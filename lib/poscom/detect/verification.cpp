@@ -232,6 +232,9 @@ float sample(const LinearImage &img, const DetectorOptions &o,
   return img.bilinear(p.x(), p.y());
 }
 
+// The gap counts as shadowed when it is this much darker than a margin.
+constexpr float kShadowedGap = 0.85f;
+
 // The quick check's tolerance on a measured dark / bright ratio.
 bool ratio_agrees(float measured, float ratio) {
   return std::abs(measured - ratio) <= 0.08f + 0.25f * ratio;
@@ -345,7 +348,7 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
   // samples, not the median. (The median of each place's three samples,
   // then their ratio, mixed shadowed and lit places: it rejected the right
   // hypotheses of ids 8-14 under a half-brightness strip.)
-  auto median_ratio_agrees = [&](double x_dark, double x_bright) {
+  auto median_ratio = [&](double x_dark, double x_bright) {
     std::array<float, 5> r;
     for (int k = 0; k < 5; ++k) {
       const double y = 0.15 * L * (k - 2);
@@ -354,14 +357,22 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
       r[k] = d >= 0 && b > 0 ? d / b : -1.0f; // NaN (outside) fails
     }
     std::sort(r.begin(), r.end());
-    return ratio_agrees(r[2], hyp.ratio);
+    return r[2];
   };
-  // Each stripe against the gap or, where that fails, against its outer
-  // margin: a shadow strip lying along the gap halves the gap's light
-  // (ratio 0.436 read for 0.218), one along a margin the margin's.
+  auto agrees = [&](double x_dark, double x_bright) {
+    return ratio_agrees(median_ratio(x_dark, x_bright), hyp.ratio);
+  };
   const double x0 = -h - w / 2, x1 = h + w / 2, xm = h + w + off;
-  return (median_ratio_agrees(x0, 0) || median_ratio_agrees(x0, -xm)) &&
-         (median_ratio_agrees(x1, 0) || median_ratio_agrees(x1, xm));
+  // Both stripes against the gap and one against its outer margin (a
+  // shadow may lie along the other margin); or, when the gap is darker
+  // than both margins (a shadow strip along it: ratio 0.436 read for
+  // 0.218), both against their margins. Testing each stripe against the
+  // gap or its margin alone let twice as many photo hypotheses through.
+  if (agrees(x0, 0) && agrees(x1, 0))
+    return agrees(x1, xm) || agrees(x0, -xm);
+  return agrees(x0, -xm) && agrees(x1, xm) &&
+         median_ratio(0, -xm) < kShadowedGap &&
+         median_ratio(0, xm) < kShadowedGap;
 }
 
 std::optional<VerifiedTarget>
