@@ -33,7 +33,8 @@ const ToolInfo kInfo = {
 std::vector<CatalogEntry> select_entries(const Catalog &catalog,
                                          std::optional<int> id,
                                          std::optional<double> ratio,
-                                         std::optional<double> margin) {
+                                         std::optional<double> margin,
+                                         bool mark) {
   std::vector<CatalogEntry> out;
   if (ratio) {
     if (!id)
@@ -51,9 +52,15 @@ std::vector<CatalogEntry> select_entries(const Catalog &catalog,
   } else {
     out = catalog.entries();
   }
-  for (auto &e : out)
+  for (auto &e : out) {
     if (margin)
       e.geometry.margin_mm = *margin;
+    if (mark)
+      e.geometry.mark = e.geometry.default_mark();
+    const std::string problem = e.geometry.mark_problem();
+    if (!problem.empty())
+      throw Error("target " + std::to_string(e.id) + ": mark: " + problem);
+  }
   return out;
 }
 
@@ -61,6 +68,7 @@ struct Args {
   std::string catalog_path, response_path, svg, pdf, png;
   std::optional<int> id;
   std::optional<double> ratio, margin;
+  bool mark = false;
   std::vector<double> steps;
   PrintOptions po;
   RasterOptions ro;
@@ -104,6 +112,11 @@ std::vector<Option> options(Args &a) {
          if (*a.margin < 0)
            throw UsageError("--margin: must be >= 0");
        }},
+      {"--mark", "",
+       "give every target the recommended symmetry mark (a black square in "
+       "the margin beyond stripe 0's +y end, docs/target.md \"Mark\"); "
+       "catalog entries with \"mark\" are printed with theirs anyway",
+       [&](ArgReader &) { a.mark = true; }},
       {"--svg", "FILE", "SVG, one file per page (FILE-pN.svg when several)",
        [&](ArgReader &r) { a.svg = r.value(); }},
       {"--pdf", "FILE", "PDF 1.4, all pages in one file",
@@ -145,18 +158,25 @@ int run(int argc, char **argv) {
                                        ? PrinterResponse::thesis_default()
                                        : load_printer_response(response_path);
   const PrintDocument doc =
-      steps.empty() ? layout_targets(select_entries(catalog, id, ratio, margin),
-                                     response, po)
-                    : layout_gray_steps(steps, po);
+      steps.empty()
+          ? layout_targets(select_entries(catalog, id, ratio, margin, a.mark),
+                           response, po)
+          : layout_gray_steps(steps, po);
   for (size_t p = 0; p < doc.pages.size(); ++p)
-    for (const auto &t : doc.pages[p].targets)
+    for (const auto &t : doc.pages[p].targets) {
       std::printf("page %zu: target %d ratio %.3f -> gray %.0f (prints "
-                  "ratio %.4f), card %.1f x %.1f mm at (%.1f, %.1f) mm\n",
+                  "ratio %.4f), card %.1f x %.1f mm at (%.1f, %.1f) mm",
                   p + 1, t.entry.id, t.entry.ratio,
                   t.entry.polarity == Polarity::kDarkOnLight ? t.stripe_gray
                                                              : t.surround_gray,
                   t.printed_ratio, t.card_mm[2], t.card_mm[3], t.card_mm[0],
                   t.card_mm[1]);
+      const TargetMark &m = t.entry.geometry.mark;
+      if (m.present())
+        std::printf(", mark %.1f mm square at (%.1f, %.1f) mm", m.size_mm,
+                    m.x_mm, m.y_mm);
+      std::printf("\n");
+    }
   if (!svg.empty())
     for (const auto &f : write_svg(doc, svg))
       std::printf("wrote %s\n", f.c_str());

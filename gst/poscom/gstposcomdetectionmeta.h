@@ -31,6 +31,10 @@ typedef struct {
   gdouble center_px[2];
   /** Confidence in [0, 1]. */
   gdouble score;
+  /** Symmetry mark of a marked target (docs/target.md "Mark"): 0 none (a
+   * plain target), 1 found (the vertices are the target's own labelling),
+   * 2 hidden (the detector's half-turn rule). */
+  gint mark;
 } GstPoscomTarget;
 
 /** Everything found in one image. The arrays are owned by the holder. */

@@ -13,6 +13,7 @@ GstPoscomTarget to_c(const TargetDetection &t) {
   c.center_px[0] = t.center_px.x();
   c.center_px[1] = t.center_px.y();
   c.score = t.score;
+  c.mark = static_cast<gint>(t.mark);
   return c;
 }
 
@@ -67,6 +68,9 @@ static std::vector<TargetDetection> from_c_list(const GstPoscomTarget *list,
       t.vertices_px[i] = {c.vertices_px[i][0], c.vertices_px[i][1]};
     t.center_px = {c.center_px[0], c.center_px[1]};
     t.score = c.score;
+    if (c.mark == static_cast<gint>(MarkState::kFound) ||
+        c.mark == static_cast<gint>(MarkState::kHidden))
+      t.mark = static_cast<MarkState>(c.mark);
     out.push_back(t);
   }
   return out;

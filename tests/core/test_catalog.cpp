@@ -85,3 +85,50 @@ TEST(Catalog, MissingFile) {
     EXPECT_STREQ(e.what(), "/nonexistent/cat.json: cannot open catalog file");
   }
 }
+
+TEST(Catalog, MarkIsOptionalPerEntry) {
+  const Catalog c = parse_catalog_json(
+      R"({"poscom_catalog": 1, "targets": [
+        {"id": 1, "ratio": 0.2},
+        {"id": 2, "ratio": 0.4, "mark": "square"},
+        {"id": 3, "ratio": 0.6, "mark": {"x_mm": 40, "y_mm": -38, "size_mm": 8}}
+      ]})",
+      "cat.json");
+  EXPECT_FALSE(c.find(1)->geometry.mark.present());
+  const TargetMark &m2 = c.find(2)->geometry.mark;
+  // The recommended place: the margin's corner beyond stripe 0's +y end.
+  EXPECT_NEAR(m2.x_mm, -44.45, 1e-9);
+  EXPECT_NEAR(m2.y_mm, 44.45, 1e-9);
+  EXPECT_NEAR(m2.size_mm, 7.62, 1e-9);
+  const TargetMark &m3 = c.find(3)->geometry.mark;
+  EXPECT_DOUBLE_EQ(m3.x_mm, 40);
+  EXPECT_DOUBLE_EQ(m3.y_mm, -38);
+  EXPECT_DOUBLE_EQ(m3.size_mm, 8);
+  const Catalog back = parse_catalog_json(catalog_to_json(c), "rt");
+  EXPECT_FALSE(back.find(1)->geometry.mark.present());
+  EXPECT_NEAR(back.find(2)->geometry.mark.y_mm, 44.45, 1e-9);
+  EXPECT_DOUBLE_EQ(back.find(3)->geometry.mark.size_mm, 8);
+  EXPECT_EQ(catalog_to_json(Catalog::thesis_default()).find("mark"),
+            std::string::npos);
+}
+
+TEST(Catalog, MarkMustFitTheMargin) {
+  auto one = [](const std::string &mark) {
+    return error_of(R"({"poscom_catalog": 1, "targets": [{"id": 1,
+      "ratio": 0.2, "mark": )" +
+                    mark + "}]}");
+  };
+  EXPECT_EQ(one(R"("dot")"),
+            "cat.json: targets[0].mark: must be \"square\" or an object");
+  EXPECT_EQ(one(R"({"x_mm": -25, "y_mm": 0})"),
+            "cat.json: targets[0].mark: must lie in the margin, clear of the "
+            "stripes");
+  EXPECT_EQ(one(R"({"y_mm": 48})"),
+            "cat.json: targets[0].mark: must lie on the card, clear of its "
+            "edge");
+  EXPECT_EQ(one(R"({"size_mm": 0})"),
+            "cat.json: targets[0].mark.size_mm: must be > 0");
+  EXPECT_EQ(one(R"({"x_mm": "a"})"),
+            "cat.json: targets[0].mark.x_mm: must be a number");
+  EXPECT_EQ(one(R"("square")"), "");
+}

@@ -4,6 +4,7 @@
 #include "poscom/core/error.h"
 #include "poscom/core/facing_pose.h"
 #include "poscom/stereo/locator.h"
+#include "poscom/stereo/pose_continuity.h"
 #include "poscom/stereo/pose_fit.h"
 #include "poscom/stereo/relative_poses.h"
 #include "poscom/stereo/world_map.h"
@@ -227,4 +228,116 @@ TEST(WorldMap, BadFilesNameTheField) {
       "[0,0,0], \"rotation\": [1,0,0,0,1,0,0,0,2]}]}",
       "targets[0].rotation: not a rotation");
   EXPECT_THROW(load_world_map("/nonexistent/map.json"), Error);
+}
+
+namespace {
+
+Catalog marked_catalog() {
+  std::vector<CatalogEntry> entries = Catalog::thesis_default().entries();
+  for (auto &e : entries)
+    e.geometry.mark = e.geometry.default_mark();
+  return Catalog(entries, "marked");
+}
+
+// The detection a view gives of a marked target: the target's own
+// labelling when the mark is read, else the rule (here: either labelling).
+TargetDetection marked_detection(const StereoModel &m, int view,
+                                 const Eigen::Isometry3d &T, MarkState mark,
+                                 bool half_turn) {
+  TargetDetection d = test::projected_detection(m, view, 4, T, half_turn);
+  d.mark = mark;
+  return d;
+}
+
+} // namespace
+
+// Over a whole turn, where the rule would flip half of the poses, a mark
+// read in either view gives the truth's labelling.
+TEST(Locator, MarkGivesTheUniquePose) {
+  Fixture f;
+  const Locator loc(f.model, marked_catalog());
+  const MarkState F = MarkState::kFound, H = MarkState::kHidden;
+  int poses = 0;
+  for (int a = 0; a < 360; a += 15)
+    for (int tilt : {0, 30, 60}) {
+      const Eigen::Isometry3d T = pose({40, -30, 1000}, a, tilt);
+      // Found in both, in the left only, in the right only (the other view
+      // labelled by the rule: here half a turn away).
+      const std::pair<TargetDetection, TargetDetection> views[] = {
+          {marked_detection(*f.model, 0, T, F, false),
+           marked_detection(*f.model, 1, T, F, false)},
+          {marked_detection(*f.model, 0, T, F, false),
+           marked_detection(*f.model, 1, T, H, true)},
+          {marked_detection(*f.model, 0, T, H, true),
+           marked_detection(*f.model, 1, T, F, false)}};
+      for (const auto &[dl, dr] : views) {
+        ViewDetections l, r;
+        l.targets = {dl};
+        r.targets = {dr};
+        const FramePoses out = loc.locate(l, r);
+        ASSERT_EQ(out.targets.size(), 1u);
+        const TargetPose &p = out.targets[0];
+        EXPECT_EQ(p.symmetry, "marked");
+        EXPECT_LT(angle_deg(p.rotation(), T.linear()), 1e-6)
+            << "in-plane " << a << " tilt " << tilt;
+        ++poses;
+      }
+    }
+  EXPECT_EQ(poses, 24 * 3 * 3);
+}
+
+TEST(Locator, HiddenOrDisagreeingMarksFallBackToTheRule) {
+  Fixture f;
+  const Locator loc(f.model, marked_catalog());
+  const Eigen::Isometry3d T = pose({40, -30, 1000}, 200, 20); // x toward -x
+  auto one = [&](MarkState ml, bool hl, MarkState mr, bool hr) {
+    ViewDetections l, r;
+    l.targets = {marked_detection(*f.model, 0, T, ml, hl)};
+    r.targets = {marked_detection(*f.model, 1, T, mr, hr)};
+    const FramePoses out = loc.locate(l, r);
+    EXPECT_EQ(out.targets.size(), 1u);
+    return out.targets.empty() ? TargetPose{} : out.targets[0];
+  };
+  const TargetPose hidden =
+      one(MarkState::kHidden, false, MarkState::kHidden, true);
+  EXPECT_EQ(hidden.symmetry, "x-toward-reference-+x (mark hidden)");
+  EXPECT_GE(hidden.rotation()(0, 0), 0); // the rule turned it
+  EXPECT_NEAR(angle_deg(hidden.rotation(), T.linear()), 180, 1e-6);
+  const TargetPose disagree =
+      one(MarkState::kFound, false, MarkState::kFound, true);
+  EXPECT_EQ(disagree.symmetry, "x-toward-reference-+x (marks disagree)");
+  // A plain target (no mark in the catalog) keeps the plain name.
+  Fixture plain;
+  const Locator plain_loc(plain.model, plain.catalog);
+  ViewDetections l, r;
+  l.targets = {test::projected_detection(*f.model, 0, 4, T)};
+  r.targets = {test::projected_detection(*f.model, 1, 4, T)};
+  EXPECT_EQ(plain_loc.locate(l, r).targets.at(0).symmetry,
+            "x-toward-reference-+x");
+}
+
+// In a stream the marked labelling carries over frames where the mark is
+// hidden.
+TEST(Locator, ContinuityKeepsTheMarkedLabelling) {
+  Fixture f;
+  const Catalog cat = marked_catalog();
+  const Locator loc(f.model, cat);
+  PoseContinuity follow(cat);
+  const MarkState states[] = {MarkState::kFound, MarkState::kHidden,
+                              MarkState::kHidden, MarkState::kFound};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Isometry3d T = pose({40, -30, 1000}, 170 + 5 * k, 10);
+    ViewDetections l, r;
+    l.targets = {marked_detection(*f.model, 0, T, states[k], false)};
+    r.targets = {marked_detection(*f.model, 1, T, states[k],
+                                  states[k] == MarkState::kHidden)};
+    FramePoses out = loc.locate(l, r);
+    ContinuityStats st;
+    follow.apply(out, &st);
+    ASSERT_EQ(out.targets.size(), 1u);
+    EXPECT_EQ(out.targets[0].symmetry,
+              states[k] == MarkState::kFound ? "marked" : "continued:marked");
+    EXPECT_LT(angle_deg(out.targets[0].rotation(), T.linear()), 1e-6) << k;
+    EXPECT_EQ(st.marked, states[k] == MarkState::kFound ? 1 : 0);
+  }
 }

@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -133,6 +134,54 @@ TEST(RoundTrip, PrintedPngRenderedTrainedDetected) {
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].id, 21);
   EXPECT_LT((found[0].center_px - rv.truth[0].center_px).norm(), 0.5);
+}
+
+// The symmetry mark as printed (poscom-target's layout and PNG) is where the
+// model has it: rendered as the card's texture at four in-plane turns, the
+// detector reads it and labels the vertices as the truth's.
+TEST(RoundTrip, PrintedMarkIsReadWhereTheModelHasIt) {
+  CatalogEntry e;
+  e.id = 21;
+  e.ratio = 0.45;
+  e.geometry.mark = e.geometry.default_mark();
+  PrintOptions po;
+  po.sheet = SheetSize::kFit;
+  const PrinterResponse printer = PrinterResponse::thesis_default();
+  const PrintDocument doc = layout_targets({e}, printer, po);
+  const PlacedTarget &placed = doc.pages[0].targets[0];
+  const auto mark =
+      std::find_if(doc.pages[0].rects.begin(), doc.pages[0].rects.end(),
+                   [](const PrintRect &r) { return r.role == "mark"; });
+  ASSERT_NE(mark, doc.pages[0].rects.end());
+  EXPECT_EQ(mark->gray, 0);
+  // Page y runs down, target y up.
+  EXPECT_NEAR(mark->x_mm + mark->w_mm / 2 - placed.origin_mm.x(), -44.45, 1e-9);
+  EXPECT_NEAR(placed.origin_mm.y() - (mark->y_mm + mark->h_mm / 2), 44.45,
+              1e-9);
+  double mm_per_px = 0;
+  const cv::Mat refl = gray_to_reflectance(
+      rasterize_card_texture(doc.pages[0], placed, 254.0, &mm_per_px), printer,
+      0.85);
+  CatalogEntry known = e;
+  known.ratio = placed.printed_ratio;
+  const Detector det(Catalog({known}, "printed"));
+  for (int turn = 0; turn < 4; ++turn) {
+    Scene s = textured_scene(refl, mm_per_px, 0.8, 90 + turn);
+    s.targets[0].T_world_target.rotate(
+        Eigen::AngleAxisd(turn * M_PI / 2 + 0.3, Eigen::Vector3d::UnitZ()));
+    const RenderedView rv = render_view(s, 0);
+    const auto found = det.detect(rv.image).targets;
+    ASSERT_EQ(found.size(), 1u) << "turn " << turn;
+    EXPECT_EQ(found[0].mark, MarkState::kFound) << "turn " << turn;
+    double same = 0, turned = 0;
+    for (int i = 0; i < 8; ++i) {
+      same += (found[0].vertices_px[i] - rv.truth[0].vertices_px[i]).norm();
+      turned += (found[0].vertices_px[TargetGeometry::kHalfTurn[i]] -
+                 rv.truth[0].vertices_px[i])
+                    .norm();
+    }
+    EXPECT_LT(same, turned) << "turn " << turn;
+  }
 }
 
 // The camera's response measured once from a printed gray-step chart,

@@ -41,6 +41,37 @@ double number_field(const json &t, size_t index, const char *field,
   return d;
 }
 
+// "mark": "square" (the recommended placement) or an object whose
+// x_mm, y_mm, size_mm default to it.
+TargetMark parse_mark(const json &t, size_t index, const std::string &source,
+                      const TargetGeometry &g) {
+  const json &m = t.at("mark");
+  const TargetMark def = g.default_mark();
+  if (m.is_string()) {
+    if (m != "square")
+      fail(source, field_name(index, "mark"),
+           "must be \"square\" or an object");
+    return def;
+  }
+  if (!m.is_object())
+    fail(source, field_name(index, "mark"), "must be \"square\" or an object");
+  auto number = [&](const char *key, double fallback) {
+    if (!m.contains(key))
+      return fallback;
+    const json &v = m.at(key);
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      fail(source, field_name(index, "mark.") + key, "must be a number");
+    return v.get<double>();
+  };
+  TargetMark out;
+  out.x_mm = number("x_mm", def.x_mm);
+  out.y_mm = number("y_mm", def.y_mm);
+  out.size_mm = number("size_mm", def.size_mm);
+  if (!(out.size_mm > 0))
+    fail(source, field_name(index, "mark.size_mm"), "must be > 0");
+  return out;
+}
+
 CatalogEntry parse_entry(const json &t, size_t index,
                          const std::string &source) {
   if (!t.is_object())
@@ -61,6 +92,8 @@ CatalogEntry parse_entry(const json &t, size_t index,
   e.geometry.gap_mm = number_field(t, index, "gap_mm", source, def.gap_mm);
   e.geometry.margin_mm =
       number_field(t, index, "margin_mm", source, def.margin_mm);
+  if (t.contains("mark"))
+    e.geometry.mark = parse_mark(t, index, source, e.geometry);
   if (t.contains("polarity")) {
     const json &p = t.at("polarity");
     if (p == "light-on-dark")
@@ -111,6 +144,11 @@ void Catalog::validate(const std::vector<CatalogEntry> &entries,
       fail(source, field_name(i, "gap_mm"), "must be > 0");
     if (!(g.margin_mm >= 0))
       fail(source, field_name(i, "margin_mm"), "must be >= 0");
+    if (g.mark.present()) {
+      const std::string problem = g.mark_problem();
+      if (!problem.empty())
+        fail(source, field_name(i, "mark"), problem);
+    }
   }
   // Overlap check in ratio order; report both ids so the user can fix one.
   std::vector<size_t> order(entries.size());
@@ -222,6 +260,10 @@ std::string catalog_to_json(const Catalog &catalog) {
               {"gap_mm", e.geometry.gap_mm}};
     if (e.geometry.margin_mm != TargetGeometry().margin_mm)
       t["margin_mm"] = e.geometry.margin_mm;
+    if (e.geometry.mark.present())
+      t["mark"] = {{"x_mm", e.geometry.mark.x_mm},
+                   {"y_mm", e.geometry.mark.y_mm},
+                   {"size_mm", e.geometry.mark.size_mm}};
     if (e.polarity == Polarity::kLightOnDark)
       t["polarity"] = "light-on-dark";
     if (e.ratio_stddev)

@@ -11,6 +11,20 @@
 
 namespace poscom {
 
+/// The symmetry mark (TargetGeometry::mark) of one detection.
+enum class MarkState {
+  kNone,   ///< the catalog entry has no mark (or the target is unnamed)
+  kFound,  ///< the mark was seen: the labelling is the target's own
+  kHidden, ///< a marked target whose mark was not told: the labelling rule
+};
+
+/// "none", "found", "hidden" (the JSON lines' "mark").
+inline const char *to_string(MarkState m) {
+  return m == MarkState::kFound    ? "found"
+         : m == MarkState::kHidden ? "hidden"
+                                   : "none";
+}
+
 /// One target found in one image.
 struct TargetDetection {
   int id = -1;
@@ -26,6 +40,9 @@ struct TargetDetection {
   double homography_rms_px = 0.0;
   /// Edge points that support the target's lines.
   int edge_points = 0;
+  /// kFound: the vertices are labelled so that the mark lies at its model
+  /// position (a unique pose); otherwise the detector's half-turn rule.
+  MarkState mark = MarkState::kNone;
 };
 
 /// Everything found in one image.

@@ -129,11 +129,15 @@ std::string detections_json_line(const LineStamp &stamp,
     json verts = json::array();
     for (const auto &v : t.vertices_px)
       verts.push_back(point(v));
-    targets.push_back({{"id", t.id},
-                       {"ratio", r4(t.ratio)},
-                       {"vertices_px", verts},
-                       {"center_px", point(t.center_px)},
-                       {"score", r4(t.score)}});
+    json o = {{"id", t.id},
+              {"ratio", r4(t.ratio)},
+              {"vertices_px", verts},
+              {"center_px", point(t.center_px)},
+              {"score", r4(t.score)}};
+    // Marked targets only: lines of plain targets keep their layout.
+    if (t.mark != MarkState::kNone)
+      o["mark"] = to_string(t.mark);
+    targets.push_back(o);
   }
   j["targets"] = targets;
   // Only when there are any: lines of named targets keep their layout.

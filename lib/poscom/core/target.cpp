@@ -1,5 +1,6 @@
 #include "poscom/core/target.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace poscom {
@@ -26,6 +27,36 @@ bool TargetGeometry::valid() const {
   auto ok = [](double v) { return std::isfinite(v) && v > 0; };
   return ok(stripe_width_mm) && ok(stripe_length_mm) && ok(gap_mm) &&
          std::isfinite(margin_mm) && margin_mm >= 0;
+}
+
+TargetMark TargetGeometry::default_mark() const {
+  TargetMark m;
+  m.x_mm = -gap_mm / 2 - stripe_width_mm - margin_mm / 4;
+  m.y_mm = stripe_length_mm / 2 + 3 * margin_mm / 4;
+  m.size_mm = 0.3 * std::min(stripe_width_mm, margin_mm);
+  return m;
+}
+
+std::string TargetGeometry::mark_problem() const {
+  if (!mark.present())
+    return "";
+  const double s = mark.size_mm / 2, clear = 0.1 * mark.size_mm;
+  const double ax = std::abs(mark.x_mm), ay = std::abs(mark.y_mm);
+  if (!std::isfinite(mark.x_mm) || !std::isfinite(mark.y_mm) ||
+      !std::isfinite(mark.size_mm))
+    return "must be finite";
+  const double half_w = total_width_mm() / 2, half_l = stripe_length_mm / 2;
+  if (ax + s + clear > half_w + margin_mm ||
+      ay + s + clear > half_l + margin_mm)
+    return "must lie on the card, clear of its edge";
+  // Clear of the stripes and the gap: wholly beyond the stripes' ends or
+  // wholly beside them.
+  if (ay - s - clear < half_l && ax - s - clear < half_w)
+    return "must lie in the margin, clear of the stripes";
+  // Its half-turn image is at (-x, -y): the two squares must not overlap.
+  if (ax < s + clear && ay < s + clear)
+    return "must not overlap its half-turn image";
+  return "";
 }
 
 TargetRegion classify_target_point(const TargetGeometry &g, double x_mm,

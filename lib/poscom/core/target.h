@@ -7,8 +7,22 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <string>
 
 namespace poscom {
+
+/// Optional mark that breaks the half-turn symmetry (docs/target.md, "Mark";
+/// beyond the thesis): a square of full-contrast ink (black on a light card,
+/// white on a dark one) in the card margin. Its half-turn image (-x, -y)
+/// stays plain surround, so the detector can tell the two labellings apart.
+struct TargetMark {
+  /// Centre in the target frame (mm).
+  double x_mm = 0.0, y_mm = 0.0;
+  /// Side of the square (mm); 0 = no mark.
+  double size_mm = 0.0;
+
+  bool present() const { return size_mm > 0; }
+};
 
 /// The two-stripe flat target of thesis 4.1 (figure 4.1).
 struct TargetGeometry {
@@ -22,6 +36,8 @@ struct TargetGeometry {
   /// the contract geometry; the detector needs bright surround to measure the
   /// brightness ratio, so a card narrower than this is a bad target.
   double margin_mm = 25.4;
+  /// Symmetry mark; none on the thesis's targets.
+  TargetMark mark;
 
   /// Number of vertices of the target graph.
   static constexpr int kVertexCount = 8;
@@ -46,6 +62,18 @@ struct TargetGeometry {
 
   /// Whether the sizes are positive and finite.
   bool valid() const;
+
+  /// The recommended mark: in the margin's corner beyond stripe 0's +y end,
+  /// at (-(g/2 + w + margin/4), L/2 + 3 margin/4), side 0.3 min(w, margin).
+  /// Beyond the ends of every stripe edge (a mark beside an edge, within
+  /// the fine search's reach under tilt, moved its vertices: RMS +5 %), clear
+  /// of the verification's bright samples.
+  TargetMark default_mark() const;
+
+  /// Why `mark` does not fit the card ("" when it does or there is none):
+  /// it must lie in the margin clear of the stripes and the card's edge by
+  /// 0.1 of its side, and must not overlap its own half-turn image.
+  std::string mark_problem() const;
 };
 
 /// Region of a target-frame point (x, y), used to verify a hypothesis and to

@@ -8,6 +8,7 @@
 #include "poscom/detect/homography.h"
 #include "poscom/detect/identification.h"
 #include "poscom/detect/target_graph.h"
+#include "poscom/detect/target_mark.h"
 #include "poscom/detect/verification.h"
 
 #include <algorithm>
@@ -71,6 +72,10 @@ void check_options(const DetectorOptions &o) {
     fail("max_graph_tests", "must be >= 1");
   if (o.max_hypotheses < 1)
     fail("max_hypotheses", "must be >= 1");
+  if (!(o.mark_max_ratio > 0 && o.mark_max_ratio < o.mark_min_plain_ratio &&
+        o.mark_min_plain_ratio <= 1))
+    fail("mark_max_ratio",
+         "must be in (0, mark_min_plain_ratio), which is <= 1");
   if (o.camera && (o.camera->K(0, 0) <= 0 || o.camera->K(1, 1) <= 0))
     fail("camera.K", "focal lengths must be > 0");
 }
@@ -114,9 +119,11 @@ double score_of(const VerifiedTarget &t, const DetectorOptions &o) {
          (0.5 + 0.5 * std::min(1.0, t.min_coverage));
 }
 
-// Contract output: raw pixels, deterministic half-turn labelling.
+// Contract output: raw pixels; the labelling the mark gives, else the
+// deterministic half-turn rule (`img` null: no mark is read).
 std::optional<TargetDetection> to_detection(const Accepted &a,
                                             const cv::Mat &image,
+                                            const LinearImage *img,
                                             const DetectorOptions &o) {
   TargetDetection d;
   d.id = a.entry ? a.entry->id : -1;
@@ -130,7 +137,13 @@ std::optional<TargetDetection> to_detection(const Accepted &a,
   }
   const Eigen::Vector2d c0 = 0.25 * (v[0] + v[1] + v[2] + v[3]);
   const Eigen::Vector2d c1 = 0.25 * (v[4] + v[5] + v[6] + v[7]);
-  const bool flip = c0.x() > c1.x() || (c0.x() == c1.x() && c0.y() > c1.y());
+  const MarkReading mark =
+      a.entry && img ? read_mark(*img, o, a.target.H, *a.entry) : MarkReading{};
+  d.mark = mark.state;
+  const bool flip =
+      mark.state == MarkState::kFound
+          ? mark.half_turn
+          : c0.x() > c1.x() || (c0.x() == c1.x() && c0.y() > c1.y());
   for (int i = 0; i < 8; ++i)
     d.vertices_px[i] = flip ? v[TargetGeometry::kHalfTurn[i]] : v[i];
   d.center_px =
@@ -314,7 +327,7 @@ find_saturated(const Catalog &catalog, const DetectorOptions &o,
       known = known || covers(r, centre);
     if (known || clipped * 3 < static_cast<long>(b.size()))
       continue;
-    if (auto d = to_detection(c, image, o))
+    if (auto d = to_detection(c, image, nullptr, o))
       out.push_back(*d);
   }
   return out;
@@ -367,7 +380,7 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
       targets_from_seeds(catalog_, o, img, seeds, st);
   t = Clock::now();
   for (const auto &a : accepted) {
-    auto d = to_detection(a, image, o);
+    auto d = to_detection(a, image, &img, o);
     if (!d) {
       st.reject(DetectorRejection::kOutsideImage);
       continue;

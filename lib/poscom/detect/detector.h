@@ -9,6 +9,12 @@
 // of the two half-turn labellings the detector reports the one whose
 // stripe 0 centre has the smaller image x (ties: the smaller image y).
 // The stereo code resolves the half turn in 3D.
+//
+// Marked targets (catalog "mark", beyond the thesis; target_mark.h): when
+// the mark is read (TargetDetection::mark == kFound) the labelling is the
+// one that puts the mark at its model position, so the vertices name the
+// target's own corners whatever its rotation; when it is not (kHidden) the
+// rule above applies.
 #pragma once
 
 #include "poscom/core/catalog.h"
@@ -132,6 +138,15 @@ struct DetectorOptions {
   double max_stripe_span_px = 160.0;
   /// Smallest accepted stripe width in the image (px).
   double min_stripe_width_px = 8.0;
+
+  // Symmetry mark (marked catalog entries only).
+  /// The mark is seen at a position when the mean inside its square is
+  /// below this fraction of the median around it (the reverse for
+  /// light-on-dark cards); printed black it measures ~0.05-0.3.
+  double mark_max_ratio = 0.6;
+  /// ... and the other position, its half-turn image, must be plain: above
+  /// this. Else the mark counts as hidden and the labelling rule applies.
+  double mark_min_plain_ratio = 0.85;
 
   // Work bounds: a frame full of stripe-like texture (blinds, a grille, a
   // printed pattern) makes thousands of plausible stripe sides; without a

@@ -16,6 +16,7 @@ poscom_detect_sources = files(
   'response_estimate.cpp',
   'response_file.cpp',
   'target_graph.cpp',
+  'target_mark.cpp',
   'tracker.cpp',
   'verification.cpp',
 )

@@ -17,15 +17,29 @@ namespace {
 /// The regions of one card in target-plane mm.
 struct CardRegions {
   AxisRect card, stripe0, stripe1;
+  /// The symmetry mark's square; `has_mark` false for a plain target.
+  AxisRect mark;
+  bool has_mark = false;
 };
 
 CardRegions card_regions(const TargetGeometry &g) {
   const double hw = g.total_width_mm() / 2, hl = g.stripe_length_mm / 2;
   const double m = g.margin_mm, gap = g.gap_mm / 2, w = g.stripe_width_mm;
-  return {{-hw - m, -hl - m, hw + m, hl + m},
-          {-gap - w, -hl, -gap, hl},
-          {gap, -hl, gap + w, hl}};
+  CardRegions r{{-hw - m, -hl - m, hw + m, hl + m},
+                {-gap - w, -hl, -gap, hl},
+                {gap, -hl, gap + w, hl}};
+  if (g.mark.present()) {
+    const double s = g.mark.size_mm / 2;
+    r.mark = {g.mark.x_mm - s, g.mark.y_mm - s, g.mark.x_mm + s,
+              g.mark.y_mm + s};
+    r.has_mark = true;
+  }
+  return r;
 }
+
+// Reflectance of black ink relative to the paper (a laser print's black is
+// 3-5 % of the white).
+constexpr double kInkReflectance = 0.04;
 
 /// Plane of the target in one camera: target (u, v) = dehomog(Hinv * ray).
 struct PlaneMap {
@@ -149,7 +163,7 @@ void validate_target(const RenderTarget &target) {
 struct CardShader {
   CardRegions regions;
   bool stripes = false; // printed face toward the camera, no texture
-  float surround = 0, stripe = 0, back = 0;
+  float surround = 0, stripe = 0, back = 0, mark = 0;
   cv::Mat texture;
   double texture_mm_per_px = 0;
   int supersampling = 8;
@@ -162,6 +176,9 @@ struct CardShader {
     surround = light_on_dark ? dark : bright;
     stripe = light_on_dark ? bright : dark;
     back = bright; // plain card stock
+    // The mark in full-contrast ink: black on a light card, bare paper on a
+    // dark one.
+    mark = light_on_dark ? bright : float(t.card_reflectance * kInkReflectance);
     if (facing)
       texture = texture_as_float(t);
     texture_mm_per_px =
@@ -181,7 +198,12 @@ struct CardShader {
       const double f_stripe =
           covered_fraction(q, 4, area, qb, regions.stripe0, sa, sb, clipped) +
           covered_fraction(q, 4, area, qb, regions.stripe1, sa, sb, clipped);
-      return float((surround * (f_card - f_stripe) + stripe * f_stripe) /
+      const double f_mark =
+          regions.has_mark
+              ? covered_fraction(q, 4, area, qb, regions.mark, sa, sb, clipped)
+              : 0.0;
+      return float((surround * (f_card - f_stripe - f_mark) +
+                    stripe * f_stripe + mark * f_mark) /
                    f_card);
     }
     if (!texture.empty())

@@ -151,17 +151,43 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
   return std::nullopt;
 }
 
+constexpr const char *kMarked = "marked";
+
+// The labelling a marked target's mark gives the pose (which carries the
+// left view's labelling): "marked" and the pose turned to the right view's
+// labelling when only that view read the mark; otherwise the suffix the
+// convention's name gets. "" for a plain target.
+std::string read_marks(const TargetDetection &a, const TargetDetection &b,
+                       const StereoPair &pair, const TargetGeometry &g,
+                       TargetPose &pose) {
+  if (!g.mark.present())
+    return "";
+  const bool left = a.mark == MarkState::kFound,
+             right = b.mark == MarkState::kFound;
+  if (left && right && pair.half_turn)
+    return " (marks disagree)";
+  if (!left && !right)
+    return " (mark hidden)";
+  if (!left && pair.half_turn)
+    half_turn_pose(pose, g);
+  return kMarked;
+}
+
+// `p.symmetry` holds what read_marks() said: "marked" keeps the pose, else
+// the convention applies and the suffix is kept.
 void apply_symmetry(TargetPose &p, SymmetryConvention c,
                     const TargetGeometry &g) {
-  if (c == SymmetryConvention::kReferenceX) {
+  if (p.symmetry == kMarked) {
+    // Unique pose: nothing to choose.
+  } else if (c == SymmetryConvention::kReferenceX) {
     const Eigen::Vector3d x = p.T_ref_target.linear().col(0);
     const double lim = std::sin(M_PI / 180.0);
     const bool flip = std::abs(x.x()) > lim ? x.x() < 0 : x.y() < 0;
     if (flip)
       half_turn_pose(p, g);
-    p.symmetry = "x-toward-reference-+x";
+    p.symmetry = "x-toward-reference-+x" + p.symmetry;
   } else {
-    p.symmetry = "left-view-labels";
+    p.symmetry = "left-view-labels" + p.symmetry;
   }
   const auto v = g.vertices_mm();
   p.angle_deg =
@@ -200,14 +226,16 @@ FramePoses Locator::locate(const ViewDetections &left_in,
       continue;
     }
     TargetPose pose;
-    const Reject r = locate_pair(*model_, opts_, left.targets[pair.left_index],
-                                 right.targets[pair.right_index], pair,
-                                 entry->geometry, pose);
+    const TargetDetection &a = left.targets[pair.left_index],
+                          &b = right.targets[pair.right_index];
+    const Reject r =
+        locate_pair(*model_, opts_, a, b, pair, entry->geometry, pose);
     if (r) {
       st.reject(*r);
       poses.rejected.push_back({pair.id, to_string(*r)});
       continue;
     }
+    pose.symmetry = read_marks(a, b, pair, entry->geometry, pose);
     poses.targets.push_back(pose);
   }
   // By id (then left to right): the lines of a stream list the targets in

@@ -66,7 +66,12 @@ std::vector<StereoPair> match_stereo(const StereoModel &model,
                                      MatchStats *stats = nullptr);
 
 /// How the half-turn symmetry of the plain target is resolved
-/// (TargetPose::symmetry names it).
+/// (TargetPose::symmetry names it). A marked target (catalog "mark") whose
+/// mark at least one view read (TargetDetection::mark, and no view reads it
+/// half a turn from the other) has a unique pose instead: `symmetry` is
+/// "marked". When neither view reads it the convention applies and says
+/// why: "<convention> (mark hidden)"; when the views read it half a turn
+/// apart, "<convention> (marks disagree)".
 enum class SymmetryConvention {
   /// "x-toward-reference-+x": of the two poses T and T * Rz(180 deg), the
   /// one whose target x axis has a non-negative component along the

@@ -10,6 +10,7 @@ namespace poscom {
 namespace {
 
 constexpr const char *kContinued = "continued:";
+constexpr const char *kMarked = "marked";
 
 double rotation_angle(const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle();
@@ -85,8 +86,13 @@ void PoseContinuity::apply(FramePoses &poses, ContinuityStats *stats) {
   for (auto &t : tracks_)
     t.seen = false;
   for (auto &p : poses.targets) {
+    const bool marked = p.symmetry == kMarked;
+    st.marked += marked;
     if (Track *t = nearest_track(p)) {
-      follow(*t, p, st);
+      if (marked)
+        t->first_rule = kMarked;
+      else
+        follow(*t, p, st);
       t->last = p;
       t->last_frame = frame_;
       t->seen = true;

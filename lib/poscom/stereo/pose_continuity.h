@@ -6,7 +6,10 @@
 // T * Rz(180 deg) the one nearer the previous frame's rotation is published,
 // and its `symmetry` says "continued:<rule it started with>". A target that
 // is lost for longer than max_gap_frames, or a reset (flush seek, new
-// stream), starts again from the rule.
+// stream), starts again from the rule. A "marked" pose (a marked target
+// whose mark was read, locator.h) is published as it is and sets the
+// track's labelling: frames where the mark is hidden then continue it
+// ("continued:marked").
 #pragma once
 
 #include "poscom/core/catalog.h"
@@ -33,6 +36,7 @@ struct ContinuityStats {
   int continued = 0; ///< poses that kept a previous labelling
   int started = 0;   ///< poses that started a track (the rule applied)
   int turned = 0;    ///< continued poses whose rule answer was half-turned
+  int marked = 0;    ///< "marked" poses, published as the mark gave them
 };
 
 /// T * Rz(180 deg), the vertices relabelled to match and the thesis angle

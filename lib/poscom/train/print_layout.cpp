@@ -92,6 +92,13 @@ PlacedTarget add_card(PrintPage &page, const CatalogEntry &e,
     page.rects.push_back({x + g.margin_mm + s * (g.stripe_width_mm + g.gap_mm),
                           y + g.margin_mm, g.stripe_width_mm,
                           g.stripe_length_mm, pt.stripe_gray, "stripe", e.id});
+  if (g.mark.present()) {
+    // Full-contrast ink: black on a light card, bare paper on a dark one.
+    const double s = g.mark.size_mm;
+    page.rects.push_back({pt.origin_mm.x() + g.mark.x_mm - s / 2,
+                          pt.origin_mm.y() - g.mark.y_mm - s / 2, s, s,
+                          dark ? 0.0 : 255.0, "mark", e.id});
+  }
   add_crop_marks(page, pt.card_mm, e.id, o);
   add_label(page, pt, o);
   page.targets.push_back(pt);

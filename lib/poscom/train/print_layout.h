@@ -43,7 +43,8 @@ struct PrintOptions {
   double spacing_mm = 3.0;
 };
 
-/// A filled rectangle. `role`: "card", "stripe", "scale-bar", "crop-mark".
+/// A filled rectangle. `role`: "card", "stripe", "mark" (the symmetry mark),
+/// "scale-bar", "crop-mark".
 struct PrintRect {
   double x_mm = 0, y_mm = 0, w_mm = 0, h_mm = 0;
   /// Fill, 0 (black) .. 255 (white paper).
