@@ -12,6 +12,7 @@ stereo_test_deps = {
   'test_continuity' : [poscom_dep],
   'test_pose_covariance' : [poscom_dep],
   'test_board_calibration' : [poscom_dep],
+  'test_marked_poses' : [poscom_dep],
 }
 foreach t, deps : stereo_test_deps
   test(t, executable(t, t + '.cpp', dependencies : deps + [gtest_dep],

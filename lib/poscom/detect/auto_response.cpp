@@ -38,6 +38,7 @@ double response_disagreement(const CameraResponse &a, const CameraResponse &b,
 void unname(ViewDetections &d, size_t i) {
   TargetDetection t = d.targets[i];
   t.id = -1;
+  t.mark = MarkState::kNone; // unnamed: no catalog entry, no mark
   d.unidentified.push_back(t);
 }
 
