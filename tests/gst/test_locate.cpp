@@ -257,3 +257,48 @@ TEST(Locate, ContinuityFollowsATurningTarget) {
     gst_harness_teardown(h);
   }
 }
+
+// The symmetry mark reaches poscomlocate through the detection meta: with a
+// marked catalog, poses whose mark one view read say "marked" and equal the
+// library's.
+TEST(Locate, MarkedTargetsThroughTheMeta) {
+  std::vector<poscom::CatalogEntry> entries =
+      poscom::Catalog::thesis_default().entries();
+  for (auto &en : entries)
+    en.geometry.mark = en.geometry.default_mark();
+  const poscom::Catalog marked(entries, "marked");
+  const std::string path = temp_dir("locate-mark") + "/marked.json";
+  poscom::save_catalog(marked, path);
+  Views v = detections();
+  for (auto &t : v.left.targets)
+    t.mark = poscom::MarkState::kFound;
+  for (auto &t : v.right.targets)
+    t.mark = poscom::MarkState::kHidden;
+  gst_setup();
+  GstElement *e = gst_element_factory_make("poscomlocate", nullptr);
+  g_object_set(e, "calibration", default_calibration().c_str(), "catalog",
+               path.c_str(), nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  const auto &img = default_pair().left.image;
+  gst_harness_set_src_caps_str(h, gray_caps(img.cols, img.rows).c_str());
+  ASSERT_EQ(
+      gst_harness_push(h, poscom::test::stereo_buffer(v.left, v.right, 0, 3)),
+      GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  const poscom::Locator loc(
+      poscom::load_stereo_calibration(default_calibration()), marked);
+  const poscom::FramePoses lib = loc.locate(v.left, v.right);
+  ASSERT_EQ(m->n_poses, lib.targets.size());
+  ASSERT_GE(m->n_poses, 5u);
+  for (guint k = 0; k < m->n_poses; ++k) {
+    EXPECT_STREQ(m->poses[k].symmetry, "marked");
+    EXPECT_EQ(lib.targets[k].symmetry, "marked");
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(m->poses[k].position_mm[i], lib.targets[k].position_mm()(i));
+  }
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}

@@ -30,14 +30,19 @@ double angle_deg(const Eigen::Matrix3d &a, const Eigen::Matrix3d &b) {
 
 struct Figures {
   int expected = 0, located = 0, marked = 0, truth_labelled = 0;
-  double angle_ss = 0, centre_ss = 0;
+  double angle_ss = 0, centre_ss = 0, detect_ms = 0;
 };
 
 void locate_frame(const Scene &s, const std::vector<Detector> &det,
                   const Locator &loc,
                   const std::vector<Eigen::Isometry3d> &truth, Figures &f) {
-  const FramePoses out = loc.locate(det[0].detect(render_view(s, 0).image),
-                                    det[1].detect(render_view(s, 1).image));
+  ViewDetections d[2];
+  for (int v = 0; v < 2; ++v) {
+    DetectorStats st;
+    d[v] = det[v].detect(render_view(s, v).image, &st);
+    f.detect_ms += st.total_ms;
+  }
+  const FramePoses out = loc.locate(d[0], d[1]);
   f.expected += int(truth.size());
   for (const TargetPose &p : out.targets)
     for (size_t k = 0; k < truth.size(); ++k) {
@@ -127,6 +132,11 @@ TEST(MarkedPoses, UniquePoseOverRotationAndTilt) {
          100.0 * without.truth_labelled / without.located,
          rms(without.angle_ss, without.located),
          rms(without.centre_ss, without.located));
+  // Informational (timed on a shared machine): the mark's edges are traced
+  // like any edge, and its reading costs 34 samples per target.
+  printf("detection (640x512, 3 targets): %.3f ms per view marked, %.3f "
+         "plain\n",
+         with.detect_ms / (2 * frames), without.detect_ms / (2 * frames));
   EXPECT_GE(with.truth_labelled, 0.999 * with.located);
   EXPECT_GE(with.located, 0.95 * without.located);
   EXPECT_LE(rms(with.angle_ss, with.located),
