@@ -112,3 +112,15 @@ TEST(JsonLines, UtcIso8601WithMilliseconds) {
   EXPECT_EQ(utc_iso8601_ms(951782400000000000LL), "2000-02-29T00:00:00.000Z");
   EXPECT_EQ(utc_iso8601_ms(1798761599999000000LL), "2026-12-31T23:59:59.999Z");
 }
+
+// "mark" only on marked targets: lines of plain targets keep their layout.
+TEST(JsonLines, DetectionLineCarriesTheMarkOfMarkedTargets) {
+  ViewDetections d;
+  d.targets.resize(3);
+  d.targets[1].mark = MarkState::kFound;
+  d.targets[2].mark = MarkState::kHidden;
+  const json j = json::parse(detections_json_line(0, 0, "left", d));
+  EXPECT_FALSE(j["targets"][0].contains("mark"));
+  EXPECT_EQ(j["targets"][1]["mark"], "found");
+  EXPECT_EQ(j["targets"][2]["mark"], "hidden");
+}
