@@ -5,6 +5,7 @@
 #include "detect_scenes.h"
 #include "image_io.h"
 #include "poscom/core/error.h"
+#include "poscom/detect/tracker.h"
 #include "test_env.h"
 
 #include <gtest/gtest.h>
@@ -181,6 +182,35 @@ TEST(TargetMark, UnreadableMarkFallsBackToTheRule) {
     if (!d.targets.empty())
       EXPECT_NE(d.targets[0].mark, MarkState::kFound);
   }
+}
+
+// Tracked frames (the detector on a crop of the card) read the mark as the
+// full frames do: a target turning through a whole turn keeps the truth's
+// labelling in every frame.
+TEST(TargetMark, TrackedFramesReadTheMark) {
+  const Catalog mark = marked(Catalog::thesis_default());
+  const Detector det(mark);
+  Tracker tracker(det);
+  int frames = 0, truth_labelled = 0;
+  for (int f = 0; f < 90; ++f) {
+    Scene s = one_camera_scene(small_camera());
+    s.conditions.blur_sigma_px = 0.7;
+    s.conditions.read_noise_dn = 2.0;
+    s.conditions.seed = 40 + f;
+    s.targets = {make_target(mark.entries()[2],
+                             card_pose({5, -3, 520}, 4.0 * f, 35, 20 + f))};
+    const RenderedView v = render_view(s, 0);
+    const ViewDetections d = tracker.track(v.image);
+    if (d.targets.empty())
+      continue; // the detector's recall, not the mark's (full frames too)
+    EXPECT_EQ(d.targets[0].mark, MarkState::kFound) << "frame " << f;
+    ++frames;
+    truth_labelled += labelled_as_truth(d.targets[0], v.truth[0]);
+  }
+  printf("tracked: found in %d of 90 frames, labelled as the truth %d\n",
+         frames, truth_labelled);
+  EXPECT_GE(frames, 45); // full detections of these frames: 55
+  EXPECT_EQ(truth_labelled, frames);
 }
 
 TEST(TargetMark, NoFalseTargetsOnPhotographs) {

@@ -13,6 +13,8 @@ namespace poscom {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// The ring's radius, in sides of the mark.
+constexpr double kRing = 0.85;
 
 float sample_mm(const LinearImage &img, const DetectorOptions &o,
                 const Eigen::Matrix3d &H, double x, double y) {
@@ -40,7 +42,7 @@ double contrast_at(const LinearImage &img, const DetectorOptions &o,
       inside += v / 9.0;
     }
   std::array<float, 8> ring;
-  const double r = 0.85 * side, d = r * std::sqrt(0.5);
+  const double r = kRing * side, d = r * std::sqrt(0.5);
   const double off[8][2] = {{r, 0}, {-r, 0}, {0, r},  {0, -r},
                             {d, d}, {-d, d}, {d, -d}, {-d, -d}};
   for (int k = 0; k < 8; ++k) {
@@ -57,6 +59,13 @@ double contrast_at(const LinearImage &img, const DetectorOptions &o,
 }
 
 } // namespace
+
+Eigen::Vector2d mark_reach_mm(const TargetMark &m) {
+  if (!m.present())
+    return Eigen::Vector2d::Zero();
+  const double r = kRing * m.size_mm;
+  return {std::abs(m.x_mm) + r, std::abs(m.y_mm) + r};
+}
 
 MarkReading read_mark(const LinearImage &img, const DetectorOptions &o,
                       const Eigen::Matrix3d &H, const CatalogEntry &entry) {

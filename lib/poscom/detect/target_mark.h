@@ -28,6 +28,10 @@ struct MarkReading {
   double at_model = 0, at_turned = 0;
 };
 
+/// Farthest target-plane point (mm, |x| and |y|) the reading samples: the
+/// tracker's regions must hold it, or a crop would hide the mark.
+Eigen::Vector2d mark_reach_mm(const TargetMark &mark);
+
 /// Reads the mark of `entry` (kNone when it has none) for a target whose
 /// model (mm) -> fit-coordinate homography is `H` in the hypothesis's
 /// labelling.

@@ -4,6 +4,7 @@
 #include "poscom/detect/change_watch.h"
 #include "poscom/detect/crop_lens.h"
 #include "poscom/detect/homography.h"
+#include "poscom/detect/target_mark.h"
 
 #include <algorithm>
 #include <chrono>
@@ -232,8 +233,10 @@ struct Tracker::Impl {
     const auto model = g.vertices_2d_mm();
     const double w = g.stripe_width_mm;
     const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
-    const double hx = g.total_width_mm() / 2 + off,
-                 hy = g.stripe_length_mm / 2 + off;
+    // A marked target's mark is read too (target_mark.h).
+    const Eigen::Vector2d mark = mark_reach_mm(g.mark);
+    const double hx = std::max(g.total_width_mm() / 2 + off, mark.x()),
+                 hy = std::max(g.stripe_length_mm / 2 + off, mark.y());
     std::vector<Eigen::Vector2d> corners;
     if (const auto H =
             fit_homography({model.begin(), model.end()}, {v.begin(), v.end()}))
