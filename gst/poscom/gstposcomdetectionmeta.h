@@ -55,6 +55,10 @@ typedef struct {
   gdouble vertices_px[GST_POSCOM_VERTEX_COUNT][2];
   gdouble center_px[2];
   gdouble score;
+  /** Symmetry mark of a marked target (docs/target.md "Mark"): 0 none (a
+   * plain target), 1 found (the vertices are the target's own labelling),
+   * 2 hidden (the detector's half-turn rule). */
+  gint mark;
 } GstPoscomTarget;
 
 /**

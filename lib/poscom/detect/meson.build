@@ -17,6 +17,7 @@ poscom_detect_sources = files(
   'response_estimate.cpp',
   'response_file.cpp',
   'target_graph.cpp',
+  'target_mark.cpp',
   'tracker.cpp',
   'verification.cpp',
 )
