@@ -12,3 +12,7 @@ endforeach
 benchmark('bench_recall', executable('bench_recall', 'bench_recall.cpp',
     dependencies : [poscom_detect_dep, poscom_render_dep, opencv_dep], include_directories : test_common_inc),
   env : test_env, suite : 'detect', timeout : 1800)
+# The Cramer-Rao bound of the vertices beside the measured RMS (a benchmark).
+benchmark('bench_crb', executable('bench_crb', 'bench_crb.cpp',
+    dependencies : [poscom_detect_dep, poscom_render_dep, opencv_dep], include_directories : test_common_inc),
+  env : test_env, suite : 'detect', timeout : 1800)
