@@ -93,6 +93,11 @@ struct DetectorOptions {
   double integration_halfwidth_px = 1.2;
   /// Minimum step between the side levels (linear intensity).
   double min_contrast = 0.009;
+  /// Refine each verified target's six lines from all the pixels across
+  /// them (a blurred-step model, edge_fit.h) rather than from the edge
+  /// points alone: vertex RMS 0.0086 px on the plain recall class, 0.0157
+  /// without (the bound is 0.005), for about 0.25 ms per target.
+  bool edge_model_fit = true;
   /// A traced point may be this far (px) from the position predicted by
   /// the edge so far.
   double trace_max_deviation_px = 1.0;

@@ -7,6 +7,7 @@ poscom_detect_sources = files(
   'coarse_search.cpp',
   'crop_lens.cpp',
   'detector.cpp',
+  'edge_fit.cpp',
   'fine_search.cpp',
   'guided_search.cpp',
   'homography.cpp',

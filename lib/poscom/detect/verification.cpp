@@ -1,5 +1,6 @@
 #include "poscom/detect/verification.h"
 
+#include "poscom/detect/edge_fit.h"
 #include "poscom/detect/fit_coordinates.h"
 #include "poscom/detect/guided_search.h"
 #include "poscom/detect/homography.h"
@@ -211,6 +212,40 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
   return true;
 }
 
+// Each of the six lines refitted from the pixels across it (edge_fit.h),
+// over its parts between the current vertices; a line whose fit does not
+// converge keeps its edge-point fit.
+void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
+                        const LinearImage &img, const DetectorOptions &o,
+                        LineFits &fits) {
+  EdgeFitLens lens;
+  if (!fit_is_raw(o)) {
+    lens.fit_to_raw = [&o](const Eigen::Vector2d &p) {
+      return fit_to_raw(o, p);
+    };
+    lens.raw_to_fit = [&o](const Eigen::Vector2d &p) {
+      return raw_to_fit(o, p);
+    };
+  }
+  const auto v = g.vertices_2d_mm();
+  std::array<Line2, 6> refined = fits.lines;
+  for (int l = 0; l < 6; ++l) {
+    const ModelLine &ml = kModelLines[l];
+    std::vector<EdgeSpan> spans;
+    for (int p = 0; p < ml.parts; ++p)
+      spans.push_back({apply_homography(H, v[ml.ends[p][0]]),
+                       apply_homography(H, v[ml.ends[p][1]])});
+    std::vector<Line2> others;
+    for (int k = 0; k < 6; ++k)
+      if (k != l)
+        others.push_back(fits.lines[k]);
+    if (const auto line = fit_edge_model(img, fits.lines[l], spans, others,
+                                         fit_is_raw(o) ? nullptr : &lens))
+      refined[l] = *line;
+  }
+  fits.lines = refined;
+}
+
 bool vertices_from_lines(const LineFits &f,
                          std::array<Eigen::Vector2d, 8> &vert) {
   for (int i = 0; i < 8; ++i) {
@@ -406,6 +441,16 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
       return std::nullopt;
     }
     H = *H8;
+  }
+  if (o.edge_model_fit) {
+    LineFits refined = fits;
+    refine_from_pixels(H, g, img, o, refined);
+    std::array<Eigen::Vector2d, 8> v;
+    if (vertices_from_lines(refined, v) && stripes_well_formed(v, o))
+      if (const auto H8 = fit_homography(model_v, {v.begin(), v.end()})) {
+        H = *H8;
+        t.vertices_fit = v;
+      }
   }
   double ss = 0;
   for (int i = 0; i < 8; ++i)

@@ -1,0 +1,388 @@
+#include "poscom/detect/edge_fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace poscom {
+namespace {
+
+// Pixels within this distance (px) of the line are fitted: the blurred step
+// (sigma 0.6-0.9 px with the pixel's own width) is flat beyond 3 sigma.
+constexpr double kBandPx = 3.0;
+// Pixels this close to another line of the target see its blur too.
+constexpr double kClearPx = 2.5;
+// Fewer pixels than this do not fix a line's angle.
+constexpr int kMinPixels = 24;
+constexpr int kMaxIterations = 5;
+// Converged when a step moves the line's ends less than kConvergedPx; a fit
+// whose last step still moved them more than kMovingPx is not used.
+constexpr double kConvergedPx = 1e-3;
+constexpr double kMovingPx = 0.01;
+// A refined line farther than this (px, at its ends) from the start is not
+// the same edge.
+constexpr double kMaxMovePx = 1.0;
+// Tukey's constant for 95 % efficiency under Gaussian noise.
+constexpr double kTukey = 4.685;
+constexpr double kInvSqrt2Pi = 0.3989422804014327;
+// Levels are fitted per stretch of this length (px) along the line: light
+// varies along an edge (a gradient, a shadow boundary across it), and one
+// pair of levels for a whole line biased it under either.
+constexpr double kChunkPx = 12.0;
+// A stretch needs this many pixels on each side of the edge.
+constexpr int kMinSidePixels = 3;
+
+// Phi(u) and phi(u) tabulated on [-kTableRange, kTableRange], linearly
+// interpolated (error below 2e-6, against pixel noise of 4e-3): erfc and
+// exp per pixel and iteration were most of the fit's time.
+constexpr double kTableRange = 6.0;
+constexpr int kTableSteps = 64; // per unit of u
+struct GaussTables {
+  std::vector<double> Phi, phi;
+  GaussTables() {
+    const int n = static_cast<int>(2 * kTableRange * kTableSteps) + 2;
+    Phi.resize(n);
+    phi.resize(n);
+    for (int i = 0; i < n; ++i) {
+      const double u = -kTableRange + static_cast<double>(i) / kTableSteps;
+      Phi[i] = 0.5 * std::erfc(-u * M_SQRT1_2);
+      phi[i] = kInvSqrt2Pi * std::exp(-0.5 * u * u);
+    }
+  }
+  void at(double u, double &Phi_u, double &phi_u) const {
+    const double x =
+        (std::min(std::max(u, -kTableRange), kTableRange) + kTableRange) *
+        kTableSteps;
+    const int i = static_cast<int>(x);
+    const double f = x - i;
+    Phi_u = Phi[i] + f * (Phi[i + 1] - Phi[i]);
+    phi_u = phi[i] + f * (phi[i + 1] - phi[i]);
+  }
+};
+const GaussTables &gauss() {
+  static const GaussTables t;
+  return t;
+}
+
+struct Sample {
+  Eigen::Vector2d q; // pixel centre relative to the start line's point
+  double value;
+  int chunk;
+  double qn = 0, qm = 0; // q along the start's normal and direction
+};
+
+// Raw pixel -> fit coordinates over one stretch of a span: the lens map
+// linearised at the stretch's centre (over +-6 px its curvature is far
+// below 1e-3 px), so each pixel costs a multiply, not an undistortion.
+struct LocalMap {
+  Eigen::Vector2d raw_centre, fit_centre;
+  Eigen::Matrix2d J = Eigen::Matrix2d::Identity();
+  Eigen::Vector2d operator()(const Eigen::Vector2d &raw) const {
+    return fit_centre + J * (raw - raw_centre);
+  }
+};
+
+bool local_map(const EdgeFitLens *lens, const Eigen::Vector2d &raw,
+               LocalMap &m) {
+  m.raw_centre = raw;
+  if (!lens) {
+    m.fit_centre = raw;
+    return true;
+  }
+  const auto f0 = lens->raw_to_fit(raw),
+             fx = lens->raw_to_fit(raw + Eigen::Vector2d(1, 0)),
+             fy = lens->raw_to_fit(raw + Eigen::Vector2d(0, 1));
+  if (!f0 || !fx || !fy)
+    return false;
+  m.fit_centre = *f0;
+  m.J.col(0) = *fx - *f0;
+  m.J.col(1) = *fy - *f0;
+  return true;
+}
+
+void gather(const LinearImage &img, const Line2 &start,
+            const std::vector<EdgeSpan> &spans,
+            const std::vector<Line2> &others, const EdgeFitLens *lens,
+            std::vector<Sample> &out) {
+  thread_local std::vector<std::pair<Eigen::Vector2d, double>> other_lines;
+  other_lines.clear();
+  for (const Line2 &o : others)
+    other_lines.emplace_back(o.normal, o.normal.dot(o.point));
+  // Raw pixels are scanned a little wider than the band: the lens bends
+  // and scales the line between fit coordinates and the image.
+  const double band_raw = kBandPx + (lens ? 1.0 : 0.0);
+  int chunk0 = 0;
+  thread_local std::vector<LocalMap> maps;
+  for (const EdgeSpan &sp : spans) {
+    const Eigen::Vector2d d = sp.B - sp.A;
+    const double len = d.norm();
+    if (!(len > 1))
+      continue;
+    const Eigen::Vector2d u = d / len;
+    const int chunks =
+        std::max(1, static_cast<int>(std::lround(len / kChunkPx)));
+    const double chunk_len = len / chunks;
+    const Eigen::Vector2d rA = lens ? lens->fit_to_raw(sp.A) : sp.A,
+                          rB = lens ? lens->fit_to_raw(sp.B) : sp.B;
+    const Eigen::Vector2d rd = rB - rA;
+    const double rlen = rd.norm();
+    if (!(rlen > 1) || !rA.allFinite() || !rB.allFinite())
+      continue;
+    const Eigen::Vector2d ru = rd / rlen, rn(-ru.y(), ru.x());
+    maps.resize(chunks);
+    bool mapped = true;
+    for (int k = 0; k < chunks; ++k)
+      mapped = mapped &&
+               local_map(lens, rA + ((k + 0.5) * rlen / chunks) * ru, maps[k]);
+    if (!mapped)
+      continue;
+    // Scan lines along the image axis nearest the line (rows for a line
+    // nearer horizontal), and on each only the few pixels within the band.
+    const bool rows = std::abs(rn.y()) >= std::abs(rn.x());
+    const double na = rows ? rn.y() : rn.x(), nb = rows ? rn.x() : rn.y();
+    const double c0 = rn.dot(rA);
+    const double b_lo =
+                     std::min(rows ? rA.x() : rA.y(), rows ? rB.x() : rB.y()) -
+                     band_raw,
+                 b_hi =
+                     std::max(rows ? rA.x() : rA.y(), rows ? rB.x() : rB.y()) +
+                     band_raw;
+    const int size_b = rows ? img.width : img.height,
+              size_a = rows ? img.height : img.width;
+    const double reach = band_raw / std::abs(na);
+    for (int bi = std::max(0, static_cast<int>(std::ceil(b_lo)));
+         bi <= std::min(size_b - 1, static_cast<int>(std::floor(b_hi))); ++bi) {
+      // The raw chord crosses scan line bi at a = (c0 - nb * bi) / na.
+      const double a_line = (c0 - nb * bi) / na;
+      const int a0 = std::max(0, static_cast<int>(std::ceil(a_line - reach))),
+                a1 = std::min(size_a - 1,
+                              static_cast<int>(std::floor(a_line + reach)));
+      for (int ai = a0; ai <= a1; ++ai) {
+        const int x = rows ? bi : ai, y = rows ? ai : bi;
+        const Eigen::Vector2d raw(x, y);
+        const double rt = ru.dot(raw - rA);
+        const int k = std::min(
+            chunks - 1, std::max(0, static_cast<int>(rt / rlen * chunks)));
+        const Eigen::Vector2d p = maps[k](raw);
+        const double t = u.dot(p - sp.A);
+        if (t < 0 || t > len || std::abs(start.distance(p)) > kBandPx)
+          continue;
+        bool clear = true;
+        for (const auto &[on, oc] : other_lines)
+          clear = clear && std::abs(on.dot(p) - oc) >= kClearPx;
+        if (clear)
+          out.push_back(
+              {p - start.point, img.at(x, y),
+               chunk0 + std::min(chunks - 1, static_cast<int>(t / chunk_len))});
+      }
+    }
+    chunk0 += chunks;
+  }
+}
+
+double median_abs(const std::vector<double> &v) {
+  if (v.empty())
+    return 0;
+  thread_local std::vector<double> a;
+  a.resize(v.size());
+  for (size_t i = 0; i < v.size(); ++i)
+    a[i] = std::abs(v[i]);
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  return a[a.size() / 2];
+}
+
+// Start levels of each stretch (means of its pixels well off the edge, on
+// the -n0 and +n0 sides: the fit refines them, and the robust weights
+// follow from its residuals); the pixels of stretches with too few on a
+// side are dropped and the stretches renumbered. Returns their number.
+int start_levels(std::vector<Sample> &px, const Eigen::Vector2d &n0,
+                 std::vector<double> &neg_level,
+                 std::vector<double> &pos_level) {
+  int chunks = 0;
+  for (const Sample &s : px)
+    chunks = std::max(chunks, s.chunk + 1);
+  thread_local std::vector<double> sum_neg, sum_pos;
+  thread_local std::vector<int> n_neg, n_pos, index;
+  sum_neg.assign(chunks, 0);
+  sum_pos.assign(chunks, 0);
+  n_neg.assign(chunks, 0);
+  n_pos.assign(chunks, 0);
+  index.assign(chunks, -1);
+  for (const Sample &s : px) {
+    const double d = n0.dot(s.q);
+    if (d < -1.5) {
+      sum_neg[s.chunk] += s.value;
+      ++n_neg[s.chunk];
+    } else if (d > 1.5) {
+      sum_pos[s.chunk] += s.value;
+      ++n_pos[s.chunk];
+    }
+  }
+  neg_level.clear();
+  pos_level.clear();
+  for (int k = 0; k < chunks; ++k)
+    if (n_neg[k] >= kMinSidePixels && n_pos[k] >= kMinSidePixels) {
+      index[k] = static_cast<int>(neg_level.size());
+      neg_level.push_back(sum_neg[k] / n_neg[k]);
+      pos_level.push_back(sum_pos[k] / n_pos[k]);
+    }
+  size_t keep = 0;
+  for (const Sample &s : px)
+    if (index[s.chunk] >= 0) {
+      px[keep] = s;
+      px[keep++].chunk = index[s.chunk];
+    }
+  px.resize(keep);
+  return static_cast<int>(neg_level.size());
+}
+
+} // namespace
+
+std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
+                                    const std::vector<EdgeSpan> &spans,
+                                    const std::vector<Line2> &others,
+                                    const EdgeFitLens *lens,
+                                    EdgeFitStats *stats) {
+  thread_local std::vector<Sample> px;
+  px.clear();
+  gather(img, start, spans, others, lens, px);
+  Eigen::Vector2d n0 = start.normal, m0 = start.dir;
+  std::vector<double> lo, hi;
+  const int chunks = start_levels(px, n0, lo, hi);
+  const int n = static_cast<int>(px.size());
+  if (n < kMinPixels || chunks == 0)
+    return std::nullopt;
+  // The normal turned to point dark -> bright (m0 with it: n0 = m0 turned
+  // +90 deg, as Line2 keeps them), by the majority of the stretches.
+  int dark_negative = 0;
+  for (int k = 0; k < chunks; ++k)
+    dark_negative += lo[k] < hi[k];
+  if (2 * dark_negative < chunks) {
+    n0 = -n0;
+    m0 = -m0;
+    lo.swap(hi);
+  }
+  double half_len = 0;
+  for (Sample &s : px) {
+    s.qn = n0.dot(s.q);
+    s.qm = m0.dot(s.q);
+    half_len = std::max(half_len, std::abs(s.qm));
+  }
+  // x = angle (rad from n0), offset c (px along the normal), blur s (px),
+  // then dark and bright of each stretch.
+  const int P = 3 + 2 * chunks;
+  Eigen::VectorXd x(P);
+  x[0] = 0;
+  x[1] = 0;
+  x[2] = 0.6;
+  for (int k = 0; k < chunks; ++k) {
+    x[3 + 2 * k] = lo[k];
+    x[4 + 2 * k] = hi[k];
+  }
+  thread_local std::vector<double> res;
+  res.resize(n);
+  Eigen::MatrixXd A(P, P);
+  Eigen::VectorXd b(P);
+  Eigen::Matrix<double, 2, Eigen::Dynamic> Hl(2, 2 * chunks);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> Xl(3, 2 * chunks);
+  Eigen::VectorXd bl(2 * chunks);
+  double scale = 0;
+  int it = 0;
+  double last_move = 0;
+  const GaussTables &G = gauss();
+  // Robust scale from the start's residuals, kept for the iterations.
+  for (int i = 0; i < n; ++i) {
+    const int il = 3 + 2 * px[i].chunk;
+    double Phi, phi;
+    G.at(px[i].qn / x[2], Phi, phi);
+    res[i] = px[i].value - (x[il] + (x[il + 1] - x[il]) * Phi);
+  }
+  // Floored at 2 % of the step: on a noise-free image the residuals are
+  // the model's own error (a sharp edge is a pixel-wide ramp, not a
+  // Gaussian), and a scale of zero would weigh out the edge itself.
+  double mean_step = 0;
+  for (int k = 0; k < chunks; ++k)
+    mean_step += std::abs(x[4 + 2 * k] - x[3 + 2 * k]) / chunks;
+  scale = std::max({1e-4, 0.02 * mean_step, 1.4826 * median_abs(res)});
+  const double c = kTukey * scale;
+  for (; it < kMaxIterations; ++it) {
+    const double s = x[2];
+    // The normal equations by blocks: the three shared parameters (angle,
+    // offset, blur), each stretch's two levels, and their cross terms; a
+    // pixel touches one stretch only.
+    Eigen::Matrix3d Hs = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d bs = Eigen::Vector3d::Zero();
+    Hl.setZero();
+    Xl.setZero();
+    bl.setZero();
+    const double ct = std::cos(x[0]), st = std::sin(x[0]);
+    for (int i = 0; i < n; ++i) {
+      const Sample &p = px[i];
+      const int k = p.chunk, il = 3 + 2 * k;
+      const double lo = x[il], step = x[il + 1] - lo;
+      const double u = (ct * p.qn + st * p.qm - x[1]) / s;
+      double Phi, phi;
+      G.at(u, Phi, phi);
+      const double r_i = p.value - (lo + step * Phi);
+      const double r = r_i / c;
+      if (std::abs(r) >= 1)
+        continue;
+      const double w = (1 - r * r) * (1 - r * r);
+      const double g = step * phi / s;
+      const Eigen::Vector3d Js(g * (ct * p.qm - st * p.qn), -g, -g * u);
+      const double j_lo = 1 - Phi, j_hi = Phi;
+      Hs.noalias() += w * Js * Js.transpose();
+      bs += (w * r_i) * Js;
+      Hl(0, 2 * k) += w * j_lo * j_lo;
+      Hl(0, 2 * k + 1) += w * j_lo * j_hi;
+      Hl(1, 2 * k + 1) += w * j_hi * j_hi;
+      Xl.col(2 * k) += (w * j_lo) * Js;
+      Xl.col(2 * k + 1) += (w * j_hi) * Js;
+      bl[2 * k] += w * r_i * j_lo;
+      bl[2 * k + 1] += w * r_i * j_hi;
+    }
+    A.setZero();
+    A.topLeftCorner<3, 3>() = Hs;
+    b.head<3>() = bs;
+    for (int k = 0; k < chunks; ++k) {
+      const int il = 3 + 2 * k;
+      A(il, il) = Hl(0, 2 * k);
+      A(il + 1, il) = A(il, il + 1) = Hl(0, 2 * k + 1);
+      A(il + 1, il + 1) = Hl(1, 2 * k + 1);
+      A.block<3, 2>(0, il) = Xl.middleCols<2>(2 * k);
+      A.block<2, 3>(il, 0) = Xl.middleCols<2>(2 * k).transpose();
+      b.segment<2>(il) = bl.segment<2>(2 * k);
+    }
+    A.diagonal() *= 1 + 1e-9;
+    const Eigen::VectorXd dx = A.ldlt().solve(b);
+    if (!dx.allFinite())
+      return std::nullopt;
+    x += dx;
+    if (!(x[2] > 0.2 && x[2] < 3))
+      return std::nullopt;
+    last_move = std::abs(dx[1]) + std::abs(dx[0]) * half_len;
+    if (last_move < kConvergedPx)
+      break;
+  }
+  // Still moving: the edge does not look like the model (no fit at all
+  // beats a half-finished one).
+  if (last_move > kMovingPx)
+    return std::nullopt;
+  if (std::abs(x[1]) + std::abs(std::sin(x[0])) * half_len > kMaxMovePx)
+    return std::nullopt;
+  Line2 out;
+  out.normal = std::cos(x[0]) * n0 + std::sin(x[0]) * m0;
+  out.normal.normalize();
+  out.dir = Eigen::Vector2d(out.normal.y(), -out.normal.x());
+  out.point = start.point + x[1] * out.normal;
+  out.inliers = n;
+  out.rms_px = start.rms_px;
+  if (stats) {
+    stats->pixels += n;
+    stats->iterations += it + 1;
+    stats->blur_px = x[2];
+  }
+  return out;
+}
+
+} // namespace poscom
