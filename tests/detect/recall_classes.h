@@ -39,6 +39,17 @@ inline void plain_sensor(Scene &s, std::mt19937_64 &rng, double gain_lo = 0.8,
   s.conditions.seed = rng();
 }
 
+/// Seven targets 900-1300 mm away, tilted up to `tilt_deg`, on a plain
+/// sensor with gain in [gain_lo, gain_hi].
+inline RecallFrame seven_frame(const PinholeCamera &cam, std::mt19937_64 &rng,
+                               double tilt_deg, double gain_lo = 0.8,
+                               double gain_hi = 1.0) {
+  RecallFrame f;
+  f.scene = random_seven(cam, rng, tilt_deg, 900, 1300);
+  plain_sensor(f.scene, rng, gain_lo, gain_hi);
+  return f;
+}
+
 /// A strip of half the light, `width_px` wide, through `centre` at `angle`,
 /// long enough to cross the whole card.
 inline ImagePolygon shadow_band(const Eigen::Vector2d &centre, double angle,
@@ -63,9 +74,7 @@ inline double px_per_mm(const TargetTruth &t, const TargetGeometry &g) {
 /// light, at any angle across random cards (sometimes two over one card,
 /// sometimes one along the gap), tilt to 60 deg, gain 0.3-0.95.
 inline RecallFrame shadows_frame(std::mt19937_64 &rng) {
-  RecallFrame f;
-  f.scene = random_seven(test_camera(false), rng, 60, 900, 1300);
-  plain_sensor(f.scene, rng, 0.3, 0.95);
+  RecallFrame f = seven_frame(test_camera(false), rng, 60, 0.3, 0.95);
   const auto truth = project_truth(f.scene, 0);
   const int strips = 1 + static_cast<int>(rng() % 3);
   const TargetGeometry g;
@@ -131,9 +140,7 @@ inline RecallFrame close_frame(std::mt19937_64 &rng) {
 /// A camera in video mode (gamma 0.45, given to the detector) with read
 /// noise 3 DN: the palest ids have the least contrast.
 inline RecallFrame low_contrast_frame(std::mt19937_64 &rng) {
-  RecallFrame f;
-  f.scene = random_seven(test_camera(false), rng, 40, 900, 1300);
-  plain_sensor(f.scene, rng);
+  RecallFrame f = seven_frame(test_camera(false), rng, 40);
   f.scene.conditions.gamma = 0.45;
   f.scene.conditions.read_noise_dn = 3.0;
   f.options.response.gamma = 0.45;
@@ -145,24 +152,16 @@ inline RecallFrame low_contrast_frame(std::mt19937_64 &rng) {
 inline RecallFrame distorted_frame(std::mt19937_64 &rng) {
   PinholeCamera cam = test_camera(false);
   cam.D << uniform(rng, -0.25, 0.25), uniform(rng, -0.05, 0.05), 0, 0, 0;
-  RecallFrame f;
-  f.scene = random_seven(cam, rng, 40, 900, 1300);
-  plain_sensor(f.scene, rng);
-  return f;
+  return seven_frame(cam, rng, 40);
 }
 
 inline RecallFrame tilt_frame(std::mt19937_64 &rng) {
-  RecallFrame f;
-  f.scene = random_seven(test_camera(false), rng, 60, 900, 1300);
-  plain_sensor(f.scene, rng);
-  return f;
+  return seven_frame(test_camera(false), rng, 60);
 }
 
 /// Gain 0.3-1 with a lighting gradient up to +-30 % across the image.
 inline RecallFrame gain_frame(std::mt19937_64 &rng) {
-  RecallFrame f;
-  f.scene = random_seven(test_camera(false), rng, 40, 900, 1300);
-  plain_sensor(f.scene, rng, 0.3, 1.0);
+  RecallFrame f = seven_frame(test_camera(false), rng, 40, 0.3, 1.0);
   const double a = uniform(rng, 0, 2 * M_PI), m = uniform(rng, 0, 0.3);
   f.scene.conditions.lighting_gradient =
       m * Eigen::Vector2d(std::cos(a), std::sin(a));
@@ -197,10 +196,7 @@ inline RecallFrame stripe_width_frame(std::mt19937_64 &rng) {
 
 /// The plain conditions the detector already meets (the control class).
 inline RecallFrame plain_frame(std::mt19937_64 &rng) {
-  RecallFrame f;
-  f.scene = random_seven(test_camera(false), rng, 40, 900, 1300);
-  plain_sensor(f.scene, rng);
-  return f;
+  return seven_frame(test_camera(false), rng, 40);
 }
 
 inline std::vector<RecallClass> recall_classes() {
