@@ -63,6 +63,24 @@ TEST(BadInput, OptionErrorsNameTheField) {
   EXPECT_THROW(Detector(Catalog{}), Error);
 }
 
+// A light-on-dark entry would never be found (the detector looks for dark
+// stripes): refused, naming the target, instead of silently missing.
+TEST(BadInput, LightOnDarkCatalogIsRefused) {
+  std::vector<CatalogEntry> entries = Catalog::thesis_default().entries();
+  entries[2].polarity = Polarity::kLightOnDark;
+  const Catalog c(entries, "test");
+  try {
+    Detector d(c);
+    ADD_FAILURE() << "no error for a light-on-dark catalog";
+  } catch (const Error &e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("target " + std::to_string(entries[2].id)),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("light-on-dark"), std::string::npos) << what;
+  }
+}
+
 Scene response_scene(uint64_t seed) {
   std::mt19937_64 rng(seed);
   Scene s = random_seven(test_camera(false), rng, 30, 1000, 1200);

@@ -343,6 +343,15 @@ Detector::Detector(Catalog catalog, DetectorOptions options)
     : catalog_(std::move(catalog)), options_(std::move(options)) {
   if (catalog_.empty())
     throw Error("detector: catalog: is empty");
+  // The catalog format has light-on-dark targets, but every stage of the
+  // detector looks for dark stripes: such an entry would never be found,
+  // silently. Say so instead.
+  for (const CatalogEntry &e : catalog_.entries())
+    if (e.polarity == Polarity::kLightOnDark)
+      throw Error("detector: catalog: target " + std::to_string(e.id) +
+                  " is light-on-dark, which the detector does not find yet: "
+                  "print it dark-on-light (poscom-target) and drop its "
+                  "\"polarity\"");
   check_camera_response(options_.response);
   check_options(options_);
   lut8_ = make_linear_lut(options_.response, 255);

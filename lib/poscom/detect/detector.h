@@ -226,7 +226,8 @@ struct DetectionEvidence {
 
 class Detector {
 public:
-  /// Throws poscom::Error for an empty catalog or bad options.
+  /// Throws poscom::Error for an empty catalog, a light-on-dark entry (the
+  /// detector finds dark stripes only) or bad options.
   explicit Detector(Catalog catalog, DetectorOptions options = {});
 
   /// image: CV_8UC1 or CV_16UC1, or CV_8UC2 whose channel 0 is read (the

@@ -150,13 +150,14 @@ void gather(const LinearImage &img, const Line2 &start,
     const int size_b = rows ? img.width : img.height,
               size_a = rows ? img.height : img.width;
     const double reach = band_raw / std::abs(na);
-    for (int bi = std::max(0, static_cast<int>(std::ceil(b_lo)));
-         bi <= std::min(size_b - 1, static_cast<int>(std::floor(b_hi))); ++bi) {
+    const int bi0 = static_cast<int>(std::ceil(std::max(0.0, b_lo))),
+              bi1 = static_cast<int>(std::floor(std::min(size_b - 1.0, b_hi)));
+    for (int bi = bi0; bi <= bi1; ++bi) {
       // The raw chord crosses scan line bi at a = (c0 - nb * bi) / na.
       const double a_line = (c0 - nb * bi) / na;
-      const int a0 = std::max(0, static_cast<int>(std::ceil(a_line - reach))),
-                a1 = std::min(size_a - 1,
-                              static_cast<int>(std::floor(a_line + reach)));
+      const int a0 = static_cast<int>(std::ceil(std::max(0.0, a_line - reach))),
+                a1 = static_cast<int>(
+                    std::floor(std::min(size_a - 1.0, a_line + reach)));
       for (int ai = a0; ai <= a1; ++ai) {
         const int x = rows ? bi : ai, y = rows ? ai : bi;
         const Eigen::Vector2d raw(x, y);

@@ -54,13 +54,19 @@ void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
   const double slope = (aB - aA) / (bB - bA);
   // Distance along the axis that is search_px across the line.
   const double reach = search_px * std::sqrt(1 + slope * slope);
-  const int b0 = static_cast<int>(std::ceil(std::min(bA, bB)));
-  const int b1 = static_cast<int>(std::floor(std::max(bA, bB)));
+  // Clamped in double before the casts: a hypothesis's homography may put
+  // a part far outside the image (near its horizon).
+  const double size_b = img.size_b(axis), size_a = img.size_a(axis);
+  const int b0 = static_cast<int>(std::ceil(std::max(0.0, std::min(bA, bB))));
+  const int b1 =
+      static_cast<int>(std::floor(std::min(size_b - 1, std::max(bA, bB))));
   for (int b = b0; b <= b1; ++b) {
     const double a_line = aA + slope * (b - bA);
     const int c = strongest_step(
-        img, axis, b, static_cast<int>(std::floor(a_line - reach)),
-        static_cast<int>(std::ceil(a_line + reach)), rising, o.min_gradient);
+        img, axis, b,
+        static_cast<int>(std::floor(std::max(-1.0, a_line - reach))),
+        static_cast<int>(std::ceil(std::min(size_a, a_line + reach))), rising,
+        o.min_gradient);
     if (c < 0)
       continue;
     EdgePoint e;

@@ -36,10 +36,12 @@ struct LinearImage {
   /// Mean of the 2x2 pixels around a sub-pixel position (bilinear); NaN
   /// outside the image.
   float bilinear(double x, double y) const {
+    // Range first, in double: a point near a homography's horizon can be
+    // billions of pixels out, beyond what an int holds.
+    if (!(x >= 0 && y >= 0 && x < width - 1 && y < height - 1))
+      return std::numeric_limits<float>::quiet_NaN();
     const int x0 = static_cast<int>(std::floor(x)),
               y0 = static_cast<int>(std::floor(y));
-    if (x0 < 0 || y0 < 0 || x0 + 1 >= width || y0 + 1 >= height)
-      return std::numeric_limits<float>::quiet_NaN();
     const float fx = static_cast<float>(x - x0),
                 fy = static_cast<float>(y - y0);
     return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
