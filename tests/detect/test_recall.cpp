@@ -118,7 +118,9 @@ TEST(Recall, DimLightWithGradients) {
 // size, and the short lines of the smallest targets may rest on one
 // profile per stripe end.
 TEST(Recall, StripeWidths) {
-  const Figures f = run("stripe-width", frames());
+  // One target per frame: 40 frames in both builds, so that one miss is
+  // not a tenth of the class.
+  const Figures f = run("stripe-width", 40);
   EXPECT_GE(f.recall(), 0.9);
 }
 
