@@ -76,8 +76,8 @@ Bound target_bound(const Scene &full, int ti) {
   Scene s = full;
   s.targets = {full.targets[ti]};
   // The read noise and the quantisation step (1 DN wide).
-  const double var = s.conditions.read_noise_dn * s.conditions.read_noise_dn +
-                     1.0 / 12.0;
+  const double var =
+      s.conditions.read_noise_dn * s.conditions.read_noise_dn + 1.0 / 12.0;
   std::vector<cv::Mat> d(kParams);
   Eigen::Matrix<double, 16, kParams> Jv;
   for (int k = 0; k < kParams; ++k) {
@@ -122,8 +122,7 @@ Bound target_bound(const Scene &full, int ti) {
   Eigen::LDLT<Eigen::Matrix<double, kParams, kParams>> ldlt(F);
   if (ldlt.info() != Eigen::Success)
     return {};
-  const Eigen::Matrix<double, 16, 16> cov =
-      Jv * ldlt.solve(Jv.transpose());
+  const Eigen::Matrix<double, 16, 16> cov = Jv * ldlt.solve(Jv.transpose());
   return {cov.trace() / 8, true};
 }
 
