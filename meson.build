@@ -9,9 +9,24 @@ fs = import('fs')
 cxx = meson.get_compiler('cpp')
 
 # Fuzzing build (clang): coverage instrumentation everywhere, so libFuzzer
-# sees into the library, not just the fuzz entry points.
+# sees into the library, not just the fuzz entry points. 'edges' counts
+# edges only; 'full' also traces every comparison, which guides a long
+# campaign past magic values but makes every test of the build 4x slower
+# (test_calibration under ASan+UBSan: 171 s against 42 s; release 2.6 s).
 if get_option('fuzzing')
-  add_project_arguments('-fsanitize=fuzzer-no-link', language : 'cpp')
+  if get_option('fuzz_coverage') == 'full'
+    add_project_arguments('-fsanitize=fuzzer-no-link', language : 'cpp')
+  else
+    add_project_arguments('-fsanitize-coverage=inline-8bit-counters,pc-table',
+                          language : 'cpp')
+  endif
+endif
+
+# UBSan's object-size check stops inlining (Eigen's accessors stay calls:
+# 1770 out-of-line functions in one file against 99): test_calibration
+# took 87 s with it, 49 s without. AddressSanitizer finds the same overruns.
+if get_option('b_sanitize').contains('undefined')
+  add_project_arguments('-fno-sanitize=object-size', language : 'cpp')
 endif
 
 opencv_dep = dependency('opencv4')

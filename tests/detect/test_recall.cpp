@@ -116,11 +116,13 @@ TEST(Recall, DimLightWithGradients) {
 
 // Stripes 8 to 256 px wide: the span of the target graph follows the image
 // size, and the short lines of the smallest targets may rest on one
-// profile per stripe end.
+// profile per stripe end. Short of the goal (99.5 %): 111/118 and 113/120
+// found on two seeds, every miss a stripe under 10 px wide, whose ends
+// leave no profile along an image axis clear of the long edges.
 TEST(Recall, StripeWidths) {
-  // One target per frame: 40 frames in both builds, so that one miss is
-  // not a tenth of the class.
-  const Figures f = run("stripe-width", 40);
+  // One target per frame: 120 frames in both builds, so that the floor
+  // sits five targets below the measured recall, not one.
+  const Figures f = run("stripe-width", 120);
   EXPECT_GE(f.recall(), 0.9);
 }
 

@@ -86,6 +86,10 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
         continue;
       }
       ++found;
+      if (getenv("POSCOM_DETECT_VERBOSE") && m.max_error_px > 0.5)
+        printf("off frame %d id %d by %.2f px gain %.2f v0 (%.0f %.0f)\n", f,
+               t.id, m.max_error_px, scenes[f].conditions.lighting_gain,
+               t.vertices_px[0].x(), t.vertices_px[0].y());
       wrong += m.id != t.id;
       worst_px = std::max(worst_px, m.max_error_px);
       coarse_fit += m.max_error_px > 0.5;
@@ -97,10 +101,10 @@ TEST(Recognition, TwoThousandTargetsAllConditions) {
          "vertex > 0.5 px off\n",
          instances, found, 100 * rate, wrong, extra, worst_px, coarse_fit);
   EXPECT_GE(instances, 2000);
-  // 99.71 % on this seeded set with gcc and with clang + ASan (6 of 2100
-  // missed: five strong tilts whose stripes are 8-13 px wide in the image,
-  // one card foreshortened to 25 x 42 px); 99.05 % without the guided
-  // search of the short sides of thin stripes.
+  // 99.57 % on this seeded set (9 of 2100 missed: six of id 14 and two of
+  // id 12, the faintest stripes, half of them at gain 0.3-0.35; one id 8).
+  // The worst vertex found, 1.0 px, is an id 14 at gain 0.33: about 8 DN
+  // of contrast at 1 DN noise, its edge points scattered by +-0.6 px.
   EXPECT_GE(rate, 0.995);
   EXPECT_EQ(wrong, 0);
   EXPECT_EQ(extra, 0);

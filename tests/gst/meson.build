@@ -96,8 +96,11 @@ endif
 soak_exe = executable('soak', 'soak.cpp',
     dependencies : gst_test_deps + [gstapp_dep],
     include_directories : [test_common_inc, gstposcom_inc])
+# Under the sanitizers a frame costs ~30x more and LeakSanitizer checks
+# every allocation at exit, so fewer frames say as much.
+soak_args = get_option('b_sanitize') == 'none' ? ['--frames', '2000', '--warmup', '500'] : ['--frames', '600', '--warmup', '200']
 test('soak_short', soak_exe,
-  args : ['--frames', '2000', '--warmup', '500', '--max-growth-kb', '2048'],
+  args : soak_args + ['--max-growth-kb', '2048'],
   env : gst_test_env, suite : 'gst', timeout : 300,
   depends : [gstposcom_plugin, gst_test_plugins], is_parallel : false)
 
