@@ -14,6 +14,10 @@
  * changes smoothly; a flush seek, a new stream, new caps or a discontinuity
  * starts again from the rule.
  *
+ * #GstPoscomLocate:rig names the rig in every pose line (`"rig"`) and
+ * meta, so that the plant tells several rigs apart; poscompublish warns
+ * when its own rig (its topics) differs.
+ *
  * #GstPoscomLocate:reference picks the frame of the results: `left-camera`,
  * `world` (needs a world map or `world_from_left` in the calibration), a
  * target id (`4` or `target:4`), or empty for automatic.
@@ -33,6 +37,7 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
+#include "poscom/core/json_lines.h"
 #include "poscom/core/reference_frame.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pose_continuity.h"
@@ -76,6 +81,7 @@ enum {
   PROP_LAST_RMS_MM,
   PROP_PROCESSING_LATENCY,
   PROP_CONTINUITY,
+  PROP_RIG,
 };
 
 #define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
@@ -112,6 +118,13 @@ build_locator(GstPoscomLocate *self) {
   const std::string map = locked_string(GST_OBJECT(self), &self->world_map);
   const std::string ref = locked_string(GST_OBJECT(self), &self->reference);
   poscom::LocatorOptions opts;
+  GST_OBJECT_LOCK(self);
+  const std::string rig = self->rig ? self->rig : "";
+  GST_OBJECT_UNLOCK(self);
+  // Checked here, with the other files and names: a rig name that cannot
+  // be a topic level stops the start with a message, not the broker later.
+  if (!rig.empty() && !poscom::rig_name_problem(rig).empty())
+    throw std::invalid_argument(poscom::rig_name_problem(rig));
   GST_OBJECT_LOCK(self);
   opts.max_rms_mm = self->max_rms_mm;
   opts.max_reprojection_px = self->max_reprojection_px;
@@ -151,6 +164,13 @@ static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
   case PROP_REFERENCE:
     set_locked_string(obj, &self->reference, value);
     break;
+  case PROP_RIG: {
+    const gchar *rig = g_value_get_string(value);
+    GST_OBJECT_LOCK(self);
+    self->rig = rig && *rig ? g_intern_string(rig) : nullptr;
+    GST_OBJECT_UNLOCK(self);
+    break;
+  }
   case PROP_MAX_RMS_MM:
     GST_OBJECT_LOCK(self);
     self->max_rms_mm = g_value_get_double(value);
@@ -201,6 +221,9 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
     break;
   case PROP_REFERENCE:
     g_value_set_string(value, self->reference);
+    break;
+  case PROP_RIG:
+    g_value_set_string(value, self->rig);
     break;
   case PROP_MAX_RMS_MM:
     g_value_set_double(value, self->max_rms_mm);
@@ -350,6 +373,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   std::shared_ptr<const poscom::Locator> loc = self->state->engine;
   const bool post = self->post_messages;
   const bool continuity = self->continuity;
+  const gchar *rig = self->rig;
   GST_OBJECT_UNLOCK(self);
   GstPoscomStereoMeta *stereo = gst_buffer_get_poscom_stereo_meta(buf);
   poscom::FramePoses poses;
@@ -371,6 +395,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
   if (continuity)
     continue_labelling(self, buf, poses);
   GstPoscomPoseMeta *meta = attach_poses(buf, frame, poses, stats);
+  gst_poscom_pose_meta_set_rig(meta, rig);
   if (!stereo)
     gst_poscom_pose_meta_add_reason(meta, "no-stereo-meta", 1);
   if (!size_ok) {
@@ -403,6 +428,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
 static void gst_poscom_locate_init(GstPoscomLocate *self) {
   self->calibration = self->catalog = self->world_map = nullptr;
   self->reference = nullptr;
+  self->rig = nullptr;
   self->max_rms_mm = DEFAULT_MAX_RMS_MM;
   self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
   self->post_messages = DEFAULT_POST_MESSAGES;
@@ -453,6 +479,12 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_string("reference", "Reference",
                           "Frame of the poses: left-camera, world, "
                           "model, a target id, or empty for automatic",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_RIG,
+      g_param_spec_string("rig", "Rig",
+                          "The rig's name in every pose line and meta "
+                          "(letters, digits, '-', '_', '.'; NULL: not named)",
                           nullptr, rw));
   g_object_class_install_property(
       oc, PROP_MAX_RMS_MM,

@@ -7,7 +7,8 @@
  * #GstPoscomPublish:topic (default `poscom/<rig>/poses`), and with
  * #GstPoscomPublish:retain-targets the last pose of each target, retained,
  * on `poscom/<rig>/targets/<id>` (a client that connects later gets every
- * target's last pose at once).
+ * target's last pose at once). Poses named by another rig than
+ * #GstPoscomPublish:rig (poscomlocate rig=) get one warning per rig name.
  *
  * A pass-through transform: the video goes on unchanged (to poscomoverlay,
  * a recording, a display), and the element never holds it up. Lines wait in
@@ -29,7 +30,7 @@
  * gst-launch-1.0 multifilesrc location=left_%04d.png ! pngdec ! poscomdetect !
  *   s.sink_0 multifilesrc location=right_%04d.png ! pngdec !
  *   poscomdetect view=right ! s.sink_1 poscomstereo name=s !
- *   poscomlocate calibration=calib.yml !
+ *   poscomlocate calibration=calib.yml rig=cell3 !
  *   poscompublish host=broker.local rig=cell3 qos=1 ! fakesink
  * ]|
  * and on the other side `mosquitto_sub -h broker.local -t 'poscom/cell3/#'`.
@@ -161,6 +162,18 @@ static GstFlowReturn gst_poscom_publish_transform_ip(GstBaseTransform *trans,
     self->skipped += meta ? 0 : 1;
     GST_OBJECT_UNLOCK(self);
     return GST_FLOW_OK;
+  }
+  // Poses of rig A under poscom/B/... would reach B's subscribers: said
+  // once per rig name (interned: a pointer compare per frame).
+  if (meta->rig && meta->rig != st->rig_checked) {
+    st->rig_checked = meta->rig;
+    if (st->rig != meta->rig)
+      GST_ELEMENT_WARNING(
+          self, STREAM, FORMAT,
+          ("Poses of rig '%s' published under the topics of rig '%s'",
+           meta->rig, st->rig.c_str()),
+          ("set poscompublish rig=%s (or poscomlocate rig=%s)", meta->rig,
+           st->rig.c_str()));
   }
   try {
     gchar *c_line = gst_poscom_pose_meta_to_json(meta, GST_BUFFER_PTS(buf));
@@ -409,7 +422,7 @@ static void install_connection_properties(GObjectClass *oc) {
 static void install_topic_properties(GObjectClass *oc) {
   install_string(oc, PROP_RIG, "rig",
                  "Rig name in the topics poscom/<rig>/poses and "
-                 "poscom/<rig>/targets/<id> (no '/')",
+                 "poscom/<rig>/targets/<id> (letters, digits, '-', '_', '.')",
                  DEFAULT_RIG);
   install_string(oc, PROP_TOPIC, "topic",
                  "Topic of the frame lines (NULL: poscom/<rig>/poses)",

@@ -20,6 +20,8 @@ struct _GstPoscomPublishState {
   std::unique_ptr<poscom::gstelement::MqttPublisher> client;
   poscom::gstelement::MqttStats last; // the counters of the client stop() ended
   std::string topic, target_prefix;
+  std::string rig;                   // the rig of the topics
+  const char *rig_checked = nullptr; // the poses' rig last compared with it
   bool retain_targets = true;
   std::atomic<bool> warned{false}; // one report per start for a refusal
 };

@@ -2,6 +2,7 @@
 
 #include "gstposcomcommon.h"
 #include "gstposcompublishconnection.h"
+#include "poscom/core/json_lines.h"
 
 #include <nlohmann/json.hpp>
 
@@ -42,9 +43,10 @@ void read_topics(GstPoscomPublish *self, GstPoscomPublishState *st) {
   st->retain_targets = self->retain_targets;
   GST_OBJECT_UNLOCK(self);
   st->target_prefix = "poscom/" + rig + "/targets/";
-  if (rig.empty() || rig.find('/') != std::string::npos)
-    throw MqttConfigError("rig '" + rig +
-                          "' must be a non-empty name without '/'");
+  st->rig = rig;
+  st->rig_checked = nullptr;
+  if (const std::string why = rig_name_problem(rig); !why.empty())
+    throw MqttConfigError(why);
   MqttPublisher::check_topic(st->topic);
   if (st->retain_targets)
     MqttPublisher::check_topic(st->target_prefix + "0");

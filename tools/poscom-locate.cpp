@@ -45,7 +45,7 @@ const ToolInfo kInfo = {
 
 struct Args {
   std::string calibration, catalog, world_map, reference, handeye;
-  std::string response_file;
+  std::string response_file, rig;
   bool auto_response = true, continuity = true;
   double gamma = 1.0;
   long frame = 0;
@@ -116,6 +116,14 @@ std::vector<Option> options(Args &a) {
        "rotation changes smoothly; off applies the fixed rule to every pair "
        "(default: on)",
        [&](ArgReader &r) { a.continuity = r.choice("on", "off"); }},
+      {"--rig", "NAME",
+       "the rig's name in every line (\"rig\"; letters, digits, '-', '_', "
+       "'.'), as poscomlocate rig= (default: none, null)",
+       [&](ArgReader &r) {
+         a.rig = r.value();
+         if (const std::string why = rig_name_problem(a.rig); !why.empty())
+           throw UsageError("--rig: " + why);
+       }},
       {"--frame", "N",
        "\"frame\" of the first pair's line, >= 0; the next pairs count up "
        "(default: 0)",
@@ -271,6 +279,7 @@ void locate_pair(const Args &a, Session &s, size_t k) {
     poses = poses_in_base(poses, s.handeye);
   if (s.continuity)
     s.continuity->apply(poses);
+  poses.rig = a.rig;
   LineStamp stamp;
   stamp.frame = a.frame + long(k);
   stamp.source = {path[0], path[1]};

@@ -5,6 +5,7 @@
 // so a slow or vanished viewer never holds up the poses.
 #include "cli_args.h"
 #include "poscom/core/error.h"
+#include "poscom/core/json_lines.h"
 
 #include <climits>
 #include <csignal>
@@ -112,13 +113,13 @@ std::vector<Option> options(Options &o) {
   return {
       {"--rig", "NAME",
        "rig name: RTSP path /NAME, MQTT topics poscom/NAME/poses and "
-       "poscom/NAME/targets/<id>; no '/', '+', '#' or spaces (default: rig1)",
+       "poscom/NAME/targets/<id>, and the \"rig\" of the pose lines when "
+       "the chain's poscomlocate names none; letters, digits, '-', '_', '.' "
+       "(default: rig1)",
        [&](ArgReader &r) {
          o.rig = r.value();
-         if (o.rig.empty() || o.rig.find_first_of("/+# ") != std::string::npos)
-           throw UsageError("--rig: '" + o.rig +
-                            "' must be a name without '/', '+', '#' or "
-                            "spaces");
+         if (const std::string why = rig_name_problem(o.rig); !why.empty())
+           throw UsageError("--rig: " + why);
        }},
       {"--port", "N", "RTSP TCP port, 1-65535 (default: 8554)",
        [&](ArgReader &r) { o.port = r.integer(1, 65535); }},
@@ -309,6 +310,27 @@ gboolean quit_loop(gpointer user) {
   return G_SOURCE_REMOVE;
 }
 
+// The chain's poscomlocate elements that name no rig take --rig, so the
+// lines carry the rig their topics and RTSP path say.
+void name_the_rig(GstElement *pipeline, const std::string &rig) {
+  GstIterator *it = gst_bin_iterate_recurse(GST_BIN(pipeline));
+  GValue item = G_VALUE_INIT;
+  while (gst_iterator_next(it, &item) == GST_ITERATOR_OK) {
+    GstElement *e = GST_ELEMENT(g_value_get_object(&item));
+    GstElementFactory *f = gst_element_get_factory(e);
+    if (f && g_strcmp0(GST_OBJECT_NAME(f), "poscomlocate") == 0) {
+      gchar *named = nullptr;
+      g_object_get(e, "rig", &named, nullptr);
+      if (!named)
+        g_object_set(e, "rig", rig.c_str(), nullptr);
+      g_free(named);
+    }
+    g_value_reset(&item);
+  }
+  g_value_unset(&item);
+  gst_iterator_free(it);
+}
+
 GstElement *launch_chain(const Options &o) {
   const std::string desc = chain_description(o);
   GError *err = nullptr;
@@ -320,6 +342,7 @@ GstElement *launch_chain(const Options &o) {
       gst_object_unref(p);
     throw Error("LAUNCH: " + text + "\n  (the chain was: " + desc + ")");
   }
+  name_the_rig(p, o.rig);
   return p;
 }
 

@@ -71,6 +71,7 @@ static gboolean pose_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *,
   if (src->has_rig_pose)
     gst_poscom_pose_meta_set_rig_pose(dst, src->rig_position_mm,
                                       src->rig_rotation);
+  dst->rig = src->rig;
   return TRUE;
 }
 
@@ -113,6 +114,11 @@ GstPoscomPoseMeta *gst_buffer_add_poscom_pose_meta(GstBuffer *buffer,
 GstPoscomPoseMeta *gst_buffer_get_poscom_pose_meta(GstBuffer *buffer) {
   return reinterpret_cast<GstPoscomPoseMeta *>(
       gst_buffer_get_meta(buffer, GST_POSCOM_POSE_META_API_TYPE));
+}
+
+void gst_poscom_pose_meta_set_rig(GstPoscomPoseMeta *meta, const gchar *rig) {
+  g_return_if_fail(meta != nullptr);
+  meta->rig = rig ? g_intern_string(rig) : nullptr;
 }
 
 void gst_poscom_pose_meta_set_poses(GstPoscomPoseMeta *meta,
@@ -242,6 +248,8 @@ GstStructure *gst_poscom_pose_meta_to_structure(const GstPoscomPoseMeta *m) {
   for (guint k = 0; k < m->n_poses; ++k)
     append_structure(&arr, pose_to_structure(&m->poses[k]));
   gst_structure_take_value(s, "targets", &arr);
+  if (m->rig)
+    gst_structure_set(s, "rig", G_TYPE_STRING, m->rig, nullptr);
   if (m->has_rig_pose) {
     set_double_array(s, "rig-position-mm", m->rig_position_mm, 3);
     set_double_array(s, "rig-rotation", m->rig_rotation, 9);

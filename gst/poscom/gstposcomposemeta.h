@@ -110,6 +110,8 @@ typedef struct {
  * @n_reasons: length of @reasons
  * @reasons: (array length=n_reasons): counted reasons for targets without a
  *     pose (only non-zero counts)
+ * @rig: (nullable): the rig's name (poscomlocate rig=; interned string),
+ *     %NULL when not named
  *
  * The poses of one stereo frame.
  */
@@ -124,6 +126,7 @@ typedef struct {
   gdouble rig_rotation[9];
   guint n_reasons;
   GstPoscomReason *reasons;
+  const gchar *rig;
 } GstPoscomPoseMeta;
 
 GST_POSCOM_API GType gst_poscom_pose_meta_api_get_type(void);
@@ -194,6 +197,15 @@ GST_POSCOM_API void
 gst_poscom_pose_meta_set_rig_pose(GstPoscomPoseMeta *meta,
                                   const gdouble position_mm[3],
                                   const gdouble rotation[9]);
+/**
+ * gst_poscom_pose_meta_set_rig:
+ * @meta: a pose meta
+ * @rig: (nullable): the rig's name, %NULL: not named
+ *
+ * Name the rig the poses come from.
+ */
+GST_POSCOM_API void gst_poscom_pose_meta_set_rig(GstPoscomPoseMeta *meta,
+                                                 const gchar *rig);
 /**
  * gst_poscom_pose_meta_get_reason:
  * @meta: a pose meta

@@ -141,6 +141,8 @@ std::vector<GstPoscomPose> to_c_poses(const FramePoses &poses) {
 FramePoses from_c(const GstPoscomPoseMeta &meta) {
   FramePoses out;
   out.reference = meta.reference ? meta.reference : "left-camera";
+  if (meta.rig)
+    out.rig = meta.rig;
   for (guint k = 0; k < meta.n_poses; ++k) {
     const GstPoscomPose &c = meta.poses[k];
     TargetPose p;

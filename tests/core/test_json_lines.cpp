@@ -95,6 +95,10 @@ TEST(JsonLines, HeaderFirstWithSchemaVersionCaptureTimeAndSource) {
   EXPECT_EQ(jp["schema_version"], 1);
   EXPECT_EQ(jp["source"], json({{"left", "l.png"}, {"right", "r.png"}}));
   EXPECT_EQ(jp["reference"], "left-camera");
+  EXPECT_TRUE(jp["rig"].is_null());
+  p.rig = "cell-3";
+  EXPECT_EQ(json::parse(poses_json_line(s, p))["rig"], "cell-3");
+  p.rig.clear();
 
   // Unknown: null, never left out.
   const json jn = json::parse(poses_json_line(3, -1, p));
@@ -102,6 +106,17 @@ TEST(JsonLines, HeaderFirstWithSchemaVersionCaptureTimeAndSource) {
   EXPECT_TRUE(jn["pts_ns"].is_null());
   EXPECT_TRUE(jn["capture_utc"].is_null());
   EXPECT_TRUE(jn["source"].is_null());
+}
+
+// A rig name is one MQTT topic level and a file-name part.
+TEST(JsonLines, RigNames) {
+  for (const char *ok : {"rig1", "cell-3", "north_rig.A", "R"})
+    EXPECT_EQ(rig_name_problem(ok), "") << ok;
+  for (const std::string bad :
+       {std::string(""), std::string("cell/3"), std::string("cell 3"),
+        std::string("a+b"), std::string("#"), std::string(65, 'r')})
+    EXPECT_NE(rig_name_problem(bad), "") << bad;
+  EXPECT_EQ(rig_name_problem(std::string(64, 'r')), "");
 }
 
 TEST(JsonLines, UtcIso8601WithMilliseconds) {

@@ -7,6 +7,7 @@
 #include "stereo/stereo_fixtures.h"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 using namespace poscom::test;
@@ -112,6 +113,43 @@ TEST(Locate, ReferenceTargetAndReasons) {
   gst_object_unref(e);
 }
 
+// The rig's name reaches the meta, its structure and the pose line; it
+// survives a copy of the buffer's metas.
+TEST(Locate, RigNameInMetaAndLine) {
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e);
+  g_object_set(e, "rig", "cell-3", nullptr);
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  GstBuffer *copy = gst_buffer_copy(out);
+  for (GstBuffer *b : {out, copy}) {
+    auto *m = gst_buffer_get_poscom_pose_meta(b);
+    ASSERT_NE(m, nullptr);
+    EXPECT_STREQ(m->rig, "cell-3");
+    gchar *line = gst_poscom_pose_meta_to_json(m, 0);
+    EXPECT_EQ(nlohmann::json::parse(line).at("rig"), "cell-3") << line;
+    g_free(line);
+    GstStructure *st = gst_poscom_pose_meta_to_structure(m);
+    EXPECT_STREQ(gst_structure_get_string(st, "rig"), "cell-3");
+    gst_structure_free(st);
+  }
+  gst_buffer_unref(copy);
+  gst_buffer_unref(out);
+  // Unset: null in the line.
+  g_object_set(e, "rig", nullptr, nullptr);
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(GST_SECOND)), GST_FLOW_OK);
+  out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_EQ(m->rig, nullptr);
+  gchar *line = gst_poscom_pose_meta_to_json(m, 0);
+  EXPECT_TRUE(nlohmann::json::parse(line).at("rig").is_null()) << line;
+  g_free(line);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+}
+
 // Every reason of the Locator reaches the meta and the "rejected" count:
 // one detection with a NaN vertex (invalid-detection, before pairing) and
 // one right-view vertex moved 5 px across the target (one of the fit
@@ -176,6 +214,8 @@ TEST(Locate, BadFilesFailTheStateChange) {
        dir + "/nomap.json"},
       {"calibration=" + default_calibration() + " reference=elsewhere",
        "elsewhere"},
+      {"calibration=" + default_calibration() + " rig=cell/3",
+       "rig name 'cell/3' may hold letters, digits"},
   };
   for (const Case &c : cases) {
     const std::string desc =

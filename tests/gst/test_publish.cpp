@@ -127,7 +127,9 @@ TEST_F(Publish, EveryFrameArrivesAtQos1AndTargetsAreRetained) {
   ASSERT_TRUE(sub.wait_subscribed(3s));
   const int n = 40;
   GstElement *p = gst_parse_launch(
-      appsrc_chain(publish_tail(broker.port(), "qos=1 max-queue=1000")).c_str(),
+      appsrc_chain("rig=testrig " +
+                   publish_tail(broker.port(), "qos=1 max-queue=1000"))
+          .c_str(),
       nullptr);
   ASSERT_NE(p, nullptr);
   BusLog log(p);
@@ -138,12 +140,14 @@ TEST_F(Publish, EveryFrameArrivesAtQos1AndTargetsAreRetained) {
   EXPECT_EQ(counter(p, "dropped"), 0u);
   EXPECT_EQ(counter(p, "reconnects"), 0u);
   EXPECT_TRUE(log.has_prefix("poscompublish-connected"));
+  EXPECT_FALSE(log.has_prefix("warning: ")) << log.first("warning: ");
 
   // The frame lines in order, each with the cell's targets.
   std::vector<int> frames;
   std::set<std::string> target_topics;
   size_t n_targets = 0;
   for (const auto &[topic, payload] : sub.messages()) {
+    EXPECT_EQ(nlohmann::json::parse(payload).at("rig"), "testrig") << topic;
     if (topic == "poscom/testrig/poses") {
       frames.push_back(frame_of(payload));
       n_targets = nlohmann::json::parse(payload).at("targets").size();
@@ -170,6 +174,27 @@ TEST_F(Publish, EveryFrameArrivesAtQos1AndTargetsAreRetained) {
     EXPECT_EQ(topic, "poscom/testrig/targets/" +
                          std::to_string(j["targets"][0].at("id").get<int>()));
   }
+
+  // Poses of another rig under these topics: one warning naming both,
+  // however many frames.
+  p = gst_parse_launch(
+      appsrc_chain("rig=north " + publish_tail(broker.port(), "")).c_str(),
+      nullptr);
+  ASSERT_NE(p, nullptr);
+  {
+    BusLog other(p);
+    push_pairs(p, 5, 10 * GST_MSECOND);
+    ASSERT_EQ(run_to_eos(p), "");
+    int warnings = 0;
+    for (const auto &e : other.entries())
+      warnings += e.rfind("warning: ", 0) == 0;
+    EXPECT_EQ(warnings, 1);
+    EXPECT_EQ(other.first("warning: "),
+              "warning: Poses of rig 'north' published under the topics of "
+              "rig 'testrig'");
+  }
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(p);
 }
 
 // The broker crashes for 3 s while the video runs at 20 fps: the video
@@ -496,8 +521,12 @@ TEST(Serve, RtspClientGetsAnnotatedFramesWhilePosesGoToMqtt) {
   // The render is gray: colour comes only from the overlay.
   EXPECT_GT(min_coloured, 1000);
   EXPECT_GE(lines, 5u);
-  for (const auto &m : sub.messages())
-    EXPECT_GE(nlohmann::json::parse(m.second).at("targets").size(), 2u);
+  // The chain's poscomlocate names no rig: it takes --rig.
+  for (const auto &m : sub.messages()) {
+    const auto j = nlohmann::json::parse(m.second);
+    EXPECT_GE(j.at("targets").size(), 2u);
+    EXPECT_EQ(j.at("rig"), "servetest");
+  }
 }
 
 // TLS: a broker with a certificate from a CA made here; tls-ca-file set,

@@ -152,12 +152,15 @@ Jumps measure(const std::vector<json> &lines) {
 
 TEST(LocateSequence, ContinuityKeepsTheLabellingOfATurningTarget) {
   const std::string dir = render_sequence("linear", 1.0, false);
-  const std::vector<json> on = locate(dir, "--gamma 1");
+  const std::vector<json> on = locate(dir, "--gamma 1 --rig north");
   const std::vector<json> off = locate(dir, "--gamma 1 --continuity off");
   ASSERT_EQ(int(on.size()), kFrames);
   ASSERT_EQ(int(off.size()), kFrames);
-  for (int k = 0; k < kFrames; ++k)
+  for (int k = 0; k < kFrames; ++k) {
     EXPECT_EQ(on[k].at("frame").get<int>(), k);
+    EXPECT_EQ(on[k].at("rig"), "north");
+    EXPECT_TRUE(off[k].at("rig").is_null());
+  }
   const Jumps c = measure(on), r = measure(off);
   std::printf("[ figures  ] %d frames, 15 deg each: continuity on: %d located, "
               "%d jumps, worst %.4f deg; fixed rule: %d located, %d jumps, "

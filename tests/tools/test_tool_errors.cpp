@@ -192,6 +192,8 @@ const std::vector<Case> kCases = join({
               kUsage},
              {"--calibration missing.yml --reference left a.png b.png",
               "--reference", kUsage},
+             {"--calibration missing.yml --rig a/b a.png b.png",
+              "--rig: rig name 'a/b' may hold", kUsage},
              {"--calibration missing.yml a.png", "two images", kUsage},
              {"--calibration missing.yml --response-file garbage.json a.png "
               "b.png",

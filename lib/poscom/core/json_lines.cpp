@@ -1,6 +1,7 @@
 #include "poscom/core/json_lines.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -80,7 +81,7 @@ std::string utc_iso8601_ms(int64_t utc_ns) {
   const std::time_t seconds = std::time_t(ms / 1000);
   std::tm tm{};
   gmtime_r(&seconds, &tm);
-  char buf[40];
+  char buf[80]; // room for any int fields gcc can imagine (-Wformat-truncation)
   std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ",
                 tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday, tm.tm_hour,
                 tm.tm_min, tm.tm_sec, int(ms % 1000));
@@ -148,8 +149,20 @@ std::string detections_json_line(const LineStamp &stamp,
   return j.dump();
 }
 
+std::string rig_name_problem(const std::string &rig) {
+  if (rig.empty() || rig.size() > 64)
+    return "rig name '" + rig + "' must have 1 to 64 characters";
+  for (const char c : rig)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' &&
+        c != '.')
+      return "rig name '" + rig +
+             "' may hold letters, digits, '-', '_' and '.' only";
+  return "";
+}
+
 std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
   json j = header(stamp);
+  j["rig"] = poses.rig.empty() ? json(nullptr) : json(poses.rig);
   j["reference"] = poses.reference;
   json targets = json::array();
   for (const auto &t : poses.targets) {

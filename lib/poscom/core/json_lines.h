@@ -31,6 +31,11 @@ struct LineStamp {
   std::vector<std::string> source;
 };
 
+/// Why `rig` cannot name a rig, or "" when it can: 1-64 characters of
+/// letters, digits, '-', '_' and '.', so that it is one MQTT topic level
+/// (poscom/<rig>/poses) and a file-name part.
+std::string rig_name_problem(const std::string &rig);
+
 /// "2026-12-16T15:04:05.123Z" (truncated to the millisecond).
 std::string utc_iso8601_ms(int64_t utc_ns);
 

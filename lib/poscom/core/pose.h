@@ -76,6 +76,8 @@ struct RejectedTarget {
 struct FramePoses {
   /// "left-camera", "world" or "target:<id>".
   std::string reference = "left-camera";
+  /// The rig's name (rig_name_problem() holds for it); empty: unnamed.
+  std::string rig;
   std::vector<TargetPose> targets;
   /// Paired targets that failed the Locator's checks (not in `targets`).
   std::vector<RejectedTarget> rejected;
