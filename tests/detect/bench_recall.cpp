@@ -20,28 +20,9 @@ using namespace poscom::test;
 
 namespace {
 
-struct Tally {
-  int total = 0, found = 0, wrong = 0;
-  double ss = 0;      // squared vertex error, px^2
-  double outward = 0; // signed error away from the stripe centre, px
-  int vertices = 0;
-  void add_vertices(const TruthMatch &m, const TargetTruth &t) {
-    for (int i = 0; i < 8; ++i) {
-      ss += m.error_px[i].squaredNorm();
-      const auto &v = t.vertices_px;
-      const Eigen::Vector2d c = i < 4 ? 0.25 * (v[0] + v[1] + v[2] + v[3])
-                                      : 0.25 * (v[4] + v[5] + v[6] + v[7]);
-      outward += m.error_px[i].dot((v[i] - c).normalized());
-      ++vertices;
-    }
-  }
-  double rms() const { return vertices ? std::sqrt(ss / vertices) : 0; }
-  double bias() const { return vertices ? outward / vertices : 0; }
-};
-
 struct ClassResult {
-  Tally all;
-  std::map<int, Tally> by_id;
+  RecallTally all;
+  std::map<int, RecallTally> by_id;
   int false_targets = 0, frames = 0;
   std::array<long, kDetectorRejectionCount> rejections{};
   std::vector<double> ms;
@@ -64,22 +45,9 @@ ClassResult run_class(const RecallClass &c, int frames, uint64_t seed,
       if (!t.in_view || !t.facing)
         continue;
       const TruthMatch m = match_truth(t, d);
-      Tally &id = r.by_id[t.id];
-      ++r.all.total;
-      ++id.total;
-      if (!m.found) {
-        missed = true;
-        continue;
-      }
-      if (m.id != t.id) {
-        ++r.all.wrong;
-        ++id.wrong;
-        continue;
-      }
-      ++r.all.found;
-      ++id.found;
-      r.all.add_vertices(m, t);
-      id.add_vertices(m, t);
+      r.all.add(t, m);
+      r.by_id[t.id].add(t, m);
+      missed |= !m.found;
     }
     r.false_targets += unmatched_detections(v.truth, d);
     if (missed)
@@ -101,12 +69,12 @@ double median(std::vector<double> v) {
 }
 
 void print(const RecallClass &c, const ClassResult &r) {
-  const Tally &a = r.all;
+  const RecallTally &a = r.all;
   printf("%-13s %4d/%-4d found %6.2f %%  wrong %d  false %d  vertex RMS "
          "%.4f px  bias %+.4f px  median %.1f ms   (%s)\n",
-         c.name.c_str(), a.found, a.total,
-         a.total ? 100.0 * a.found / a.total : 0.0, a.wrong, r.false_targets,
-         a.rms(), a.bias(), median(r.ms), c.description.c_str());
+         c.name.c_str(), a.found, a.total, 100 * a.recall(), a.wrong,
+         r.false_targets, a.rms(), a.bias(), median(r.ms),
+         c.description.c_str());
   printf("%13s", "");
   for (const auto &[id, t] : r.by_id)
     printf(" id %d %d/%d %.3f", id, t.found, t.total, t.rms());

@@ -215,4 +215,42 @@ inline std::vector<RecallClass> recall_classes() {
   };
 }
 
+/// Found, wrong and vertex error of a set of targets (a class, one id).
+struct RecallTally {
+  int total = 0, found = 0, wrong = 0;
+  double ss = 0;      // squared vertex error, px^2
+  double outward = 0; // signed error away from the stripe centre, px
+  int vertices = 0;
+  /// Counts one target in view against its match.
+  void add(const TargetTruth &t, const TruthMatch &m) {
+    ++total;
+    if (!m.found)
+      return;
+    if (m.id != t.id) {
+      ++wrong;
+      return;
+    }
+    ++found;
+    const auto &v = t.vertices_px;
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector2d c = i < 4 ? 0.25 * (v[0] + v[1] + v[2] + v[3])
+                                      : 0.25 * (v[4] + v[5] + v[6] + v[7]);
+      ss += m.error_px[i].squaredNorm();
+      outward += m.error_px[i].dot((v[i] - c).normalized());
+      ++vertices;
+    }
+  }
+  double recall() const { return total ? double(found) / total : 0; }
+  double rms() const { return vertices ? std::sqrt(ss / vertices) : 0; }
+  double bias() const { return vertices ? outward / vertices : 0; }
+};
+
+/// The class of that name; an empty one (no generator) when none has it.
+inline RecallClass recall_class(const std::string &name) {
+  for (const auto &c : recall_classes())
+    if (c.name == name)
+      return c;
+  return {};
+}
+
 } // namespace poscom::test

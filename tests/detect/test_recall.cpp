@@ -12,20 +12,12 @@ namespace {
 
 using namespace poscom::test;
 
-struct Figures {
-  int total = 0, found = 0, wrong = 0, false_targets = 0;
-  double ss = 0, outward = 0;
-  int vertices = 0;
-  double recall() const { return total ? double(found) / total : 0; }
-  double rms() const { return vertices ? std::sqrt(ss / vertices) : 0; }
-  double bias() const { return vertices ? outward / vertices : 0; }
+struct Figures : RecallTally {
+  int false_targets = 0;
 };
 
 Figures run(const std::string &name, int frames) {
-  RecallClass cls;
-  for (const auto &c : recall_classes())
-    if (c.name == name)
-      cls = c;
+  const RecallClass cls = recall_class(name);
   EXPECT_FALSE(cls.name.empty()) << name;
   Figures f;
   std::mt19937_64 rng(14);
@@ -34,27 +26,9 @@ Figures run(const std::string &name, int frames) {
     const RenderedView v = render_view(rf.scene, 0);
     const ViewDetections d =
         Detector(Catalog::thesis_default(), rf.options).detect(v.image);
-    for (const TargetTruth &t : v.truth) {
-      if (!t.in_view || !t.facing)
-        continue;
-      ++f.total;
-      const TruthMatch m = match_truth(t, d);
-      if (!m.found)
-        continue;
-      if (m.id != t.id) {
-        ++f.wrong;
-        continue;
-      }
-      ++f.found;
-      for (int k = 0; k < 8; ++k) {
-        const auto &p = t.vertices_px;
-        const Eigen::Vector2d c = k < 4 ? 0.25 * (p[0] + p[1] + p[2] + p[3])
-                                        : 0.25 * (p[4] + p[5] + p[6] + p[7]);
-        f.ss += m.error_px[k].squaredNorm();
-        f.outward += m.error_px[k].dot((p[k] - c).normalized());
-        ++f.vertices;
-      }
-    }
+    for (const TargetTruth &t : v.truth)
+      if (t.in_view && t.facing)
+        f.add(t, match_truth(t, d));
     f.false_targets += unmatched_detections(v.truth, d);
   }
   printf("%-13s %d/%d found (%.2f %%), wrong %d, false %d, vertex RMS %.4f px, "
