@@ -89,15 +89,15 @@ TEST(Recall, DimLightWithGradients) {
 }
 
 // Stripes 8 to 256 px wide: the span of the target graph follows the image
-// size, and the short lines of the smallest targets may rest on one
-// profile per stripe end. Short of the goal (99.5 %): 111/118 and 113/120
-// found on two seeds, every miss a stripe under 10 px wide, whose ends
-// leave no profile along an image axis clear of the long edges.
+// size, and the short lines of the smallest targets rest on profiles along
+// their normal (no profile along an image axis clears the long edges).
+// 117/118 found (116/120 and 118/120 on seeds 15 and 16); the misses are
+// stripes 7.5-8.8 px wide and one of 11.6 px.
 TEST(Recall, StripeWidths) {
   // One target per frame: 120 frames in both builds, so that the floor
   // sits five targets below the measured recall, not one.
   const Figures f = run("stripe-width", 120);
-  EXPECT_GE(f.recall(), 0.9);
+  EXPECT_GE(f.recall(), 0.95);
 }
 
 // Half-light strips across the cards, one along the gap, up to three per

@@ -35,4 +35,17 @@ void guided_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
                         const DetectorOptions &options,
                         std::vector<EdgePoint> &out);
 
+/// The same for a part too short for profiles along an image axis: the
+/// ends of stripes under 12 px wide seen at an angle, where a window along
+/// the axis crosses the long edges' blur at every row. Profiles run along n
+/// itself (bilinear samples every 0.5 px), one per pixel of the part at
+/// least clearance_px from its ends; the edge is the crossing of the mean
+/// of the levels 2.5 px either side of the strongest step. Their
+/// window_half_px is 0: the window does not reach along the part.
+void oriented_edge_points(const LinearImage &img, const Eigen::Vector2d &A,
+                          const Eigen::Vector2d &B, const Eigen::Vector2d &n,
+                          float ratio, double search_px, double clearance_px,
+                          const DetectorOptions &options,
+                          std::vector<EdgePoint> &out);
+
 } // namespace poscom

@@ -38,6 +38,11 @@ struct Support {
 // length is measured by the guided search instead (guided_search.h).
 constexpr double kGuidedBelowCoverage = 0.5;
 
+// A part with less usable length than this for profiles along an image
+// axis (the ends of stripes under 12 px wide seen at an angle) is measured
+// by profiles along its normal (oriented_edge_points).
+constexpr double kOrientedBelowPx = 6;
+
 // One part A->B of a model line in the image: its normal (dark -> bright)
 // and the directions of the edges that cross it at A and at B.
 struct Part {
@@ -102,6 +107,15 @@ void gather_part(const Part &q, float ratio, double tol,
   s.usable_px += usable;
   const size_t n_before = s.pts.size();
   const double covered_before = s.covered_px;
+  if (usable < kOrientedBelowPx) {
+    // No profile along an axis is clear of the corners: along n instead.
+    thread_local std::vector<EdgePoint> oriented;
+    oriented.clear();
+    oriented_edge_points(img, q.A, q.B, q.n, ratio, tol, margin, o, oriented);
+    for (const EdgePoint &p : oriented)
+      add_if_on_part(p, q, tol, margin, near_axis, s);
+    return;
+  }
   for (const EdgeSegment *segp : segs) {
     const EdgeSegment &seg = *segp;
     if (seg.line.normal.dot(q.n) < cos_par ||
