@@ -91,7 +91,7 @@ TEST(Recall, DimLightWithGradients) {
 // Stripes 8 to 256 px wide: the span of the target graph follows the image
 // size, and the short lines of the smallest targets rest on profiles along
 // their normal (no profile along an image axis clears the long edges).
-// 117/118 found (116/120 and 118/120 on seeds 15 and 16); the misses are
+// 117/118 found (117/120 and 119/120 on seeds 15 and 16); the misses are
 // stripes 7.5-8.8 px wide and one of 11.6 px.
 TEST(Recall, StripeWidths) {
   // One target per frame: 120 frames in both builds, so that the floor

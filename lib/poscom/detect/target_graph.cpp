@@ -101,6 +101,8 @@ bool make_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
   return true;
 }
 
+constexpr double kPairEndShortfallPx = 3;
+
 bool pair_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
                const DetectorOptions &o, StripeCandidate &out) {
   const EdgeSegment &a = segs[P.a], &b = segs[P.b];
@@ -108,10 +110,15 @@ bool pair_quad(const std::vector<EdgeSegment> &segs, const SegmentPair &P,
   const double width = -a.line.distance(b.centre());
   if (a.length() < 0.8 * width || b.length() < 0.8 * width)
     return false;
-  const Eigen::Vector2d a0 = a.line.point + a.t_min * a.line.dir,
-                        a1 = a.line.point + a.t_max * a.line.dir;
-  Eigen::Vector2d b0 = b.line.point + b.t_min * b.line.dir,
-                  b1 = b.line.point + b.t_max * b.line.dir;
+  // The traces stop where their profile window meets the short side's
+  // blur, short of the corner (4-5 px on stripes 8-9 px wide): the ends
+  // move out by part of that, so the short sides lie within the first
+  // refit's 3 px.
+  const double ext = std::min(kPairEndShortfallPx, 0.3 * width);
+  const Eigen::Vector2d a0 = a.line.point + (a.t_min - ext) * a.line.dir,
+                        a1 = a.line.point + (a.t_max + ext) * a.line.dir;
+  Eigen::Vector2d b0 = b.line.point + (b.t_min - ext) * b.line.dir,
+                  b1 = b.line.point + (b.t_max + ext) * b.line.dir;
   if ((b0 - a0).squaredNorm() + (b1 - a1).squaredNorm() >
       (b1 - a0).squaredNorm() + (b0 - a1).squaredNorm())
     std::swap(b0, b1);
