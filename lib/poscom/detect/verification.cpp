@@ -173,21 +173,10 @@ struct LineFits {
   int points = 0;
 };
 
-// A short line with less usable length than this (pixels over its two
-// parts) has room for about one profile per part: the ends of stripes 8-12
-// px wide seen at an angle, where a window along the image axis crosses
-// the long edges' blur everywhere else.
-constexpr double kTinyShortLinePx = 4;
-
-// The six lines from the edge points within tol of their prediction by H.
-// A tightening pass (previous given) keeps the previous fit of a tiny short
-// line whose one point per part fell outside the tighter band: its support
-// was verified in the loose pass, and the edge model fit refines it from
-// all its pixels.
 bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
                  double tol, const std::vector<const EdgeSegment *> &segs,
                  const LinearImage &img, const DetectorOptions &o,
-                 const LineFits *previous, LineFits &out) {
+                 LineFits &out) {
   const auto v = g.vertices_2d_mm();
   out = LineFits{};
   for (int l = 0; l < 6; ++l) {
@@ -223,18 +212,11 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
     // 2 when they come from both parts, as on stripes 8-12 px wide, whose
     // ends leave one or two profiles clear of the corners' blur).
     const size_t min_points = ml.parts == 1 ? 4 : parts_seen == 2 ? 2 : 3;
-    const bool keep_previous =
-        previous && ml.parts == 2 && s.usable_px < kTinyShortLinePx;
-    const auto line =
-        coverage >= o.min_edge_coverage && s.pts.size() >= min_points
-            ? fit_line_robust(s.pts)
-            : std::nullopt;
-    if (!line || line->inliers < static_cast<int>(min_points)) {
-      if (!keep_previous)
-        return false;
-      out.lines[l] = previous->lines[l];
-      continue;
-    }
+    if (coverage < o.min_edge_coverage || s.pts.size() < min_points)
+      return false;
+    const auto line = fit_line_robust(s.pts);
+    if (!line || line->inliers < static_cast<int>(min_points))
+      return false;
     out.lines[l] = *line;
     out.points += line->inliers;
     out.ratios.insert(out.ratios.end(), s.ratios.begin(), s.ratios.end());
@@ -454,13 +436,10 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   const auto near = nearby_segments(H, g, segs);
   // Pass 1 gathers loosely around the prediction from one stripe, later
   // passes tightly around the refitted target.
-  bool first_pass = true;
   for (double tol :
        {std::max(3.0, 4 * o.support_distance_px),
         std::max(1.5, 2 * o.support_distance_px), o.support_distance_px}) {
-    const LineFits previous = std::move(fits);
-    if (!refit_lines(H, g, hyp.ratio, tol, near, img, o,
-                     first_pass ? nullptr : &previous, fits)) {
+    if (!refit_lines(H, g, hyp.ratio, tol, near, img, o, fits)) {
       why = DetectorRejection::kMissingEdge;
       return std::nullopt;
     }
@@ -476,7 +455,6 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
       return std::nullopt;
     }
     H = *H8;
-    first_pass = false;
   }
   if (o.edge_model_fit) {
     LineFits refined = fits;
