@@ -199,13 +199,14 @@ TEST(ToolCli, Table51HelpStatesTheOrders) {
 // ~30 s benchmark. Most of what is left is loading OpenCV's ~140 shared
 // libraries (0.18 s of CPU; 0.5 s wall with the machine's 2 cores at load
 // 11), so CPU time is the figure asserted; wall time only has to stay far
-// from the benchmark's.
+// from the benchmark's. Under the sanitizers the loading alone took 0.51 s
+// of CPU on a loaded machine: 1.5 s there, still 20x below the benchmark.
 TEST(ToolCli, BenchHelpIsImmediate) {
   ToolRun r = run("poscom-bench", "--help");
   EXPECT_EQ(r.status, 0);
   std::printf("poscom-bench --help: %.3f s wall, %.3f s CPU\n", r.seconds,
               r.cpu_seconds);
-  EXPECT_LT(r.cpu_seconds, 0.5);
+  EXPECT_LT(r.cpu_seconds, kInstrumentedDivisor > 1 ? 1.5 : 0.5);
   EXPECT_LT(r.seconds, 3.0);
   EXPECT_NE(r.out.find("--only-ours"), std::string::npos);
   r = run("poscom-bench", "--bogus");
