@@ -28,6 +28,7 @@
 namespace {
 
 using poscom::test::build_dir;
+using poscom::test::kInstrumentedDivisor;
 using poscom::test::source_dir;
 
 struct ToolRun {
