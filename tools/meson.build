@@ -42,3 +42,12 @@ if gst_dep.found() and rtspserver_dep.found()
   poscom_serve_exe = executable('poscom-serve', 'poscom-serve.cpp',
     dependencies : [poscom_tools_dep, gst_dep, rtspserver_dep], install : true)
 endif
+
+# poscom-fuse: several rigs' poses in one cell frame, from an MQTT broker
+# (libmosquitto) or from files.
+mosquitto_dep = dependency('libmosquitto', version : '>= 2.0', required : false)
+if mosquitto_dep.found()
+  poscom_fuse_exe = executable('poscom-fuse',
+    ['poscom-fuse.cpp', 'common/mqtt_link.cpp'],
+    dependencies : [poscom_tools_dep, mosquitto_dep], install : true)
+endif

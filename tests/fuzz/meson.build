@@ -8,6 +8,7 @@ fuzz_targets = {
   'fuzz_calibration' : [poscom_stereo_dep],
   'fuzz_detection_lines' : [poscom_stereo_dep],
   'fuzz_detector' : [poscom_detect_dep],
+  'fuzz_pose_lines' : [poscom_cell_dep],
 }
 foreach name, deps : fuzz_targets
   corpus = meson.current_source_dir() / 'corpus' / name.substring(5)

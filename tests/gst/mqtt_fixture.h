@@ -73,6 +73,7 @@ public:
       : port_(port), conf_(dir + "/mosquitto.conf") {
     std::ofstream(conf_) << "listener " << port << " 127.0.0.1\n"
                          << "persistence false\nlog_dest none\n"
+                         << "set_tcp_nodelay true\n"
                          << (extra_config.empty() ? "allow_anonymous true\n"
                                                   : extra_config);
     start();
@@ -141,9 +142,14 @@ public:
           self->messages_.emplace_back(
               m->topic, std::string(static_cast<const char *>(m->payload),
                                     size_t(m->payloadlen)));
+          self->arrivals_utc_ns_.push_back(
+              std::chrono::duration_cast<std::chrono::nanoseconds>(
+                  std::chrono::system_clock::now().time_since_epoch())
+                  .count());
           self->cv_.notify_all();
         });
     mosquitto_reconnect_delay_set(mosq_, 1, 1, false);
+    mosquitto_int_option(mosq_, MOSQ_OPT_TCP_NODELAY, 1);
     mosquitto_connect(mosq_, "127.0.0.1", port, 30);
     mosquitto_loop_start(mosq_);
   }
@@ -168,6 +174,12 @@ public:
     return messages_;
   }
 
+  /// When each message of messages() arrived (system clock, ns).
+  std::vector<int64_t> arrivals_utc_ns() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return arrivals_utc_ns_;
+  }
+
 private:
   size_t count_locked(const std::string &topic) const {
     size_t n = 0;
@@ -181,6 +193,53 @@ private:
   std::condition_variable cv_;
   bool subscribed_ = false;
   std::vector<std::pair<std::string, std::string>> messages_;
+  std::vector<int64_t> arrivals_utc_ns_;
+};
+
+/// A libmosquitto publisher (QoS 1 by default) for tests that play a rig.
+class Publisher {
+public:
+  explicit Publisher(int port, int qos = 1) : qos_(qos) {
+    mosquitto_lib_init();
+    mosq_ = mosquitto_new(nullptr, true, this);
+    mosquitto_max_inflight_messages_set(mosq_, 0); // no cap: a burst of rigs
+    mosquitto_int_option(mosq_, MOSQ_OPT_TCP_NODELAY, 1);
+    mosquitto_connect_callback_set(mosq_, [](mosquitto *, void *u, int rc) {
+      auto *self = static_cast<Publisher *>(u);
+      std::lock_guard<std::mutex> lock(self->mutex_);
+      self->connected_ = rc == 0;
+      self->cv_.notify_all();
+    });
+    if (mosquitto_connect(mosq_, "127.0.0.1", port, 30) != MOSQ_ERR_SUCCESS)
+      throw std::runtime_error("publisher: cannot connect to port " +
+                               std::to_string(port));
+    mosquitto_loop_start(mosq_);
+    // Connected before the first line, so that a test's first line is
+    // not queued behind the connection.
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!cv_.wait_for(lock, std::chrono::seconds(5),
+                      [this] { return connected_; }))
+      throw std::runtime_error("publisher: no CONNACK from port " +
+                               std::to_string(port));
+  }
+  ~Publisher() {
+    mosquitto_disconnect(mosq_);
+    mosquitto_loop_stop(mosq_, false);
+    mosquitto_destroy(mosq_);
+  }
+  Publisher(const Publisher &) = delete;
+  Publisher &operator=(const Publisher &) = delete;
+  bool publish(const std::string &topic, const std::string &payload) {
+    return mosquitto_publish(mosq_, nullptr, topic.c_str(), int(payload.size()),
+                             payload.data(), qos_, false) == MOSQ_ERR_SUCCESS;
+  }
+
+private:
+  int qos_;
+  mosquitto *mosq_ = nullptr;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  bool connected_ = false;
 };
 
 } // namespace poscom::test

@@ -119,14 +119,14 @@ std::set<std::string> options_in_help(const std::string &help) {
   return out;
 }
 
-TEST(ToolCli, AllThirteenToolsAreFound) {
+TEST(ToolCli, AllFourteenToolsAreFound) {
   const auto t = tools();
-  EXPECT_EQ(t.size(), 13u);
+  EXPECT_EQ(t.size(), 14u);
   for (const char *name :
        {"poscom-render", "poscom-detect", "poscom-locate", "poscom-calibrate",
         "poscom-collect", "poscom-table51", "poscom-target", "poscom-train",
         "poscom-choose", "poscom-bench", "poscom-demo", "poscom-handeye",
-        "poscom-serve"})
+        "poscom-serve", "poscom-fuse"})
     EXPECT_NE(std::find(t.begin(), t.end(), name), t.end()) << name;
 }
 

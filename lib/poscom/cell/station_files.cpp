@@ -1,6 +1,7 @@
 #include "poscom/cell/station_files.h"
 
 #include "poscom/core/error.h"
+#include "poscom/core/pose_line_reader.h"
 
 #include <cmath>
 #include <ctime>
@@ -36,23 +37,6 @@ double csv_number(const std::string &s, const std::string &where) {
   if (std::abs(v) > 1e7)
     throw Error(where + ": " + s + " is out of range");
   return v;
-}
-
-// "2026-12-16T15:04:05.123Z" -> seconds since 1970 (UTC).
-double parse_utc(const std::string &s) {
-  std::tm tm{};
-  double frac = 0;
-  int sec = 0;
-  if (std::sscanf(s.c_str(), "%d-%d-%dT%d:%d:%d", &tm.tm_year, &tm.tm_mon,
-                  &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &sec) != 6)
-    return NAN;
-  const auto dot = s.find('.');
-  if (dot != std::string::npos)
-    frac = std::atof(("0" + s.substr(dot, s.find('Z') - dot)).c_str());
-  tm.tm_year -= 1900;
-  tm.tm_mon -= 1;
-  tm.tm_sec = sec;
-  return double(timegm(&tm)) + frac;
 }
 
 Eigen::Isometry3d pose_of(const json &t, const std::string &where) {
@@ -188,8 +172,11 @@ std::vector<TargetObservation> load_target_poses(const std::string &path,
         o.frame = j["frame"].get<long>();
       if (j.contains("pts_ns") && j["pts_ns"].is_number_integer())
         o.pts_ns = j["pts_ns"].get<int64_t>();
-      if (j.contains("capture_utc") && j["capture_utc"].is_string())
-        o.capture_s = parse_utc(j["capture_utc"].get<std::string>());
+      if (j.contains("capture_utc") && j["capture_utc"].is_string()) {
+        const int64_t ns =
+            parse_utc_iso8601_ns(j["capture_utc"].get<std::string>());
+        o.capture_s = ns < 0 ? NAN : double(ns) * 1e-9;
+      }
       o.reference = j.value("reference", std::string("left-camera"));
       o.T_rig_target = pose_of(*found, where);
       out.push_back(o);

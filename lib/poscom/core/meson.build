@@ -6,6 +6,7 @@ poscom_core_sources = files(
   'facing_pose.cpp',
   'gray_image.cpp',
   'json_lines.cpp',
+  'pose_line_reader.cpp',
   'pinhole.cpp',
   'reference_frame.cpp',
   'target.cpp',

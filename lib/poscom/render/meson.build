@@ -5,6 +5,7 @@ poscom_render_sources = files(
   'board_raster.cpp',
   'calibration_file.cpp',
   'corner_grid.cpp',
+  'cell_rigs.cpp',
   'default_cell.cpp',
   'image_polygon_paint.cpp',
   'polygon_clip.cpp',

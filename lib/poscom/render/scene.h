@@ -166,6 +166,15 @@ Scene make_default_cell();
 /// the noise seed becomes base seed + frame. Frame 0 equals `base`.
 Scene cell_at_frame(const Scene &base, int frame);
 
+/// The same cell seen by another rig: both cameras moved together by a
+/// turn of `yaw_deg` about the vertical (world y) axis through `pivot_mm`
+/// (the middle of the default cell), then by `shift_mm`. Rigs at a few
+/// yaws watch one cell from different sides (docs/fusion.md); the world
+/// frame, the targets and the conditions stay.
+Scene cell_seen_by_rig(const Scene &cell, double yaw_deg,
+                       const Eigen::Vector3d &shift_mm = {0, 0, 0},
+                       const Eigen::Vector3d &pivot_mm = {0, 0, 1000});
+
 /// Id of the target cell_at_frame() moves.
 constexpr int kEffectorTargetId = 10;
 

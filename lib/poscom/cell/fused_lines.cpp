@@ -1,0 +1,69 @@
+#include "poscom/cell/fused_lines.h"
+
+#include "poscom/core/json_lines.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace poscom {
+
+using nlohmann::json;
+
+namespace {
+
+double r4(double v) { return std::round(v * 1e4) / 1e4; }
+
+json offsets_json(const std::vector<RigOffset> &offsets) {
+  json out = json::array();
+  for (const RigOffset &o : offsets)
+    out.push_back({{"rig", o.rig},
+                   {"offset_mm", r4(o.position_mm)},
+                   {"offset_deg", r4(o.rotation_deg)},
+                   {"disagrees", o.disagrees}});
+  return out;
+}
+
+} // namespace
+
+std::string fused_json_line(const FusedFrame &frame, const std::string &name) {
+  LineStamp stamp;
+  stamp.frame = frame.frame;
+  stamp.capture_utc_ns = frame.capture_utc_ns;
+  FramePoses poses;
+  poses.reference = frame.reference;
+  poses.rig = name;
+  for (const FusedTarget &t : frame.targets)
+    poses.targets.push_back(t.pose);
+  // The pose line's own writer, so that a fused line reads as any other;
+  // the fusion's fields are added to it.
+  json j = json::parse(poses_json_line(stamp, poses));
+  for (size_t i = 0; i < frame.targets.size(); ++i) {
+    const FusedTarget &t = frame.targets[i];
+    json &o = j["targets"][i];
+    o["rigs"] = t.rigs;
+    if (!t.left_out.empty())
+      o["left_out"] = t.left_out;
+    if (!t.offsets.empty())
+      o["offsets"] = offsets_json(t.offsets);
+    o["consistent"] = t.consistent;
+  }
+  j["rigs"] = frame.rigs;
+  j["wait_ms"] = r4(frame.wait_ms);
+  if (frame.timed_out)
+    j["timed_out"] = true;
+  return j.dump();
+}
+
+std::string rig_state_json(const RigState &s) {
+  json j = {{"rig", s.rig},
+            {"state", s.flagged ? "disagrees" : "agrees"},
+            {"lines", s.lines}};
+  if (s.target_id >= 0) {
+    j["target"] = s.target_id;
+    j["offset_mm"] = r4(s.offset_mm);
+    j["offset_deg"] = r4(s.offset_deg);
+  }
+  return j.dump();
+}
+
+} // namespace poscom
