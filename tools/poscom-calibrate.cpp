@@ -218,7 +218,9 @@ int run_board(Args &a) {
   const std::vector<BoardPair> pairs = detect_pairs(a);
   const BoardCalibration cal =
       calibrate_boards(pairs, a.b, a.left + " + " + a.right);
-  save_stereo_calibration(PinholeStereoModel(cal.params), a.out);
+  PinholeStereoModel fitted(cal.params);
+  fitted.set_calibration_sigma_mm(cal.report.predicted_median_mm);
+  save_stereo_calibration(fitted, a.out);
   std::cout << a.b.board.describe() << "\n"
             << format_board_stats(cal.stats) << format_report(cal.report);
   if (!a.plot.empty()) {
@@ -274,13 +276,19 @@ int run(int argc, char **argv) {
   }
   const auto corr = load_correspondences_csv(csv);
   CalibrationReport rep;
+  // The predicted 3D error goes into the file: poses then carry it in
+  // their covariance (the .txt layout of the thesis has no room for it).
   if (model == "dlt") {
     const DltCalibration cal = calibrate_dlt(corr, o, csv);
-    save_stereo_calibration(DltStereoModel(cal.params), out);
+    DltStereoModel fitted(cal.params);
+    fitted.set_calibration_sigma_mm(cal.report.predicted_median_mm);
+    save_stereo_calibration(fitted, out);
     rep = cal.report;
   } else {
     const PinholeCalibration cal = calibrate_pinhole(corr, o, csv);
-    save_stereo_calibration(PinholeStereoModel(cal.params), out);
+    PinholeStereoModel fitted(cal.params);
+    fitted.set_calibration_sigma_mm(cal.report.predicted_median_mm);
+    save_stereo_calibration(fitted, out);
     rep = cal.report;
   }
   progress.finish();

@@ -25,10 +25,14 @@ std::string extension(const std::string &path) {
   return e;
 }
 
+constexpr const char *kSigmaKey = "calibration_sigma_mm";
+
 // A FileStorage file, or Kalibr's camchain.yaml (plain YAML, or with an
 // OpenCV header and `cam0`).
 std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
                                               const std::string &path);
+double read_calibration_sigma(const cv::FileStorage &fs,
+                              const std::string &path);
 
 std::shared_ptr<const StereoModel> load_file_storage(const std::string &path) {
   if (is_kalibr_camchain(path))
@@ -64,12 +68,28 @@ std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
   } else {
     throw Error(path + ": model: missing (expected pinhole or dlt)");
   }
+  std::shared_ptr<StereoModel> m;
   if (model == "pinhole")
-    return std::make_shared<PinholeStereoModel>(read_pinhole_stereo(fs, path),
-                                                path);
-  if (model == "dlt")
-    return std::make_shared<DltStereoModel>(read_dlt_stereo(fs, path), path);
-  throw Error(path + ": model: '" + model + "' is not pinhole or dlt");
+    m = std::make_shared<PinholeStereoModel>(read_pinhole_stereo(fs, path),
+                                             path);
+  else if (model == "dlt")
+    m = std::make_shared<DltStereoModel>(read_dlt_stereo(fs, path), path);
+  else
+    throw Error(path + ": model: '" + model + "' is not pinhole or dlt");
+  m->set_calibration_sigma_mm(read_calibration_sigma(fs, path));
+  return m;
+}
+
+// Optional; 100 mm would be a calibration that is of no use.
+double read_calibration_sigma(const cv::FileStorage &fs,
+                              const std::string &path) {
+  if (!detail::has_key(fs, kSigmaKey))
+    return 0.0;
+  const cv::FileNode n = fs[kSigmaKey];
+  const double s = n.isReal() || n.isInt() ? double(n) : -1.0;
+  if (!(s >= 0.0 && s <= 100.0))
+    throw Error(path + ": " + kSigmaKey + ": expected mm in [0, 100]");
+  return s;
 }
 
 } // namespace
@@ -116,6 +136,8 @@ void save_stereo_calibration(const StereoModel &model,
     write_pinhole_stereo(fs, pin->params());
   else
     throw Error(path + ": model: unknown model type " + model.model_name());
+  if (model.calibration_sigma_mm() > 0)
+    fs << kSigmaKey << model.calibration_sigma_mm();
 }
 
 } // namespace poscom

@@ -3,10 +3,12 @@
 #include "poscom/core/error.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
+#include <vector>
 
 namespace poscom {
 
@@ -102,6 +104,7 @@ void predict_3d_uncertainty(const std::array<CameraFunction, 2> &fn,
                             int w, int h, CalibrationReport &rep) {
   double ss = 0, worst = 0;
   int n = 0;
+  std::vector<double> sigmas;
   for (int i = 0; i < grid; ++i)
     for (int j = 0; j < grid; ++j)
       for (int k = 0; k < grid; ++k) {
@@ -142,10 +145,16 @@ void predict_3d_uncertainty(const std::array<CameraFunction, 2> &fn,
             (JX.transpose() * JX).inverse() * JX.transpose();
         const double s = std::sqrt((G * Cp * G.transpose()).trace());
         ss += s * s;
+        sigmas.push_back(s);
         worst = std::max(worst, s);
         ++n;
       }
   rep.predicted_rms_mm = n ? std::sqrt(ss / n) : 0;
+  if (!sigmas.empty()) {
+    const auto mid = sigmas.begin() + long(sigmas.size() / 2);
+    std::nth_element(sigmas.begin(), mid, sigmas.end());
+    rep.predicted_median_mm = *mid;
+  }
   rep.predicted_worst_mm = worst;
 }
 
@@ -185,8 +194,9 @@ std::string format_report(const CalibrationReport &rep) {
   std::snprintf(
       b, sizeof b,
       "predicted 3D uncertainty from the parameter "
-      "covariance: rms %.4f mm, worst %.4f mm over the volume seen by both\n",
-      rep.predicted_rms_mm, rep.predicted_worst_mm);
+      "covariance: median %.4f mm, rms %.4f mm, worst %.4f mm over the volume "
+      "seen by both\n",
+      rep.predicted_median_mm, rep.predicted_rms_mm, rep.predicted_worst_mm);
   o << b;
   return o.str();
 }

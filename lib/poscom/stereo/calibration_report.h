@@ -65,6 +65,10 @@ struct CalibrationReport {
   /// covariance alone: RMS and worst (mm).
   double predicted_rms_mm = 0;
   double predicted_worst_mm = 0;
+  /// The median over the grid: the typical error inside the volume, where
+  /// targets are (the RMS is led by the corners, 2-7x worse). What the
+  /// calibration file keeps as calibration_sigma_mm.
+  double predicted_median_mm = 0;
 };
 
 /// Refuse unusable input: too few points, NaN/inf, pixels outside the

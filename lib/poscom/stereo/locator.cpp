@@ -136,6 +136,12 @@ Reject locate_pair(const StereoModel &model, const LocatorOptions &opts,
   pose.id = a.id;
   pose.T_ref_target = *T;
   pose.covariance = pose_covariance(model, mod, pl, pr, *T);
+  // The calibration's sigma is the length of a 3D error: a third of its
+  // square per axis (isotropic; its depth-heavy shape is not in the file).
+  const double cal_sigma = model.calibration_sigma_mm();
+  if (pose.covariance && cal_sigma > 0)
+    pose.covariance->topLeftCorner<3, 3>().diagonal().array() +=
+        cal_sigma * cal_sigma / 3.0;
   pose.rms_mm = std::sqrt(ss / double(mod.size()));
   pose.reprojection_px = *repro;
   // Written as !(x <= limit) so that NaN is rejected too.
@@ -243,9 +249,9 @@ FramePoses Locator::locate(const ViewDetections &left_in,
   // it from frame to frame).
   std::stable_sort(poses.targets.begin(), poses.targets.end(),
                    [](const TargetPose &a, const TargetPose &b) {
-                     return a.id != b.id ? a.id < b.id
-                                         : a.position_mm().x() <
-                                               b.position_mm().x();
+                     return a.id != b.id
+                                ? a.id < b.id
+                                : a.position_mm().x() < b.position_mm().x();
                    });
   express_in_reference(poses, st);
   // The change of reference can still produce NaN (a degenerate world fit):

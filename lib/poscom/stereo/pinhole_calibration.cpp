@@ -4,6 +4,7 @@
 #include "poscom/stereo/dlt_calibration.h"
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <opencv2/calib3d.hpp>
 
 namespace poscom {
@@ -115,12 +116,17 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
   }
   cv::Mat K[2], D[2];
   try {
+    cv::Mat rv1, t1;
     for (int v = 0; v < 2; ++v) {
       K[v] = dlt_intrinsics(c, v, opts);
       D[v] = cv::Mat::zeros(5, 1, CV_64F);
       std::vector<cv::Mat> rv, tv;
       cv::calibrateCamera(obj, img[v], size, K[v], D[v], rv, tv,
                           cv::CALIB_USE_INTRINSIC_GUESS);
+      if (v == 0) {
+        rv1 = rv[0].clone();
+        t1 = tv[0].clone();
+      }
     }
     cv::Mat R, T, E, F;
     cv::stereoCalibrate(
@@ -128,8 +134,11 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
         cv::CALIB_USE_INTRINSIC_GUESS,
         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200,
                          1e-12));
-    cv::Mat rv1, t1, R1;
-    cv::solvePnP(obj[0], img[0][0], K[0], D[0], rv1, t1, false,
+    // The left camera's pose in the world, refined from calibrateCamera's:
+    // started from scratch, solvePnP put it behind the points on 1 of 8
+    // seeded sets of 60 points (every world pose 3 m off).
+    cv::Mat R1;
+    cv::solvePnP(obj[0], img[0][0], K[0], D[0], rv1, t1, true,
                  cv::SOLVEPNP_ITERATIVE);
     cv::Rodrigues(rv1, R1);
     PinholeCalibration out;
@@ -177,6 +186,12 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
       cov[v] = parameter_covariance(fns[v], ths[v], X, px);
       cr.param_stddev = cov[v].diagonal().cwiseMax(0).cwiseSqrt();
     }
+    for (int v = 0; v < 2; ++v)
+      if (!std::isfinite(rep.cameras[v].rms_px))
+        throw Error(source + ": pinhole calibration: the fitted " +
+                    (v == 0 ? "left" : "right") +
+                    " camera does not see every point in front of it (the "
+                    "fit failed): check the correspondences");
     predict_3d_uncertainty(fns, ths, cov, opts.uncertainty_grid, size.width,
                            size.height, rep);
     PinholeStereoModel check(p, source);

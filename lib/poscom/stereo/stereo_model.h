@@ -118,8 +118,19 @@ public:
   /// The file (or description) the model was loaded from, for messages.
   const std::string &source() const { return source_; }
 
+  /// The calibration's own 1-sigma 3D position error (mm): RMS over its
+  /// volume from its parameter covariance, as poscom-calibrate predicts it
+  /// and writes it (`calibration_sigma_mm`); 0 when the file does not say.
+  /// It moves a whole target alike, so a pose's residuals cannot show it:
+  /// the locator adds it to each pose's position covariance.
+  double calibration_sigma_mm() const { return calibration_sigma_mm_; }
+  void set_calibration_sigma_mm(double sigma_mm) {
+    calibration_sigma_mm_ = sigma_mm;
+  }
+
 protected:
   std::string source_ = "calibration";
+  double calibration_sigma_mm_ = 0.0;
 };
 
 /// Image sizes a calibration may claim: 1..65536 px per side. Throws
