@@ -40,7 +40,8 @@ const ToolInfo kInfo = {
     "more rigs) or the pose marked inconsistent (two rigs), and a rig that "
     "keeps disagreeing is reported: moved, or miscalibrated.\n\n"
     "Live: subscribes to --topic on the broker, publishes each fused line "
-    "on --out-topic (QoS --qos) and each rig's state, retained, on "
+    "on --out-topic (QoS --qos), each target's last fused pose, retained, "
+    "on poscom/<name>/targets/<id>, and each rig's state, retained, on "
     "poscom/<name>/rigs/<rig>. Files: --input once per rig's recording "
     "(lines with capture_utc), fused lines to --out. A summary goes to "
     "stderr at the end (Ctrl-C, --count, --duration-s or the end of the "
@@ -58,6 +59,7 @@ struct Args {
   std::string topic = "poscom/+/poses";
   std::string name = "fused";
   std::string out_topic; ///< default poscom/<name>/poses
+  bool retain_targets = true;
   long count = 0;        ///< stop after this many fused lines (0: never)
   double duration_s = 0; ///< stop after this long (0: never)
   FuserOptions fuser;
@@ -107,6 +109,10 @@ std::vector<Option> broker_options(Args &a) {
       {"--out-topic", "TOPIC",
        "where fused lines go (default: poscom/<name>/poses)",
        [&](ArgReader &r) { a.out_topic = r.value(); }},
+      {"--retain-targets", "on|off",
+       "also each target's last fused pose, retained, on "
+       "poscom/<name>/targets/<id> (default: on)",
+       [&](ArgReader &r) { a.retain_targets = r.choice("on", "off"); }},
       {"--qos", "0|1|2", "MQTT quality of service (default: 1)",
        [&](ArgReader &r) { a.mqtt.qos = r.integer(0, 2); }},
       {"--client-id", "ID",
@@ -209,7 +215,8 @@ double cpu_seconds() {
 /// Where fused lines and rig reports go, and what was counted.
 class Output {
 public:
-  explicit Output(const Args &a) : name_(a.name), count_(a.count) {
+  explicit Output(const Args &a)
+      : name_(a.name), count_(a.count), retain_targets_(a.retain_targets) {
     if (a.out == "-") {
       file_ = stdout;
     } else if (!a.out.empty()) {
@@ -239,6 +246,12 @@ public:
       }
       if (link_ && !link_->publish(topic_, line))
         ++unpublished;
+      if (link_ && retain_targets_)
+        for (const auto &[id, one] : fused_target_lines(f, name_))
+          if (!link_->publish("poscom/" + name_ + "/targets/" +
+                                  std::to_string(id),
+                              one, true))
+            ++unpublished;
       ++written;
     }
   }
@@ -270,6 +283,7 @@ public:
 private:
   std::string name_, topic_;
   long count_ = 0;
+  bool retain_targets_ = true;
   std::FILE *file_ = nullptr;
   bool owned_ = false;
   MqttLink *link_ = nullptr;

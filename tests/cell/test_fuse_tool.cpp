@@ -12,7 +12,9 @@
 #include <filesystem>
 #include <fstream>
 #include <gtest/gtest.h>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -210,10 +212,14 @@ TEST(FuseTool, LiveThroughTheBroker) {
   {
     test::Publisher pub(port);
     const auto start = std::chrono::steady_clock::now();
+    const int64_t start_utc_ns = utc_now_ns();
     for (int f = 0; f < frames; ++f) {
       std::this_thread::sleep_until(start +
                                     std::chrono::microseconds(16667) * f);
-      const int64_t t = utc_now_ns();
+      // Cameras capture on their clock even when this thread wakes late (a
+      // loaded machine): stamped at arrival, two frames could fall within
+      // the 8 ms tolerance and be one instant.
+      const int64_t t = start_utc_ns + int64_t(f) * 16667 * 1000;
       for (const FramePoses *p : {&r.a, &r.b, &r.c_shifted})
         ASSERT_TRUE(pub.publish("poscom/" + p->rig + "/poses", line(*p, f, t)));
     }
@@ -227,15 +233,31 @@ TEST(FuseTool, LiveThroughTheBroker) {
             size_t(frames));
   int all_rigs = 0;
   bool rig_c_reported = false;
+  std::set<int> fused_ids;
+  std::map<int, json> retained; // the last line of each target's topic
+  const std::string target_topic = "poscom/fused/targets/";
   for (const auto &[topic, payload] : sub.messages()) {
     const json j = json::parse(payload);
-    if (topic == "poscom/fused/poses")
+    if (topic == "poscom/fused/poses") {
       all_rigs += j["rigs"].size() == 3;
+      for (const json &t : j["targets"])
+        fused_ids.insert(t["id"].get<int>());
+    }
     if (topic == "poscom/fused/rigs/rig-c")
       rig_c_reported = j["state"] == "disagrees";
+    if (topic.rfind(target_topic, 0) == 0)
+      retained[std::stoi(topic.substr(target_topic.size()))] = j;
   }
   EXPECT_EQ(all_rigs, frames);
   EXPECT_TRUE(rig_c_reported);
+  // Every fused target has its topic, holding it alone, of the last instant.
+  EXPECT_GE(fused_ids.size(), 7u);
+  EXPECT_EQ(retained.size(), fused_ids.size());
+  for (const auto &[id, j] : retained) {
+    ASSERT_EQ(j["targets"].size(), 1u) << id;
+    EXPECT_EQ(j["targets"][0]["id"], id);
+    EXPECT_EQ(j["frame"], frames - 1) << id;
+  }
   EXPECT_NE(log.find(std::to_string(3 * frames) + " lines from 3 rigs"),
             std::string::npos);
 }

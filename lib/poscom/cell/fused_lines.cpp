@@ -23,9 +23,7 @@ json offsets_json(const std::vector<RigOffset> &offsets) {
   return out;
 }
 
-} // namespace
-
-std::string fused_json_line(const FusedFrame &frame, const std::string &name) {
+json fused_json(const FusedFrame &frame, const std::string &name) {
   LineStamp stamp;
   stamp.frame = frame.frame;
   stamp.capture_utc_ns = frame.capture_utc_ns;
@@ -51,7 +49,25 @@ std::string fused_json_line(const FusedFrame &frame, const std::string &name) {
   j["wait_ms"] = r4(frame.wait_ms);
   if (frame.timed_out)
     j["timed_out"] = true;
-  return j.dump();
+  return j;
+}
+
+} // namespace
+
+std::string fused_json_line(const FusedFrame &frame, const std::string &name) {
+  return fused_json(frame, name).dump();
+}
+
+std::vector<std::pair<int, std::string>>
+fused_target_lines(const FusedFrame &frame, const std::string &name) {
+  json j = fused_json(frame, name);
+  const json targets = std::move(j["targets"]);
+  std::vector<std::pair<int, std::string>> out;
+  for (size_t k = 0; k < targets.size(); ++k) {
+    j["targets"] = json::array({targets[k]});
+    out.emplace_back(frame.targets[k].pose.id, j.dump());
+  }
+  return out;
 }
 
 std::string rig_state_json(const RigState &s) {

@@ -6,11 +6,19 @@
 #include "poscom/cell/pose_fuser.h"
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace poscom {
 
 /// One line per fused instant; `name` is its "rig" (e.g. "fused").
 std::string fused_json_line(const FusedFrame &frame, const std::string &name);
+
+/// Per target of the instant, its id and the fused line with that target
+/// alone: what the retained topic poscom/<name>/targets/<id> holds, as
+/// poscompublish's per-target topics do for one rig.
+std::vector<std::pair<int, std::string>>
+fused_target_lines(const FusedFrame &frame, const std::string &name);
 
 /// {"rig", "state": "disagrees" | "agrees", "target", "offset_mm",
 ///  "offset_deg", "lines"}: a rig's flag, as posted when it changes.
