@@ -112,7 +112,7 @@ TEST(JsonLines, HeaderFirstWithSchemaVersionCaptureTimeAndSource) {
 TEST(JsonLines, RigNames) {
   for (const char *ok : {"rig1", "cell-3", "north_rig.A", "R"})
     EXPECT_EQ(rig_name_problem(ok), "") << ok;
-  for (const std::string bad :
+  for (const std::string &bad :
        {std::string(""), std::string("cell/3"), std::string("cell 3"),
         std::string("a+b"), std::string("#"), std::string(65, 'r')})
     EXPECT_NE(rig_name_problem(bad), "") << bad;

@@ -120,8 +120,6 @@ TEST(PoseCovariance, PredictsTheErrorsOfRenderedPoses) {
 
 TEST(PoseCovariance, TurnsWithTheReference) {
   TargetPose p;
-  for (Eigen::Vector3d &v : p.vertices_mm)
-    v.setZero(); // Eigen leaves them uninitialised; move_pose turns them
   p.T_ref_target.translation() = Eigen::Vector3d(1, 2, 3);
   Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
   C.diagonal() << 4, 1, 1, 1e-6, 1e-6, 4e-6; // sigma x 2 mm, rz 2 mrad

@@ -14,13 +14,24 @@
 
 namespace poscom {
 
+inline std::array<Eigen::Vector3d, TargetGeometry::kVertexCount>
+zero_vertices_mm() {
+  std::array<Eigen::Vector3d, TargetGeometry::kVertexCount> v;
+  for (Eigen::Vector3d &x : v)
+    x.setZero();
+  return v;
+}
+
 /// Pose of one target in the reference frame.
 struct TargetPose {
   int id = -1;
   /// T_reference_target: translation is the target centre P0.
   Eigen::Isometry3d T_ref_target = Eigen::Isometry3d::Identity();
   /// The 8 triangulated vertices in the reference frame, contract order.
-  std::array<Eigen::Vector3d, TargetGeometry::kVertexCount> vertices_mm{};
+  /// Zero until set: Eigen leaves a default vector uninitialised, and a
+  /// pose line without vertices must not carry garbage into a fusion.
+  std::array<Eigen::Vector3d, TargetGeometry::kVertexCount> vertices_mm =
+      zero_vertices_mm();
   /// The thesis's in-plane angle (5.3): direction of the line P1 -> P2
   /// (v0 -> v5) in the reference x-y plane, degrees.
   double angle_deg = 0.0;

@@ -99,6 +99,21 @@ PinholeCamera pinhole_camera_from_cv(const cv::Mat &K, const cv::Mat &D, int w,
   return c;
 }
 
+namespace {
+
+// The joint fit's focal lengths within 20 % of one camera's own fit: a real
+// refinement moves them by tenths of a per cent.
+bool near_single_fit(const cv::Mat &K, const cv::Mat &K_single) {
+  for (int k = 0; k < 2; ++k) {
+    const double f = K.at<double>(k, k), f0 = K_single.at<double>(k, k);
+    if (!(std::isfinite(f) && f > 0.8 * f0 && f < 1.2 * f0))
+      return false;
+  }
+  return true;
+}
+
+} // namespace
+
 PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
                                      const CalibrationOptions &opts,
                                      const std::string &source) {
@@ -128,12 +143,25 @@ PinholeCalibration calibrate_pinhole(const std::vector<Correspondence> &c,
         t1 = tv[0].clone();
       }
     }
+    const cv::Mat K_single[2] = {K[0].clone(), K[1].clone()};
+    const cv::Mat D_single[2] = {D[0].clone(), D[1].clone()};
     cv::Mat R, T, E, F;
-    cv::stereoCalibrate(
-        obj, img[0], img[1], K[0], D[0], K[1], D[1], size, R, T, E, F,
-        cv::CALIB_USE_INTRINSIC_GUESS,
-        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200,
-                         1e-12));
+    const cv::TermCriteria until(
+        cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-12);
+    cv::stereoCalibrate(obj, img[0], img[1], K[0], D[0], K[1], D[1], size, R, T,
+                        E, F, cv::CALIB_USE_INTRINSIC_GUESS, until);
+    if (!near_single_fit(K[0], K_single[0]) ||
+        !near_single_fit(K[1], K_single[1])) {
+      // The joint refinement ran away from the single-camera fits (left fx
+      // -> -0.01 on 1 of 8 seeded sets of 60 points in the clang build):
+      // keep their intrinsics and fit R, T alone.
+      for (int v = 0; v < 2; ++v) {
+        K[v] = K_single[v].clone();
+        D[v] = D_single[v].clone();
+      }
+      cv::stereoCalibrate(obj, img[0], img[1], K[0], D[0], K[1], D[1], size, R,
+                          T, E, F, cv::CALIB_FIX_INTRINSIC, until);
+    }
     // The left camera's pose in the world, refined from calibrateCamera's:
     // started from scratch, solvePnP put it behind the points on 1 of 8
     // seeded sets of 60 points (every world pose 3 m off).
