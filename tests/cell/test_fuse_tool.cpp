@@ -204,7 +204,10 @@ TEST(FuseTool, LiveThroughTheBroker) {
   ASSERT_TRUE(sub.wait_subscribed(std::chrono::seconds(5)));
   const int frames = 120;
   FuseProcess fuse(
-      {"--port", std::to_string(port), "--count", std::to_string(frames)},
+      // A wait of 500 ms: under the sanitizers on a loaded machine one
+      // line in 360 came more than the default 50 ms after its instant.
+      {"--port", std::to_string(port), "--count", std::to_string(frames),
+       "--max-wait-ms", "500"},
       d + "/fuse.log");
   ASSERT_TRUE(fuse.wait_subscribed(std::chrono::seconds(10)))
       << read_all(d + "/fuse.log");

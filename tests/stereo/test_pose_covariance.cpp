@@ -144,7 +144,7 @@ TEST(PoseCovariance, CalibrationSigmaCoversTheCalibrationError) {
   const PinholeStereoModel rig(
       test::make_rig(300, 1500, 1280, 1024, -0.15, 1500));
   double err2 = 0, var_with = 0, var_without = 0, sigma_sum = 0;
-  int n = 0, calibrations = 0;
+  int n = 0, calibrations = 0, not_located = 0;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     const auto data = test::project_points(
         rig, test::box_points(60, {-500, -500, 1000}, {500, 500, 2000}, seed),
@@ -172,8 +172,13 @@ TEST(PoseCovariance, CalibrationSigmaCoversTheCalibrationError) {
           Locator(with_sigma, Catalog::thesis_default()).locate(l, r);
       const FramePoses b =
           Locator(bare, Catalog::thesis_default()).locate(l, r);
-      ASSERT_EQ(a.targets.size(), 1u);
-      ASSERT_EQ(b.targets.size(), 1u);
+      // A calibration this poor may put a target past the locator's 3 mm
+      // model check: counted, and the ratios taken over those located.
+      ASSERT_EQ(a.targets.size(), b.targets.size());
+      if (a.targets.empty()) {
+        ++not_located;
+        continue;
+      }
       ASSERT_TRUE(a.targets[0].covariance && b.targets[0].covariance);
       const auto &Ca = *a.targets[0].covariance, &Cb = *b.targets[0].covariance;
       // Only the position block grows, by a third of sigma^2 per axis.
@@ -192,9 +197,10 @@ TEST(PoseCovariance, CalibrationSigmaCoversTheCalibrationError) {
   std::printf("[ figures  ] %d calibrations (60 points, 0.5 px), %d poses: "
               "predicted calibration sigma %.4f mm; RMS error %.4f mm; "
               "error / predicted sigma %.2f with it, %.0f from the residuals "
-              "alone\n",
+              "alone; %d not located\n",
               calibrations, n, sigma_sum / calibrations, std::sqrt(err2 / n),
-              ratio_with, ratio_without);
+              ratio_with, ratio_without, not_located);
+  EXPECT_LE(not_located, 6); // one calibration's targets at most
   EXPECT_GT(ratio_with, 0.5);
   EXPECT_LT(ratio_with, 2.0);
   EXPECT_GT(ratio_without, 2.0);

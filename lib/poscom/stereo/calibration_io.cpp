@@ -80,15 +80,17 @@ std::shared_ptr<const StereoModel> read_model(const cv::FileStorage &fs,
   return m;
 }
 
-// Optional; 100 mm would be a calibration that is of no use.
+// Optional. A poor calibration predicts metres (1.6 m on one of the tests'
+// 60-point sets): written and read as it is, so poses show it; 10 m is a
+// corrupt file.
 double read_calibration_sigma(const cv::FileStorage &fs,
                               const std::string &path) {
   if (!detail::has_key(fs, kSigmaKey))
     return 0.0;
   const cv::FileNode n = fs[kSigmaKey];
   const double s = n.isReal() || n.isInt() ? double(n) : -1.0;
-  if (!(s >= 0.0 && s <= 100.0))
-    throw Error(path + ": " + kSigmaKey + ": expected mm in [0, 100]");
+  if (!(s >= 0.0 && s <= 10000.0))
+    throw Error(path + ": " + kSigmaKey + ": expected mm in [0, 10000]");
   return s;
 }
 
