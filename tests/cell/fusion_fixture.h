@@ -9,6 +9,7 @@
 #include "poscom/render/scene.h"
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pinhole_model.h"
+#include "stereo/true_model.h"
 
 #include <memory>
 #include <string>
@@ -30,12 +31,7 @@ inline Scene rig_scene(double yaw_deg, uint64_t seed) {
 /// elsewhere than it is.
 inline FramePoses locate_rig(const Scene &s, const std::string &name,
                              const Eigen::Vector3d &shift_mm = {0, 0, 0}) {
-  PinholeStereo p;
-  p.left = s.cameras[0].intrinsics;
-  p.right = s.cameras[1].intrinsics;
-  const Eigen::Isometry3d T = right_from_left(s);
-  p.R = T.linear();
-  p.T = T.translation();
+  PinholeStereo p = true_rig(s);
   Eigen::Isometry3d T_world_left = s.cameras[0].T_cam_world.inverse();
   T_world_left.pretranslate(shift_mm);
   p.world_from_left = T_world_left;

@@ -9,6 +9,7 @@
 #include "poscom/stereo/locator.h"
 #include "poscom/stereo/pinhole_model.h"
 #include "poscom/stereo/pose_continuity.h"
+#include "true_model.h"
 
 #include <cmath>
 #include <cstdio>
@@ -48,13 +49,7 @@ struct Sequence {
 
   Sequence() {
     scene.conditions.read_noise_dn = 1.0;
-    PinholeStereo p;
-    p.left = scene.cameras[0].intrinsics;
-    p.right = scene.cameras[1].intrinsics;
-    const Eigen::Isometry3d T = right_from_left(scene);
-    p.R = T.linear();
-    p.T = T.translation();
-    model = std::make_shared<PinholeStereoModel>(p);
+    model = test::true_model(scene);
     RenderTarget t = scene.targets.front();
     for (const auto &c : scene.targets)
       if (c.id == kId)

@@ -9,14 +9,19 @@
 
 namespace poscom::test {
 
-inline std::shared_ptr<const StereoModel> true_model(const Scene &s) {
+/// The scene's two cameras as a pinhole rig (reference: the left camera).
+inline PinholeStereo true_rig(const Scene &s) {
   PinholeStereo p;
   p.left = s.cameras[0].intrinsics;
   p.right = s.cameras[1].intrinsics;
   const Eigen::Isometry3d T = right_from_left(s);
   p.R = T.linear();
   p.T = T.translation();
-  return std::make_shared<PinholeStereoModel>(p);
+  return p;
+}
+
+inline std::shared_ptr<const StereoModel> true_model(const Scene &s) {
+  return std::make_shared<PinholeStereoModel>(true_rig(s));
 }
 
 } // namespace poscom::test

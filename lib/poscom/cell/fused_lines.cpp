@@ -1,13 +1,13 @@
 #include "poscom/cell/fused_lines.h"
 
-#include "poscom/core/json_lines.h"
+#include "poscom/core/json_lines_json.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
 namespace poscom {
 
-using nlohmann::json;
+using json = nlohmann::ordered_json;
 
 namespace {
 
@@ -34,7 +34,7 @@ json fused_json(const FusedFrame &frame, const std::string &name) {
     poses.targets.push_back(t.pose);
   // The pose line's own writer, so that a fused line reads as any other;
   // the fusion's fields are added to it.
-  json j = json::parse(poses_json_line(stamp, poses));
+  json j = poses_json(stamp, poses);
   for (size_t i = 0; i < frame.targets.size(); ++i) {
     const FusedTarget &t = frame.targets[i];
     json &o = j["targets"][i];

@@ -160,7 +160,7 @@ std::string rig_name_problem(const std::string &rig) {
   return "";
 }
 
-std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
+json poses_json(const LineStamp &stamp, const FramePoses &poses) {
   json j = header(stamp);
   j["rig"] = poses.rig.empty() ? json(nullptr) : json(poses.rig);
   j["reference"] = poses.reference;
@@ -186,7 +186,11 @@ std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
   j["targets"] = targets;
   if (poses.T_world_left)
     j["world_from_left"] = isometry(*poses.T_world_left);
-  return j.dump();
+  return j;
+}
+
+std::string poses_json_line(const LineStamp &stamp, const FramePoses &poses) {
+  return poses_json(stamp, poses).dump();
 }
 
 } // namespace poscom
