@@ -22,6 +22,10 @@
  * `world` (needs a world map or `world_from_left` in the calibration), a
  * target id (`4` or `target:4`), or empty for automatic.
  *
+ * #GstPoscomLocate:handeye takes the eye-to-hand result of `poscom-handeye`
+ * (docs/handeye.md): the poses are located in the rig frame the result was
+ * solved in and come out in the robot base (`"reference": "base"`).
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 multifilesrc location=left_%04d.png stop-index=9
@@ -37,6 +41,7 @@
 
 #include "gst/poscom/poscom-bridge.h"
 #include "gstposcomcommon.h"
+#include "poscom/cell/handeye_result.h"
 #include "poscom/core/json_lines.h"
 #include "poscom/core/reference_frame.h"
 #include "poscom/stereo/locator.h"
@@ -82,6 +87,7 @@ enum {
   PROP_PROCESSING_LATENCY,
   PROP_CONTINUITY,
   PROP_RIG,
+  PROP_HANDEYE,
 };
 
 #define DEFAULT_MAX_RMS_MM (poscom::LocatorOptions{}.max_rms_mm)
@@ -129,7 +135,25 @@ build_locator(GstPoscomLocate *self) {
   opts.max_rms_mm = self->max_rms_mm;
   opts.max_reprojection_px = self->max_reprojection_px;
   GST_OBJECT_UNLOCK(self);
-  opts.reference = normalise_reference(ref);
+  const std::string handeye = locked_string(GST_OBJECT(self), &self->handeye);
+  if (handeye.empty() && ref == "base")
+    throw std::invalid_argument("reference 'base' needs the handeye property "
+                                "(an eye-to-hand result of poscom-handeye)");
+  if (handeye.empty()) {
+    opts.reference = normalise_reference(ref);
+  } else {
+    if (!ref.empty() && ref != "base")
+      throw std::invalid_argument("handeye gives poses in the robot base: "
+                                  "leave reference empty or set it to base");
+    const poscom::HandEyeCalibration c = poscom::load_handeye_result(handeye);
+    if (c.setup != poscom::HandEyeSetup::EyeToHand)
+      throw std::invalid_argument(
+          handeye + ": an eye-in-hand result: the rig moves with the flange, "
+                    "its poses are not fixed in the base");
+    opts.reference = c.rig_frame;
+    opts.output_frame = "base";
+    opts.T_output_reference = c.Y; // T_base_rig
+  }
   auto model = load_calibration(calib.c_str(), "calibration");
   poscom::Catalog cat = catalog_or_default(catalog.c_str());
   if (!map.empty()) {
@@ -163,6 +187,9 @@ static void gst_poscom_locate_set_property(GObject *object, guint prop_id,
     break;
   case PROP_REFERENCE:
     set_locked_string(obj, &self->reference, value);
+    break;
+  case PROP_HANDEYE:
+    set_locked_string(obj, &self->handeye, value);
     break;
   case PROP_RIG: {
     const gchar *rig = g_value_get_string(value);
@@ -222,6 +249,9 @@ static void gst_poscom_locate_get_property(GObject *object, guint prop_id,
   case PROP_REFERENCE:
     g_value_set_string(value, self->reference);
     break;
+  case PROP_HANDEYE:
+    g_value_set_string(value, self->handeye);
+    break;
   case PROP_RIG:
     g_value_set_string(value, self->rig);
     break;
@@ -270,7 +300,7 @@ static gboolean gst_poscom_locate_start(GstBaseTransform *trans) {
             self->frames = self->located = self->rejected = self->unmatched = 0;
           },
           "locator",
-          "check the calibration / catalog / world-map / reference "
+          "check the calibration / catalog / world-map / reference / handeye "
           "properties"))
     return FALSE;
   auto loc = self->state->current(GST_OBJECT(self));
@@ -428,6 +458,7 @@ static GstFlowReturn gst_poscom_locate_transform_ip(GstBaseTransform *trans,
 static void gst_poscom_locate_init(GstPoscomLocate *self) {
   self->calibration = self->catalog = self->world_map = nullptr;
   self->reference = nullptr;
+  self->handeye = nullptr;
   self->rig = nullptr;
   self->max_rms_mm = DEFAULT_MAX_RMS_MM;
   self->max_reprojection_px = DEFAULT_MAX_REPROJECTION_PX;
@@ -446,6 +477,7 @@ static void gst_poscom_locate_finalize(GObject *object) {
   g_free(self->calibration);
   g_free(self->catalog);
   g_free(self->world_map);
+  g_free(self->handeye);
   g_free(self->reference);
   delete self->state;
   G_OBJECT_CLASS(gst_poscom_locate_parent_class)->finalize(object);
@@ -479,6 +511,12 @@ static void install_properties(GObjectClass *oc) {
       g_param_spec_string("reference", "Reference",
                           "Frame of the poses: left-camera, world, "
                           "model, a target id, or empty for automatic",
+                          nullptr, rw));
+  g_object_class_install_property(
+      oc, PROP_HANDEYE,
+      g_param_spec_string("handeye", "Hand-eye result",
+                          "Eye-to-hand RESULT.json of poscom-handeye: poses "
+                          "in the robot base (reference 'base')",
                           nullptr, rw));
   g_object_class_install_property(
       oc, PROP_RIG,

@@ -20,6 +20,7 @@ struct _GstPoscomLocate {
   gchar *catalog;
   gchar *world_map;
   gchar *reference;
+  gchar *handeye;
   const gchar *rig; /* interned; NULL: not named */
   gdouble max_rms_mm;
   gdouble max_reprojection_px;

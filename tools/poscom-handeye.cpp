@@ -8,7 +8,10 @@
 #include "poscom/cell/handeye_solver.h"
 #include "poscom/cell/residual_plot.h"
 #include "poscom/cell/station_files.h"
+#include "poscom/cell/station_views.h"
+#include "poscom/core/catalog.h"
 #include "poscom/core/error.h"
+#include "poscom/stereo/stereo_model.h"
 
 #include <cstdio>
 #include <fstream>
@@ -31,6 +34,11 @@ const ToolInfo kInfo = {
     "start, then a joint robust refinement weighted by the rig's and the "
     "robot's noise; outlier stations are flagged and left out, too little "
     "motion is refused.\n\n"
+    "The refinement minimises the pose errors, each weighted by the pose "
+    "line's covariance (or by the --rig-sigma options when given or when a "
+    "line has none). With --calibration and --detections it minimises the "
+    "reprojection error of the target's 8 vertices in both views instead "
+    "(docs/handeye.md).\n\n"
     "The target's half-turn symmetry is resolved per station inside the "
     "solve; the result uses the labelling most stations have. A summary "
     "goes to stdout.",
@@ -41,7 +49,7 @@ const ToolInfo kInfo = {
     "that do not fit); 2 the command line (one line naming the option)."};
 
 struct Args {
-  std::string robot, poses, out, plot;
+  std::string robot, poses, out, plot, calibration, detections, catalog;
   int target_id = -1;
   RotationFormat rotation = RotationFormat::Quaternion;
   double time_tolerance_s = 0.02;
@@ -107,14 +115,40 @@ std::vector<Option> options(Args &a) {
        "0.005)",
        [&](ArgReader &r) { a.o.robot_sigma_deg = positive(r); }},
       {"--rig-sigma-mm", "S",
-       "rig target position noise, rms 3-D (mm, default: 0.03)",
-       [&](ArgReader &r) { a.o.target_sigma_mm = positive(r); }},
+       "rig target position noise, rms 3-D (mm, default: 0.03); given, it "
+       "replaces the pose lines' covariances",
+       [&](ArgReader &r) {
+         a.o.target_sigma_mm = positive(r);
+         a.o.use_pose_covariance = false;
+       }},
       {"--rig-sigma-deg", "S",
        "rig target orientation noise (deg, default: 0.03)",
-       [&](ArgReader &r) { a.o.target_sigma_deg = positive(r); }},
+       [&](ArgReader &r) {
+         a.o.target_sigma_deg = positive(r);
+         a.o.use_pose_covariance = false;
+       }},
       {"--rig-depth-ratio", "R",
        "rig noise along the line of sight / across it (default: 3)",
-       [&](ArgReader &r) { a.o.target_depth_ratio = positive(r); }},
+       [&](ArgReader &r) {
+         a.o.target_depth_ratio = positive(r);
+         a.o.use_pose_covariance = false;
+       }},
+      {"--calibration", "FILE",
+       "the rig's stereo calibration (the one the poses were located with); "
+       "with --detections: solve on the vertices' reprojection",
+       [&](ArgReader &r) { a.calibration = r.value(); }},
+      {"--detections", "FILE",
+       "detection JSON lines of both views (poscomdetect / poscom-detect "
+       "--view), paired with the pose lines by frame; needs --calibration",
+       [&](ArgReader &r) { a.detections = r.value(); }},
+      {"--catalog", "FILE",
+       "target catalog for the vertices' geometry (default: the thesis's "
+       "seven targets)",
+       [&](ArgReader &r) { a.catalog = r.value(); }},
+      {"--pixel-sigma-px", "S",
+       "reprojection mode: vertex noise per coordinate (px, default: from "
+       "the stations' own pose fits)",
+       [&](ArgReader &r) { a.o.pixel_sigma_px = positive(r); }},
       {"--huber", "K", "robust loss threshold (sigmas, default: 3)",
        [&](ArgReader &r) { a.o.huber_k = positive(r); }},
       {"--outlier-chi2", "C",
@@ -138,6 +172,8 @@ bool parse(int argc, char **argv, Args &a) {
     return false;
   if (!a.setup_given || a.robot.empty() || a.poses.empty() || a.out.empty())
     throw UsageError("need --setup, --robot, --poses and --out (see --help)");
+  if (a.calibration.empty() != a.detections.empty())
+    throw UsageError("--calibration and --detections go together");
   return true;
 }
 
@@ -159,6 +195,10 @@ void print_summary(const HandEyeResult &r) {
               "labelling; rms %.4f mm %.5f deg, chi2/dof %.3f\n",
               r.used, r.flagged, half, r.rms_position_mm, r.rms_rotation_deg,
               r.chi2_per_dof);
+  if (r.reprojection)
+    std::printf("solved on the vertices' reprojection: rms %.4f px, pixel "
+                "noise %.4f px per coordinate\n",
+                r.rms_reprojection_px, r.pixel_sigma_px);
   for (const auto &s : r.stations)
     if (!s.used)
       std::printf("flagged %s: %.3f mm %.4f deg off (chi2 %.1f)\n",
@@ -182,7 +222,15 @@ int run(int argc, char **argv) {
       throw Error(a.poses + ":" + std::to_string(ob.line) + ": reference '" +
                   ob.reference + "' differs from '" + obs[0].reference +
                   "' of the first line");
-  const auto stations = pair_stations(robot, obs, a.time_tolerance_s);
+  auto stations = pair_stations(robot, obs, a.time_tolerance_s);
+  std::shared_ptr<const StereoModel> model;
+  if (!a.calibration.empty()) {
+    model = load_stereo_calibration(a.calibration);
+    a.o.rig = {model.get(), model_from_rig(*model, obs[0].reference)};
+    const Catalog catalog =
+        a.catalog.empty() ? Catalog::thesis_default() : load_catalog(a.catalog);
+    attach_station_views(stations, a.detections, a.target_id, catalog, a.o.rig);
+  }
   const HandEyeResult r = solve_handeye(stations, a.o);
   std::ofstream out(a.out);
   out << handeye_result_json(r, a.o, obs[0].reference) << "\n";

@@ -119,16 +119,41 @@ opencv_results(HandEyeSetup setup, const std::vector<Eigen::Isometry3d> &A,
   return out;
 }
 
-void bench(HandEyeSetup setup, int outliers, int trials) {
+const char *mode_name(test::RigMode m) {
+  switch (m) {
+  case test::RigMode::PoseNoise:
+    return "rig pose noise 0.03 mm / 0.03 deg, solved on poses";
+  case test::RigMode::PoseSigmas:
+    return "rig measures vertices, solved on poses with the sigma options";
+  case test::RigMode::PoseCovariance:
+    return "rig measures vertices, solved on poses with their covariance";
+  case test::RigMode::Reprojection:
+    return "rig measures vertices, solved on their reprojection";
+  }
+  return "";
+}
+
+void bench(HandEyeSetup setup, int outliers, int trials, test::RigMode mode) {
   std::map<std::string, Errors> sum;
   std::vector<std::string> order = {"poscom", "poscom closed form"};
   int flagged_right = 0, flagged_wrong = 0;
   Errors predicted; // the solver's own standard deviations (norms), squared
+  double rig_mm2 = 0, rig_deg2 = 0; // the rig's own pose errors, squared
+  int rig_n = 0;
 
   for (int k = 0; k < trials; ++k) {
-    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k);
+    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k, mode);
     const HandEyeSim &sim = t.sim;
     const HandEyeResult &r = t.result;
+    for (size_t i = 0; i < sim.stations.size(); ++i) {
+      const Eigen::Isometry3d M =
+          sim.half_turn[i] ? sim.stations[i].T_rig_target * half_turn_z()
+                           : sim.stations[i].T_rig_target;
+      const Eigen::Isometry3d &T = sim.T_rig_target_true[i];
+      rig_mm2 += (M.translation() - T.translation()).squaredNorm();
+      rig_deg2 += std::pow(angle_deg(M.linear(), T.linear()), 2);
+      ++rig_n;
+    }
     predicted.x_mm += r.X_sigma_mm.squaredNorm();
     predicted.x_deg += r.X_sigma_deg.squaredNorm();
     predicted.y_mm += r.Y_sigma_mm.squaredNorm();
@@ -161,8 +186,10 @@ void bench(HandEyeSetup setup, int outliers, int trials) {
   }
   const bool e2h = setup == HandEyeSetup::EyeToHand;
   std::printf("\n%s, %d stations, %d with the robot %.0f mm off, %d trials "
-              "(rms errors)\n",
-              handeye_setup_name(setup), 20, outliers, 5.0, trials);
+              "(rms errors)\n%s; the rig's poses %.4f mm %.4f deg rms\n",
+              handeye_setup_name(setup), 20, outliers, 5.0, trials,
+              mode_name(mode), std::sqrt(rig_mm2 / rig_n),
+              std::sqrt(rig_deg2 / rig_n));
   std::printf("%-22s %12s %12s %12s %12s\n", "method",
               e2h ? "rig mm" : "rig mm", "rig deg",
               e2h ? "target mm" : "target mm", "target deg");
@@ -200,10 +227,54 @@ void bench(HandEyeSetup setup, int outliers, int trials) {
 
 } // namespace
 
+// How the station plan moves the eye-in-hand rig's error, which the robot's
+// orientation noise at the 1 m lever bounds: steeper tilts and more
+// stations, on the reprojection solve.
+void station_plans(int trials) {
+  struct Plan {
+    const char *name;
+    int stations;
+    double tilt_min_deg;
+  };
+  const Plan plans[] = {{"20 stations, tilt 0-35 deg", 20, 0},
+                        {"20 stations, tilt 25-35 deg", 20, 25},
+                        {"30 stations, tilt 0-35 deg", 30, 0},
+                        {"30 stations, tilt 25-35 deg", 30, 25}};
+  std::printf("\neye-in-hand station plans, rig measures vertices, solved on "
+              "their reprojection, %d trials (rms errors)\n",
+              trials);
+  std::printf("%-30s %12s %12s %12s %12s\n", "plan", "rig mm", "predicted",
+              "rig deg", "target mm");
+  for (const Plan &p : plans) {
+    double mm = 0, sig = 0, deg = 0, tg = 0;
+    for (int k = 0; k < trials; ++k) {
+      HandEyeSimOptions so;
+      so.setup = HandEyeSetup::EyeInHand;
+      so.seed = 1000 + k;
+      so.stations = p.stations;
+      so.tilt_min_deg = p.tilt_min_deg;
+      const test::HandEyeTrial t =
+          test::handeye_trial(so, test::RigMode::Reprojection);
+      const HandEyeResult &r = t.result;
+      mm += (r.X.translation() - t.sim.X_true.translation()).squaredNorm();
+      sig += r.X_sigma_mm.squaredNorm();
+      deg += std::pow(angle_deg(r.X.linear(), t.sim.X_true.linear()), 2);
+      tg += (r.Y.translation() - t.sim.Y_true.translation()).squaredNorm();
+    }
+    std::printf("%-30s %12.4f %12.4f %12.5f %12.4f\n", p.name,
+                std::sqrt(mm / trials), std::sqrt(sig / trials),
+                std::sqrt(deg / trials), std::sqrt(tg / trials));
+  }
+}
+
 int main(int argc, char **argv) {
   const int trials = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
-  for (auto s : {HandEyeSetup::EyeToHand, HandEyeSetup::EyeInHand})
-    for (int outliers : {0, 3})
-      bench(s, outliers, trials);
+  using test::RigMode;
+  for (auto mode : {RigMode::PoseNoise, RigMode::PoseSigmas,
+                    RigMode::PoseCovariance, RigMode::Reprojection})
+    for (auto s : {HandEyeSetup::EyeToHand, HandEyeSetup::EyeInHand})
+      for (int outliers : {0, 3})
+        bench(s, outliers, trials, mode);
+  station_plans(trials);
   return 0;
 }

@@ -16,18 +16,42 @@ struct HandEyeTrial {
   HandEyeResult result;
 };
 
+/// How the rig measures and how the solve uses it.
+enum class RigMode {
+  PoseNoise,      ///< pose-level noise, solved on poses with the sigmas
+  PoseSigmas,     ///< measured vertices; solved on poses with the sigmas
+  PoseCovariance, ///< measured vertices; on poses with their covariance
+  Reprojection,   ///< measured vertices; on the vertices' pixels
+};
+
+/// The vertex noise of the measured modes (px, rms of the 2-D error): the
+/// detector's on the default cell at noise 1 DN, blur 0.6 px is 0.023 px,
+/// on independent renders 0.029 px.
+constexpr double kVertexSigmaPx = 0.03;
+
+/// The stations of `so` (setup, seed, ...) solved in `mode`.
+inline HandEyeTrial handeye_trial(HandEyeSimOptions so, RigMode mode) {
+  if (mode != RigMode::PoseNoise)
+    so.vertex_sigma_px = kVertexSigmaPx;
+  HandEyeTrial t{simulate_handeye(so), {}};
+  HandEyeOptions o;
+  o.setup = so.setup;
+  o.use_pose_covariance = mode == RigMode::PoseCovariance;
+  if (mode == RigMode::Reprojection)
+    o.rig.model = t.sim.rig.get();
+  t.result = solve_handeye(t.sim.stations, o);
+  return t;
+}
+
 /// Trial k: the stations simulated with seed 1000 + k, `outliers` of them
 /// with the robot off, and the solve of them.
-inline HandEyeTrial handeye_trial(HandEyeSetup setup, int outliers, int k) {
+inline HandEyeTrial handeye_trial(HandEyeSetup setup, int outliers, int k,
+                                  RigMode mode = RigMode::PoseNoise) {
   HandEyeSimOptions so;
   so.setup = setup;
   so.seed = 1000 + k;
   so.outlier_stations = outliers;
-  HandEyeTrial t{simulate_handeye(so), {}};
-  HandEyeOptions o;
-  o.setup = setup;
-  t.result = solve_handeye(t.sim.stations, o);
-  return t;
+  return handeye_trial(so, mode);
 }
 
 /// The angle between two rotations, degrees.

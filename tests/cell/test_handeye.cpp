@@ -28,11 +28,12 @@ struct Figures {
 
 using test::angle_deg;
 
-Figures run(HandEyeSetup setup, int outliers, int seeds = 20) {
+Figures run(HandEyeSetup setup, int outliers, int seeds = 20,
+            test::RigMode mode = test::RigMode::PoseNoise) {
   Figures f;
   std::vector<double> rig;
   for (int k = 0; k < seeds; ++k) {
-    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k);
+    const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k, mode);
     const HandEyeSim &sim = t.sim;
     const HandEyeResult &r = t.result;
     const bool e2h = setup == HandEyeSetup::EyeToHand;
@@ -107,6 +108,44 @@ TEST(HandEye, OutlierStationsFlagged) {
   EXPECT_LE(b.rig_mm, 0.075);
   EXPECT_LE(b.rig_deg, 0.008);
   EXPECT_LE(b.target_mm, 0.05);
+}
+
+// The rig measures the target's vertices (0.03 px, as the detector on
+// the default cell) and the solve uses their reprojection. Measured over
+// these 20 seeds: base<-rig 0.036 mm / 0.0020 deg, flange<-target 0.013 mm
+// (100 seeds: 0.038 mm, 0.012 mm); eye-in-hand flange<-rig 0.043 mm (100
+// seeds 0.054, predicted 0.056: the robot's 0.005 deg at the 1 m from the
+// rig to the target is 0.087 mm a station), base<-target 0.027 mm.
+TEST(HandEye, ReprojectionAccuracy) {
+  const Figures a =
+      run(HandEyeSetup::EyeToHand, 0, 20, test::RigMode::Reprojection);
+  EXPECT_LE(a.rig_mm, 0.04);
+  EXPECT_LE(a.rig_deg, 0.008);
+  EXPECT_LE(a.target_mm, 0.05);
+  EXPECT_NEAR(a.rig_mm / a.rig_sigma_mm, 1.0, 0.3);
+  EXPECT_EQ(a.wrong_half_turns, 0);
+  EXPECT_LE(a.wrong_flags, 2);
+  const Figures b =
+      run(HandEyeSetup::EyeInHand, 0, 20, test::RigMode::Reprojection);
+  EXPECT_LE(b.rig_mm, 0.06);
+  EXPECT_LE(b.rig_deg, 0.008);
+  EXPECT_LE(b.target_mm, 0.05);
+  EXPECT_NEAR(b.rig_mm / b.rig_sigma_mm, 1.0, 0.3);
+  EXPECT_EQ(b.wrong_half_turns, 0);
+  EXPECT_LE(b.wrong_flags, 2);
+}
+
+// Three robot poses 5 mm off on measured vertices: flagged in both modes
+// that use what the rig measured (pose covariance, reprojection).
+TEST(HandEye, MeasuredOutliersFlagged) {
+  for (auto mode : {test::RigMode::PoseCovariance, test::RigMode::Reprojection})
+    for (auto setup : {HandEyeSetup::EyeToHand, HandEyeSetup::EyeInHand}) {
+      const Figures f = run(setup, 3, 10, mode);
+      EXPECT_LE(f.wrong_flags, 1) << int(mode) << " " << int(setup);
+      EXPECT_EQ(f.wrong_half_turns, 0);
+      EXPECT_LE(f.rig_mm, 0.075);
+      EXPECT_LE(f.target_mm, 0.05);
+    }
 }
 
 TEST(HandEye, MostStationsInTheOtherLabelling) {

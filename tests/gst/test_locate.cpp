@@ -201,6 +201,77 @@ TEST(Locate, EveryLocatorReasonIsCounted) {
   gst_object_unref(e);
 }
 
+// An eye-to-hand result of poscom-handeye: the poses come out in the robot
+// base, each the rig-frame pose moved by T_base_rig; an eye-in-hand result
+// is refused.
+TEST(Locate, HandEyeResultGivesPosesInTheBase) {
+  const std::string dir = temp_dir("locate-handeye");
+  const Eigen::Isometry3d T_base_rig =
+      Eigen::Translation3d(30, -1420, 420) *
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.9, -0.4).normalized());
+  auto write = [&](const std::string &path, const char *setup) {
+    FILE *f = std::fopen(path.c_str(), "w");
+    std::fprintf(f, "{\"setup\": \"%s\", \"rig_frame\": \"world\", ", setup);
+    const char *y =
+        std::string(setup) == "eye-to-hand" ? "T_base_rig" : "T_base_target";
+    const char *x = std::string(setup) == "eye-to-hand" ? "T_flange_target"
+                                                        : "T_flange_rig";
+    std::fprintf(f, "\"%s\": [", y);
+    for (int r = 0; r < 4; ++r)
+      std::fprintf(f, "%s[%.12f, %.12f, %.12f, %.12f]", r ? ", " : "",
+                   T_base_rig(r, 0), T_base_rig(r, 1), T_base_rig(r, 2),
+                   T_base_rig(r, 3));
+    std::fprintf(f, "], \"%s\": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}\n",
+                 x);
+    std::fclose(f);
+  };
+  write(dir + "/e2h.json", "eye-to-hand");
+  write(dir + "/eih.json", "eye-in-hand");
+  GstElement *e = nullptr;
+  GstHarness *h = locate_harness(&e);
+  gst_harness_play(h); // nothing yet: the harness started without handeye
+  gst_element_set_state(e, GST_STATE_NULL);
+  g_object_set(e, "handeye", (dir + "/e2h.json").c_str(), nullptr);
+  gst_element_set_state(e, GST_STATE_PLAYING);
+  ASSERT_EQ(gst_harness_push(h, stereo_buffer(0)), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  auto *m = gst_buffer_get_poscom_pose_meta(out);
+  ASSERT_NE(m, nullptr);
+  EXPECT_STREQ(m->reference, "base");
+  ASSERT_GE(m->n_poses, 5u);
+  double worst = 0;
+  for (guint k = 0; k < m->n_poses; ++k) {
+    const GstPoscomPose &p = m->poses[k];
+    const Eigen::Vector3d want = T_base_rig * true_position(p.id, "world");
+    worst = std::max(worst, (Eigen::Vector3d(p.position_mm[0], p.position_mm[1],
+                                             p.position_mm[2]) -
+                             want)
+                                .norm());
+  }
+  EXPECT_LT(worst, 0.5);
+  std::printf(
+      "[ figures  ] %u poses in the base, worst %.4f mm from T_base_rig "
+      "* truth\n",
+      m->n_poses, worst);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+  gst_object_unref(e);
+
+  const std::string desc = "videotestsrc num-buffers=1 ! poscomlocate "
+                           "calibration=" +
+                           default_calibration() + " handeye=" + dir +
+                           "/eih.json ! fakesink";
+  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(gst_element_set_state(p, GST_STATE_PAUSED),
+            GST_STATE_CHANGE_FAILURE);
+  GstBus *bus = gst_element_get_bus(p);
+  EXPECT_NE(bus_error(bus).find("eye-in-hand"), std::string::npos);
+  gst_object_unref(bus);
+  gst_element_set_state(p, GST_STATE_NULL);
+  gst_object_unref(p);
+}
+
 TEST(Locate, BadFilesFailTheStateChange) {
   gst_setup();
   const std::string dir = temp_dir("locate-bad");
@@ -216,6 +287,11 @@ TEST(Locate, BadFilesFailTheStateChange) {
        "elsewhere"},
       {"calibration=" + default_calibration() + " rig=cell/3",
        "rig name 'cell/3' may hold letters, digits"},
+      {"calibration=" + default_calibration() + " reference=base",
+       "needs the handeye property"},
+      {"calibration=" + default_calibration() + " handeye=" + dir +
+           "/nohandeye.json",
+       dir + "/nohandeye.json"},
   };
   for (const Case &c : cases) {
     const std::string desc =

@@ -85,18 +85,29 @@ std::string handeye_result_json(const HandEyeResult &r, const HandEyeOptions &o,
                         {"half_turn", s.half_turn},
                         {"position_mm", rounded(s.position_mm, 1e-5)},
                         {"rotation_deg", rounded(s.rotation_deg, 1e-6)},
-                        {"reprojection_px", nullptr},
+                        {"reprojection_px",
+                         r.reprojection ? json(rounded(s.reprojection_px, 1e-5))
+                                        : json(nullptr)},
                         {"chi2", rounded(s.chi2, 1e-3)}});
   }
   j["stations_flagged"] = flagged;
   j["rms_position_mm"] = rounded(r.rms_position_mm, 1e-5);
   j["rms_rotation_deg"] = rounded(r.rms_rotation_deg, 1e-6);
   j["chi2_per_dof"] = rounded(r.chi2_per_dof, 1e-4);
+  // What the solve minimised: the vertices' pixels or the poses.
+  j["mode"] = r.reprojection ? "reprojection" : "poses";
+  j["rms_reprojection_px"] = r.reprojection
+                                 ? json(rounded(r.rms_reprojection_px, 1e-5))
+                                 : json(nullptr);
   j["noise"] = {{"robot_sigma_mm", o.robot_sigma_mm},
                 {"robot_sigma_deg", o.robot_sigma_deg},
                 {"rig_sigma_mm", o.target_sigma_mm},
                 {"rig_sigma_deg", o.target_sigma_deg},
-                {"rig_depth_ratio", o.target_depth_ratio}};
+                {"rig_depth_ratio", o.target_depth_ratio},
+                {"pose_covariance", o.use_pose_covariance},
+                {"pixel_sigma_px", r.reprojection
+                                       ? json(rounded(r.pixel_sigma_px, 1e-6))
+                                       : json(nullptr)}};
   j["stations"] = stations;
   return j.dump(1);
 }
@@ -137,15 +148,7 @@ FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c) {
     throw Error("--reference base: the hand-eye result is for rig frame '" +
                 c.rig_frame + "', the poses are in '" + poses.reference + "'");
   FramePoses out = poses;
-  out.reference = "base";
-  const Eigen::Isometry3d &T_base_rig = c.Y;
-  for (auto &t : out.targets) {
-    move_pose(t, T_base_rig);
-    // The in-plane angle (P1 -> P2, the model's v0 -> v5: the target's x
-    // axis) is measured in the reference's x-y plane.
-    const Eigen::Vector3d d = t.T_ref_target.linear().col(0);
-    t.angle_deg = std::atan2(d.y(), d.x()) * 180 / M_PI;
-  }
+  move_frame_poses(out, c.Y, "base"); // c.Y = T_base_rig
   return out;
 }
 

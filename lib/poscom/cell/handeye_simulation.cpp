@@ -4,6 +4,10 @@
 #include "poscom/cell/rotation.h"
 
 #include "poscom/core/error.h"
+#include "poscom/render/scene.h"
+#include "poscom/stereo/pinhole_model.h"
+#include "poscom/stereo/pose_fit.h"
+
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -61,8 +65,9 @@ Eigen::Isometry3d sample_rig_target(const HandEyeSimOptions &o,
                       o.distance_mm + o.depth_mm * box.z());
   const Eigen::Vector3d toward_rig = -T.translation().normalized();
   // Tilt angles uniform over the cone's area, axis at any in-plane angle.
-  const double cone = 1 - std::cos(o.tilt_max_deg * kDeg);
-  const double tilt = std::acos(1 - u01(rng) * cone);
+  const double c_min = std::cos(o.tilt_min_deg * kDeg);
+  const double cone = c_min - std::cos(o.tilt_max_deg * kDeg);
+  const double tilt = std::acos(c_min - u01(rng) * cone);
   const double az = M_PI * u(rng);
   const Eigen::Matrix3d F = frame_with_z(toward_rig);
   const Eigen::Vector3d axis =
@@ -111,6 +116,66 @@ std::vector<bool> pick(int count, int n, std::mt19937 &rng) {
   return r;
 }
 
+// The default cell's two cameras as their true pinhole calibration.
+std::shared_ptr<const StereoModel> default_rig() {
+  const Scene cell = make_default_cell();
+  PinholeStereo p;
+  p.left = cell.cameras[0].intrinsics;
+  p.right = cell.cameras[1].intrinsics;
+  const Eigen::Isometry3d T = right_from_left(cell);
+  p.R = T.linear();
+  p.T = T.translation();
+  return std::make_shared<PinholeStereoModel>(p, "default cell rig");
+}
+
+// The rig's measurement of a target truly at M: the vertices' pixels with
+// noise, and the stereo fit of them. nullopt when a vertex is within 5 px of
+// an image's border or the fit fails.
+std::optional<Station> measured_station(const StereoModel &rig,
+                                        const Eigen::Isometry3d &M,
+                                        double sigma_px, std::mt19937 &rng) {
+  std::normal_distribution<double> n(0, sigma_px / std::sqrt(2.0));
+  const auto v = TargetGeometry{}.vertices_mm();
+  Station s;
+  s.views.points_target.assign(v.begin(), v.end());
+  std::vector<Eigen::Vector3d> triangulated;
+  for (const auto &p : v) {
+    for (int view = 0; view < 2; ++view) {
+      auto px = rig.project(view, M * p);
+      if (!px || px->x() < 5 || px->y() < 5 ||
+          px->x() > rig.image_width() - 6 || px->y() > rig.image_height() - 6)
+        return std::nullopt;
+      const double dx = n(rng), dy = n(rng);
+      (view ? s.views.px_right : s.views.px_left)
+          .push_back(*px + Eigen::Vector2d(dx, dy));
+    }
+    const auto t =
+        rig.triangulate(s.views.px_left.back(), s.views.px_right.back());
+    if (!t)
+      return std::nullopt;
+    triangulated.push_back(t->point_mm);
+  }
+  auto T = fit_rigid(s.views.points_target, triangulated);
+  if (!T || !refine_pose_reprojection(rig, s.views.points_target,
+                                      s.views.px_left, s.views.px_right, *T))
+    return std::nullopt;
+  s.T_rig_target = *T;
+  s.rig_covariance = pose_covariance(rig, s.views.points_target,
+                                     s.views.px_left, s.views.px_right, *T);
+  if (!s.rig_covariance)
+    return std::nullopt;
+  return s;
+}
+
+// The other labelling of a measured station: the pose times H, its points
+// turned with it so that each pixel still shows the same point.
+void turn_half(Station &s) {
+  const Eigen::Isometry3d H = half_turn_z();
+  s.T_rig_target = s.T_rig_target * H;
+  for (auto &p : s.views.points_target)
+    p = H * p; // H is its own inverse
+}
+
 } // namespace
 
 HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
@@ -121,6 +186,8 @@ HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
   const RobotArm arm = RobotArm::ur5();
   HandEyeSim sim;
   cell_geometry(o.setup, sim.X_true, sim.Y_true);
+  if (o.vertex_sigma_px > 0)
+    sim.rig = default_rig();
   sim.half_turn = pick(o.half_turn_stations, o.stations, rng);
   sim.outlier = pick(o.outlier_stations, o.stations, rng);
   std::normal_distribution<double> n(0, 1);
@@ -140,21 +207,34 @@ HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
       continue;
     const size_t i = sim.stations.size();
     const Eigen::Isometry3d A = arm.forward(*q);
-    Station s;
-    s.label = "frame " + std::to_string(i);
-    s.T_base_flange = noisy(A, o.robot_sigma_mm, o.robot_sigma_deg, false, rng);
+    const Eigen::Isometry3d M_true = predict_rig_target(o.setup, A, X, Y);
+    // Draws in the order of the pose-noise simulation's first version, so
+    // that its seeded figures stay.
+    Eigen::Isometry3d T_base_flange =
+        noisy(A, o.robot_sigma_mm, o.robot_sigma_deg, false, rng);
     if (sim.outlier[i])
-      s.T_base_flange.translation() +=
-          o.outlier_mm * draw3(n, rng).normalized();
-    s.T_rig_target = noisy(predict_rig_target(o.setup, A, X, Y), 0,
-                           o.target_sigma_deg, true, rng);
-    const Eigen::Matrix3d C = rig_position_covariance(
-        s.T_rig_target.translation(), o.target_sigma_mm, o.target_depth_ratio);
-    s.T_rig_target.translation() +=
-        Eigen::LLT<Eigen::Matrix3d>(C).matrixL() * draw3(n, rng);
+      T_base_flange.translation() += o.outlier_mm * draw3(n, rng).normalized();
+    Station s;
+    if (sim.rig) {
+      auto m = measured_station(*sim.rig, M_true, o.vertex_sigma_px, rng);
+      if (!m)
+        continue;
+      s = std::move(*m);
+    } else {
+      s.T_rig_target = noisy(M_true, 0, o.target_sigma_deg, true, rng);
+      const Eigen::Matrix3d C =
+          rig_position_covariance(s.T_rig_target.translation(),
+                                  o.target_sigma_mm, o.target_depth_ratio);
+      s.T_rig_target.translation() +=
+          Eigen::LLT<Eigen::Matrix3d>(C).matrixL() * draw3(n, rng);
+    }
+    s.label = "frame " + std::to_string(i);
+    s.frame = long(i);
+    s.T_base_flange = T_base_flange;
     if (sim.half_turn[i])
-      s.T_rig_target = s.T_rig_target * half_turn_z();
+      turn_half(s);
     sim.stations.push_back(s);
+    sim.T_rig_target_true.push_back(M_true);
     sim.joints.push_back(*q);
   }
   return sim;

@@ -10,7 +10,9 @@
 #include "poscom/cell/handeye_model.h"
 #include "poscom/cell/robot_arm.h"
 #include "poscom/cell/station_files.h"
+#include "poscom/stereo/stereo_model.h"
 
+#include <memory>
 #include <vector>
 
 namespace poscom {
@@ -27,6 +29,7 @@ struct HandEyeSimOptions {
   double lateral_x_mm = 300, lateral_y_mm = 250;
   double depth_mm = 250;
   double tilt_max_deg = 35; ///< from face-on, about any in-plane axis
+  double tilt_min_deg = 0;  ///< stations tilted at least this much
   /// Noise as the rms magnitude of the 3-D error, as accuracies are quoted
   /// (0.03 mm: each axis 0.03 / sqrt(3)); HandEyeOptions uses the same.
   double robot_sigma_mm = 0.03, robot_sigma_deg = 0.005;
@@ -38,6 +41,15 @@ struct HandEyeSimOptions {
   double outlier_mm = 5;
   /// Degenerate motion: every station only yaws about the target normal.
   bool single_axis = false;
+  /// > 0: the rig measures instead of having pose noise. The target's 8
+  /// vertices are projected into the two views of the default cell's rig
+  /// (make_default_cell: 1280x1024, f 1500 px, 300 mm baseline, lens
+  /// distortion) with this noise per vertex (px, rms of the 2-D error), and
+  /// the pose is the project's stereo fit of them (triangulation, rigid
+  /// fit, reprojection refinement) with the fit's covariance, as a pose line
+  /// has it. The stations carry their pixels (StationViews) and keep every
+  /// vertex 5 px inside both images. target_sigma_* are then unused.
+  double vertex_sigma_px = 0;
 };
 
 struct HandEyeSim {
@@ -45,6 +57,10 @@ struct HandEyeSim {
   std::vector<JointAngles> joints;
   Eigen::Isometry3d X_true, Y_true; ///< see handeye_model.h
   std::vector<bool> half_turn, outlier;
+  /// The true T_rig_target per station (in the labelling of the truth).
+  std::vector<Eigen::Isometry3d> T_rig_target_true;
+  /// The rig's calibration (the truth) when vertex_sigma_px > 0.
+  std::shared_ptr<const StereoModel> rig;
 };
 
 HandEyeSim simulate_handeye(const HandEyeSimOptions &o);

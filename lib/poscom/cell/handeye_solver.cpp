@@ -39,15 +39,40 @@ Unknowns moved(const Unknowns &u, const Vec12 &d) {
           moved(u.Y, d.segment<3>(6), d.segment<3>(9))};
 }
 
+using VecX = Eigen::VectorXd;
+using MatX = Eigen::MatrixXd;
+
 // Per station: its labelling and the Cholesky factor of its error
 // covariance, fixed during one LM run.
 struct StationModel {
   bool flip = false;
-  Eigen::LLT<Mat6> llt;
+  Eigen::LLT<MatX> llt;
 };
 
-Mat6 station_covariance(const HandEyeOptions &o, const Eigen::Isometry3d &A,
-                        const Unknowns &u) {
+// Measured minus predicted for station s with the robot at A: the pose
+// error (6) in pose mode, the vertices' pixels (4n) in reprojection mode.
+// The station's points are in its own labelling, the prediction in the
+// solve's, so the prediction is turned by the station's half turn.
+VecX raw_error(const HandEyeOptions &o, const Station &s, bool flip,
+               const Eigen::Isometry3d &A, const Unknowns &u) {
+  const Eigen::Isometry3d P = predict_rig_target(o.setup, A, u.X, u.Y);
+  if (!o.rig.model)
+    return pose_error(labelled(s, flip), P);
+  const VecX m = measured_pixels(s.views);
+  const auto px = station_pixels(o.rig, s.views, flip ? P * half_turn_z() : P);
+  // A point behind a camera: a step too far, never taken.
+  return px ? VecX(m - *px) : VecX(VecX::Constant(m.size(), 1e3));
+}
+
+// The rig's share of a station's error covariance.
+MatX rig_covariance(const HandEyeOptions &o, const Station &s,
+                    const Eigen::Isometry3d &A, const Unknowns &u) {
+  if (o.rig.model) {
+    const auto n = Eigen::Index(4 * s.views.points_target.size());
+    return MatX::Identity(n, n) * (o.pixel_sigma_px * o.pixel_sigma_px);
+  }
+  if (o.use_pose_covariance && s.rig_covariance)
+    return *s.rig_covariance;
   const double axis2 = 1.0 / 3; // magnitude -> per-axis variance
   Mat6 S = Mat6::Zero();
   S.topLeftCorner<3, 3>() = rig_position_covariance(
@@ -55,32 +80,52 @@ Mat6 station_covariance(const HandEyeOptions &o, const Eigen::Isometry3d &A,
       o.target_depth_ratio);
   S.diagonal().tail<3>().setConstant(std::pow(o.target_sigma_deg * kDeg, 2) *
                                      axis2);
-  // Robot noise carried to the rig frame by a numerical Jacobian (the
-  // geometry differs per station and set-up; 6 central differences).
+  return S;
+}
+
+MatX station_covariance(const HandEyeOptions &o, const Station &s, bool flip,
+                        const Unknowns &u) {
+  const Eigen::Isometry3d &A = s.T_base_flange;
+  const double axis2 = 1.0 / 3;
+  // Robot noise carried to the error by a numerical Jacobian (the geometry
+  // differs per station and set-up; 6 central differences).
   const double sm = o.robot_sigma_mm * std::sqrt(axis2);
   const double sr = o.robot_sigma_deg * kDeg * std::sqrt(axis2);
   const double sig[6] = {sm, sm, sm, sr, sr, sr};
-  Mat6 J;
+  // Differences of predictions, not of errors: a pose error near a half
+  // turn (the other labelling) would bend the rotation log's derivative.
+  auto change = [&](const Eigen::Isometry3d &A1, const Eigen::Isometry3d &A2) {
+    if (!o.rig.model)
+      return VecX(pose_error(predict_rig_target(o.setup, A1, u.X, u.Y),
+                             predict_rig_target(o.setup, A2, u.X, u.Y)));
+    return VecX(raw_error(o, s, flip, A2, u) - raw_error(o, s, flip, A1, u));
+  };
+  MatX J(o.rig.model ? 4 * Eigen::Index(s.views.points_target.size()) : 6, 6);
   for (int k = 0; k < 6; ++k) {
     Vec6 d = Vec6::Zero();
     const double h = k < 3 ? 1e-3 : 1e-6;
     d[k] = h;
-    const auto p = predict_rig_target(
-        o.setup, moved(A, d.head<3>(), d.tail<3>()), u.X, u.Y);
+    const Eigen::Isometry3d p = moved(A, d.head<3>(), d.tail<3>());
     d[k] = -h;
-    const auto m = predict_rig_target(
-        o.setup, moved(A, d.head<3>(), d.tail<3>()), u.X, u.Y);
-    J.col(k) = pose_error(p, m) / (2 * h) * sig[k];
+    const Eigen::Isometry3d m = moved(A, d.head<3>(), d.tail<3>());
+    J.col(k) = change(p, m) / (2 * h) * sig[k];
   }
-  return S + J * J.transpose();
+  return rig_covariance(o, s, A, u) + J * J.transpose();
 }
 
-Vec6 whitened(const HandEyeOptions &o, const Station &s, const StationModel &m,
+VecX whitened(const HandEyeOptions &o, const Station &s, const StationModel &m,
               const Unknowns &u) {
-  const Vec6 e =
-      pose_error(labelled(s, m.flip),
-                 predict_rig_target(o.setup, s.T_base_flange, u.X, u.Y));
-  return m.llt.matrixL().solve(e);
+  return m.llt.matrixL().solve(raw_error(o, s, m.flip, s.T_base_flange, u));
+}
+
+// Chi-square quantiles by Wilson-Hilferty (within 1 % for 6 dof and up):
+// the median, and the quantile of the same tail as `chi2_6` has for 6 dof.
+double chi2_median(double dof) { return dof * std::pow(1 - 2 / (9 * dof), 3); }
+double chi2_same_tail(double chi2_6, double dof) {
+  const double s6 = std::sqrt(2.0 / 54);
+  const double z = (std::cbrt(chi2_6 / 6) - (1 - 2.0 / 54)) / s6;
+  const double s = std::sqrt(2 / (9 * dof));
+  return dof * std::pow(1 - 2 / (9 * dof) + z * s, 3);
 }
 
 double huber(double r, double k) {
@@ -89,7 +134,7 @@ double huber(double r, double k) {
 
 struct Problem {
   const std::vector<Station> &st;
-  const HandEyeOptions &o;
+  HandEyeOptions o; // pixel_sigma_px filled in reprojection mode
   std::vector<StationModel> model;
   std::vector<bool> used;
 
@@ -98,13 +143,18 @@ struct Problem {
   // station consistent with the others.
   void update_models(const Unknowns &u) {
     for (size_t i = 0; i < st.size(); ++i) {
-      model[i].llt.compute(station_covariance(o, st[i].T_base_flange, u));
       double c[2];
+      Eigen::LLT<MatX> llt[2];
       for (int f = 0; f < 2; ++f) {
         model[i].flip = f == 1;
+        // The covariance depends on the labelling only in reprojection
+        // mode (the points move), but is cheap enough to form twice.
+        llt[f].compute(station_covariance(o, st[i], f == 1, u));
+        model[i].llt = llt[f];
         c[f] = whitened(o, st[i], model[i], u).squaredNorm();
       }
       model[i].flip = c[1] < c[0];
+      model[i].llt = llt[model[i].flip ? 1 : 0];
     }
   }
 
@@ -126,15 +176,15 @@ struct Problem {
     for (size_t i = 0; i < st.size(); ++i) {
       if (!used[i])
         continue;
-      const Vec6 r = whitened(o, st[i], model[i], u);
-      Eigen::Matrix<double, 6, 12> J;
+      const VecX r = whitened(o, st[i], model[i], u);
+      Eigen::Matrix<double, Eigen::Dynamic, 12> J(r.size(), 12);
       for (int k = 0; k < 12; ++k) {
         Vec12 d = Vec12::Zero();
         const double h = (k % 6) < 3 ? 1e-4 : 1e-7;
         d[k] = h;
-        const Vec6 p = whitened(o, st[i], model[i], moved(u, d));
+        const VecX p = whitened(o, st[i], model[i], moved(u, d));
         d[k] = -h;
-        const Vec6 m = whitened(o, st[i], model[i], moved(u, d));
+        const VecX m = whitened(o, st[i], model[i], moved(u, d));
         J.col(k) = (p - m) / (2 * h);
       }
       const double n = r.norm();
@@ -229,18 +279,20 @@ double solve_flagging(Problem &p, Unknowns &u, int &iterations) {
   double var_factor = 1;
   for (int round = 0; round < 5; ++round) {
     iterations += p.refine(u, true);
-    std::vector<double> chi2(n), used_chi2;
+    std::vector<double> chi2(n), dof(n), used_ratio;
     for (size_t i = 0; i < n; ++i) {
-      chi2[i] = whitened(p.o, p.st[i], p.model[i], u).squaredNorm();
+      const VecX w = whitened(p.o, p.st[i], p.model[i], u);
+      chi2[i] = w.squaredNorm();
+      dof[i] = double(w.size());
       if (p.used[i])
-        used_chi2.push_back(chi2[i]);
+        used_ratio.push_back(chi2[i] / chi2_median(dof[i]));
     }
-    // 5.35: median of chi-square with 6 dof.
-    var_factor = std::max(1.0, median(used_chi2) / 5.35);
+    var_factor = std::max(1.0, median(used_ratio));
     std::vector<bool> next(n);
     size_t kept = 0;
     for (size_t i = 0; i < n; ++i)
-      kept += next[i] = chi2[i] <= p.o.outlier_chi2 * var_factor;
+      kept += next[i] =
+          chi2[i] <= chi2_same_tail(p.o.outlier_chi2, dof[i]) * var_factor;
     if (kept < size_t(p.o.motion.min_stations) || 2 * kept < n)
       throw Error("hand-eye: the stations disagree (" +
                   std::to_string(n - kept) + " of " + std::to_string(n) +
@@ -261,7 +313,7 @@ double solve_flagging(Problem &p, Unknowns &u, int &iterations) {
 }
 
 void fill_residuals(const Problem &p, const Unknowns &u, HandEyeResult &r) {
-  double sp = 0, sr = 0, sc = 0;
+  double sp = 0, sr = 0, sc = 0, spx = 0, dof = 0;
   for (size_t i = 0; i < p.st.size(); ++i) {
     const Station &st = p.st[i];
     StationResidual s;
@@ -273,19 +325,27 @@ void fill_residuals(const Problem &p, const Unknowns &u, HandEyeResult &r) {
                    predict_rig_target(p.o.setup, st.T_base_flange, u.X, u.Y));
     s.position_mm = e.head<3>().norm();
     s.rotation_deg = e.tail<3>().norm() / kDeg;
-    s.chi2 = whitened(p.o, st, p.model[i], u).squaredNorm();
+    const VecX w = whitened(p.o, st, p.model[i], u);
+    s.chi2 = w.squaredNorm();
+    if (p.o.rig.model) {
+      const VecX px = raw_error(p.o, st, s.half_turn, st.T_base_flange, u);
+      s.reprojection_px = std::sqrt(px.squaredNorm() / double(px.size() / 2));
+    }
     if (s.used) {
       ++r.used;
       sp += s.position_mm * s.position_mm;
       sr += s.rotation_deg * s.rotation_deg;
+      spx += s.reprojection_px * s.reprojection_px;
       sc += s.chi2;
+      dof += double(w.size());
     }
     r.stations.push_back(s);
   }
   r.flagged = int(p.st.size()) - r.used;
   r.rms_position_mm = std::sqrt(sp / r.used);
   r.rms_rotation_deg = std::sqrt(sr / r.used);
-  r.chi2_per_dof = sc / std::max(1, 6 * r.used - 12);
+  r.rms_reprojection_px = std::sqrt(spx / r.used);
+  r.chi2_per_dof = sc / std::max(1.0, dof - 12);
 }
 
 } // namespace
@@ -308,11 +368,22 @@ HandEyeResult solve_handeye(const std::vector<Station> &st,
   const ClosedFormResult cf = closed_form_axyb(A, B);
   Unknowns u{cf.X, cf.Y};
   Problem p{st, o, std::vector<StationModel>(n), std::vector<bool>(n, true)};
+  if (o.rig.model) {
+    for (const auto &s : st)
+      if (s.views.empty())
+        throw Error("hand-eye: " + s.label +
+                    " has no detections (the reprojection mode needs them "
+                    "at every station)");
+    if (!(o.pixel_sigma_px > 0))
+      p.o.pixel_sigma_px = pooled_pixel_sigma(o.rig, st);
+  }
   for (size_t i = 0; i < n; ++i)
     p.model[i].flip = flip0[i];
 
   HandEyeResult r;
   r.setup = o.setup;
+  r.reprojection = o.rig.model != nullptr;
+  r.pixel_sigma_px = p.o.pixel_sigma_px;
   const double var_factor = solve_flagging(p, u, r.iterations);
   Mat12 H;
   Vec12 g;

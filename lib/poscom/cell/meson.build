@@ -18,5 +18,6 @@ poscom_cell_sources = files(
   'rig_noise.cpp',
   'rotation.cpp',
   'station_files.cpp',
+  'station_views.cpp',
 )
-poscom_cell_deps = [poscom_core_dep, poscom_stereo_dep]
+poscom_cell_deps = [poscom_core_dep, poscom_render_dep, poscom_stereo_dep]

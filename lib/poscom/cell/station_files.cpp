@@ -60,6 +60,29 @@ Eigen::Isometry3d pose_of(const json &t, const std::string &where) {
   return T;
 }
 
+// The covariance of target `id` as the pose-line reader checks it (36
+// finite numbers, positive semi-definite).
+Eigen::Matrix<double, 6, 6> covariance_of(const std::string &line, int id,
+                                          const std::string &where) {
+  const PoseLine pl = parse_pose_line(line, where);
+  for (const auto &t : pl.poses.targets)
+    if (t.id == id && t.covariance)
+      return *t.covariance;
+  throw Error(where + ": target " + std::to_string(id) +
+              ": covariance unreadable");
+}
+
+Station station(const std::string &label, const RobotRow &r,
+                const TargetObservation &o) {
+  Station s;
+  s.label = label;
+  s.T_base_flange = r.T_base_flange;
+  s.T_rig_target = o.T_rig_target;
+  s.rig_covariance = o.covariance;
+  s.frame = o.frame;
+  return s;
+}
+
 } // namespace
 
 std::vector<RobotRow> load_robot_csv(const std::string &path,
@@ -179,6 +202,8 @@ std::vector<TargetObservation> load_target_poses(const std::string &path,
       }
       o.reference = j.value("reference", std::string("left-camera"));
       o.T_rig_target = pose_of(*found, where);
+      if (found->contains("covariance"))
+        o.covariance = covariance_of(line, found->value("id", -1), where);
       out.push_back(o);
     } catch (const json::exception &e) {
       throw Error(where + ": " + e.what());
@@ -212,7 +237,7 @@ std::vector<Station> pair_by_time(const std::vector<RobotRow> &robot,
                   std::to_string(tolerance_s) + " s (pts_ns or capture_utc)");
     char label[48];
     std::snprintf(label, sizeof label, "t=%.3f s", r.time_s);
-    st.push_back({label, r.T_base_flange, best->T_rig_target});
+    st.push_back(station(label, r, *best));
   }
   return st;
 }
@@ -234,8 +259,8 @@ std::vector<Station> pair_stations(const std::vector<RobotRow> &robot,
   std::vector<Station> st;
   if (all_found) {
     for (const auto &r : robot)
-      st.push_back({"frame " + std::to_string(r.frame), r.T_base_flange,
-                    by_frame[r.frame]->T_rig_target});
+      st.push_back(
+          station("frame " + std::to_string(r.frame), r, *by_frame[r.frame]));
     return st;
   }
   if (robot.size() != obs.size())
@@ -244,8 +269,8 @@ std::vector<Station> pair_stations(const std::vector<RobotRow> &robot,
                 " pose lines with the target, and the frames do not pair "
                 "(give each pose line the robot row's frame)");
   for (size_t i = 0; i < robot.size(); ++i)
-    st.push_back({"frame " + std::to_string(robot[i].frame),
-                  robot[i].T_base_flange, obs[i].T_rig_target});
+    st.push_back(
+        station("frame " + std::to_string(robot[i].frame), robot[i], obs[i]));
   return st;
 }
 

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,9 @@ struct TargetObservation {
   double capture_s = NAN; ///< capture_utc as seconds since 1970, NaN if null
   std::string reference;  ///< the line's "reference": the rig frame
   Eigen::Isometry3d T_rig_target = Eigen::Isometry3d::Identity();
+  /// The line's `covariance` of the pose (x, y, z mm; left rotation vector
+  /// rad; rig frame), when it has one.
+  std::optional<Eigen::Matrix<double, 6, 6>> covariance;
   int line = 0;
 };
 
@@ -41,11 +45,26 @@ std::vector<TargetObservation> load_target_poses(const std::string &path,
                                                  int target_id,
                                                  int *skipped = nullptr);
 
+/// The target's vertices as the rig's two cameras saw them at a station:
+/// px_left[i] and px_right[i] are the images of points_target[i] (target
+/// frame, mm, in the labelling of the station's T_rig_target). For the
+/// reprojection mode of the hand-eye solve (station_views.h).
+struct StationViews {
+  std::vector<Eigen::Vector3d> points_target;
+  std::vector<Eigen::Vector2d> px_left, px_right;
+  bool empty() const { return points_target.empty(); }
+};
+
 /// A robot row and the rig's view of the target at that moment.
 struct Station {
   std::string label; ///< "frame 12" or "t=3.250 s", for the report
   Eigen::Isometry3d T_base_flange = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_rig_target = Eigen::Isometry3d::Identity();
+  /// The rig's covariance of T_rig_target (as TargetObservation's); without
+  /// it the solver's sigma options stand for it.
+  std::optional<Eigen::Matrix<double, 6, 6>> rig_covariance;
+  StationViews views; ///< empty unless detections were given
+  long frame = -1;    ///< the pose line's frame (-1: none)
 };
 
 /// Pairs rows with observations: by `frame` when every robot frame is

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -95,5 +96,27 @@ struct FramePoses {
   /// T_world_left when a world map placed the rig in the cell.
   std::optional<Eigen::Isometry3d> T_world_left;
 };
+
+/// Every pose of the frame moved into a frame fixed to its reference
+/// (T_new_old; the robot base of a hand-eye result), named `reference`. The
+/// in-plane angle (the target's x axis) is measured in the new x-y plane;
+/// T_world_left becomes the left camera in the new frame when the old
+/// reference was the left camera or the world, and is dropped otherwise.
+inline void move_frame_poses(FramePoses &poses,
+                             const Eigen::Isometry3d &T_new_old,
+                             const std::string &reference) {
+  for (auto &t : poses.targets) {
+    move_pose(t, T_new_old);
+    const Eigen::Vector3d d = t.T_ref_target.linear().col(0);
+    t.angle_deg = std::atan2(d.y(), d.x()) * 180 / M_PI;
+  }
+  if (poses.reference == "left-camera")
+    poses.T_world_left = T_new_old;
+  else if (poses.reference == "world" && poses.T_world_left)
+    poses.T_world_left = T_new_old * *poses.T_world_left;
+  else
+    poses.T_world_left.reset();
+  poses.reference = reference;
+}
 
 } // namespace poscom

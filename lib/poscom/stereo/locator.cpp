@@ -254,6 +254,14 @@ FramePoses Locator::locate(const ViewDetections &left_in,
                                 : a.position_mm().x() < b.position_mm().x();
                    });
   express_in_reference(poses, st);
+  if (!opts_.output_frame.empty()) {
+    if (poses.reference == to_string(reference_))
+      move_frame_poses(poses, opts_.T_output_reference, opts_.output_frame);
+    else if (st.reference_problem.empty())
+      st.reference_problem = "'" + opts_.output_frame + "' is known from '" +
+                             to_string(reference_) + "', the poses are in '" +
+                             poses.reference + "'";
+  }
   // The change of reference can still produce NaN (a degenerate world fit):
   // such a pose is never published.
   for (size_t i = poses.targets.size(); i-- > 0;)

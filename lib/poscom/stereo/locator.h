@@ -114,6 +114,12 @@ struct LocatorOptions {
   /// A mapped target whose vertices miss the map by more than this after
   /// the fit is dropped and the fit repeated (mm): a moved target.
   double world_outlier_mm = 5.0;
+  /// A frame fixed to `reference` the poses end in (the robot base of an
+  /// eye-to-hand result of poscom-handeye): its name ("" = none) and
+  /// T_output_reference. A frame whose poses are not in `reference` (its
+  /// target not seen, ...) stays there, with a reference problem.
+  std::string output_frame;
+  Eigen::Isometry3d T_output_reference = Eigen::Isometry3d::Identity();
 };
 
 /// Why a paired target (or a detection before pairing) got no pose.
