@@ -140,6 +140,8 @@ void bench(HandEyeSetup setup, int outliers, int trials, test::RigMode mode) {
   Errors predicted; // the solver's own standard deviations (norms), squared
   double rig_mm2 = 0, rig_deg2 = 0; // the rig's own pose errors, squared
   int rig_n = 0;
+  double fixture2 = 0, fixture_worst = 0; // fixtures in the base (mm)
+  int fixture_n = 0;
 
   for (int k = 0; k < trials; ++k) {
     const test::HandEyeTrial t = test::handeye_trial(setup, outliers, k, mode);
@@ -154,6 +156,12 @@ void bench(HandEyeSetup setup, int outliers, int trials, test::RigMode mode) {
       rig_deg2 += std::pow(angle_deg(M.linear(), T.linear()), 2);
       ++rig_n;
     }
+    if (setup == HandEyeSetup::EyeToHand)
+      for (double e : test::fixture_errors_mm(t)) {
+        fixture2 += e * e;
+        fixture_worst = std::max(fixture_worst, e);
+        ++fixture_n;
+      }
     predicted.x_mm += r.X_sigma_mm.squaredNorm();
     predicted.x_deg += r.X_sigma_deg.squaredNorm();
     predicted.y_mm += r.Y_sigma_mm.squaredNorm();
@@ -223,6 +231,10 @@ void bench(HandEyeSetup setup, int outliers, int trials, test::RigMode mode) {
               best[3] / ours[3]);
   std::printf("stations classified right %d, wrong %d\n", flagged_right,
               flagged_wrong);
+  if (fixture_n)
+    std::printf("%d fixtures through the result into the base: rms %.4f mm, "
+                "worst %.4f mm\n",
+                fixture_n, std::sqrt(fixture2 / fixture_n), fixture_worst);
 }
 
 } // namespace
@@ -235,15 +247,17 @@ void station_plans(int trials) {
     const char *name;
     int stations;
     double tilt_min_deg;
+    double robot_deg = 0.005;
   };
   const Plan plans[] = {{"20 stations, tilt 0-35 deg", 20, 0},
                         {"20 stations, tilt 25-35 deg", 20, 25},
                         {"30 stations, tilt 0-35 deg", 30, 0},
-                        {"30 stations, tilt 25-35 deg", 30, 25}};
+                        {"30 stations, tilt 25-35 deg", 30, 25},
+                        {"20, robot 0.0005 deg (not 0.005)", 20, 0, 0.0005}};
   std::printf("\neye-in-hand station plans, rig measures vertices, solved on "
               "their reprojection, %d trials (rms errors)\n",
               trials);
-  std::printf("%-30s %12s %12s %12s %12s\n", "plan", "rig mm", "predicted",
+  std::printf("%-32s %12s %12s %12s %12s\n", "plan", "rig mm", "predicted",
               "rig deg", "target mm");
   for (const Plan &p : plans) {
     double mm = 0, sig = 0, deg = 0, tg = 0;
@@ -253,6 +267,7 @@ void station_plans(int trials) {
       so.seed = 1000 + k;
       so.stations = p.stations;
       so.tilt_min_deg = p.tilt_min_deg;
+      so.robot_sigma_deg = p.robot_deg;
       const test::HandEyeTrial t =
           test::handeye_trial(so, test::RigMode::Reprojection);
       const HandEyeResult &r = t.result;
@@ -261,7 +276,7 @@ void station_plans(int trials) {
       deg += std::pow(angle_deg(r.X.linear(), t.sim.X_true.linear()), 2);
       tg += (r.Y.translation() - t.sim.Y_true.translation()).squaredNorm();
     }
-    std::printf("%-30s %12.4f %12.4f %12.5f %12.4f\n", p.name,
+    std::printf("%-32s %12.4f %12.4f %12.5f %12.4f\n", p.name,
                 std::sqrt(mm / trials), std::sqrt(sig / trials),
                 std::sqrt(deg / trials), std::sqrt(tg / trials));
   }

@@ -8,6 +8,7 @@
 #include "poscom/cell/rotation.h"
 
 #include <cmath>
+#include <vector>
 
 namespace poscom::test {
 
@@ -31,11 +32,15 @@ constexpr double kVertexSigmaPx = 0.03;
 
 /// The stations of `so` (setup, seed, ...) solved in `mode`.
 inline HandEyeTrial handeye_trial(HandEyeSimOptions so, RigMode mode) {
-  if (mode != RigMode::PoseNoise)
+  if (mode != RigMode::PoseNoise) {
     so.vertex_sigma_px = kVertexSigmaPx;
+    so.fixture_targets = 5;
+  }
   HandEyeTrial t{simulate_handeye(so), {}};
   HandEyeOptions o;
   o.setup = so.setup;
+  o.robot_sigma_mm = so.robot_sigma_mm; // the robot's noise is known
+  o.robot_sigma_deg = so.robot_sigma_deg;
   o.use_pose_covariance = mode == RigMode::PoseCovariance;
   if (mode == RigMode::Reprojection)
     o.rig.model = t.sim.rig.get();
@@ -52,6 +57,17 @@ inline HandEyeTrial handeye_trial(HandEyeSetup setup, int outliers, int k,
   so.seed = 1000 + k;
   so.outlier_stations = outliers;
   return handeye_trial(so, mode);
+}
+
+/// Fixture position errors in the robot base (eye-to-hand): each fixture as
+/// the rig measured it, moved by the solved T_base_rig, against the truth.
+inline std::vector<double> fixture_errors_mm(const HandEyeTrial &t) {
+  std::vector<double> e;
+  for (size_t i = 0; i < t.sim.fixtures.size(); ++i)
+    e.push_back(((t.result.Y * t.sim.fixtures[i].T_rig_target).translation() -
+                 (t.sim.Y_true * t.sim.fixtures_rig_true[i]).translation())
+                    .norm());
+  return e;
 }
 
 /// The angle between two rotations, degrees.

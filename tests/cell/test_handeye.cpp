@@ -23,6 +23,7 @@ struct Figures {
   double rig_mm = 0, rig_deg = 0, target_mm = 0, target_deg = 0;
   double rig_mm_median = 0;
   double rig_sigma_mm = 0; ///< rms of the solver's predicted sigma norms
+  double fixture_worst_mm = 0; ///< eye-to-hand fixtures in the base
   int wrong_flags = 0, wrong_half_turns = 0;
 };
 
@@ -49,6 +50,9 @@ Figures run(HandEyeSetup setup, int outliers, int seeds = 20,
     f.target_mm += (tg_est.translation() - tg_true.translation()).squaredNorm();
     f.target_deg += std::pow(angle_deg(tg_est.linear(), tg_true.linear()), 2);
     f.rig_sigma_mm += (e2h ? r.Y_sigma_mm : r.X_sigma_mm).squaredNorm();
+    if (e2h)
+      for (double e : test::fixture_errors_mm(t))
+        f.fixture_worst_mm = std::max(f.fixture_worst_mm, e);
     for (size_t i = 0; i < sim.stations.size(); ++i) {
       f.wrong_flags += r.stations[i].used == sim.outlier[i];
       f.wrong_half_turns += r.stations[i].half_turn != sim.half_turn[i];
@@ -125,6 +129,9 @@ TEST(HandEye, ReprojectionAccuracy) {
   EXPECT_NEAR(a.rig_mm / a.rig_sigma_mm, 1.0, 0.3);
   EXPECT_EQ(a.wrong_half_turns, 0);
   EXPECT_LE(a.wrong_flags, 2);
+  // 100 fixtures located and moved into the base through the result.
+  EXPECT_LE(a.fixture_worst_mm, 0.1);
+  std::printf("fixtures in the base: worst %.4f mm\n", a.fixture_worst_mm);
   const Figures b =
       run(HandEyeSetup::EyeInHand, 0, 20, test::RigMode::Reprojection);
   EXPECT_LE(b.rig_mm, 0.06);

@@ -128,12 +128,20 @@ std::shared_ptr<const StereoModel> default_rig() {
   return std::make_shared<PinholeStereoModel>(p, "default cell rig");
 }
 
-// The rig's measurement of a target truly at M: the vertices' pixels with
-// noise, and the stereo fit of them. nullopt when a vertex is within 5 px of
-// an image's border or the fit fails.
-std::optional<Station> measured_station(const StereoModel &rig,
-                                        const Eigen::Isometry3d &M,
-                                        double sigma_px, std::mt19937 &rng) {
+// The other labelling of a measured station: the pose times H, its points
+// turned with it so that each pixel still shows the same point.
+void turn_half(Station &s) {
+  const Eigen::Isometry3d H = half_turn_z();
+  s.T_rig_target = s.T_rig_target * H;
+  for (auto &p : s.views.points_target)
+    p = H * p; // H is its own inverse
+}
+
+} // namespace
+
+std::optional<Station> measure_in_rig(const StereoModel &rig,
+                                      const Eigen::Isometry3d &M,
+                                      double sigma_px, std::mt19937 &rng) {
   std::normal_distribution<double> n(0, sigma_px / std::sqrt(2.0));
   const auto v = TargetGeometry{}.vertices_mm();
   Station s;
@@ -166,17 +174,6 @@ std::optional<Station> measured_station(const StereoModel &rig,
     return std::nullopt;
   return s;
 }
-
-// The other labelling of a measured station: the pose times H, its points
-// turned with it so that each pixel still shows the same point.
-void turn_half(Station &s) {
-  const Eigen::Isometry3d H = half_turn_z();
-  s.T_rig_target = s.T_rig_target * H;
-  for (auto &p : s.views.points_target)
-    p = H * p; // H is its own inverse
-}
-
-} // namespace
 
 HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
   std::mt19937 rng(o.seed);
@@ -216,7 +213,7 @@ HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
       T_base_flange.translation() += o.outlier_mm * draw3(n, rng).normalized();
     Station s;
     if (sim.rig) {
-      auto m = measured_station(*sim.rig, M_true, o.vertex_sigma_px, rng);
+      auto m = measure_in_rig(*sim.rig, M_true, o.vertex_sigma_px, rng);
       if (!m)
         continue;
       s = std::move(*m);
@@ -236,6 +233,20 @@ HandEyeSim simulate_handeye(const HandEyeSimOptions &o) {
     sim.stations.push_back(s);
     sim.T_rig_target_true.push_back(M_true);
     sim.joints.push_back(*q);
+  }
+  // Fixtures from their own numbers: the stations stay as they were.
+  std::mt19937 fixture_rng(o.seed ^ 0x5bd1e995u);
+  for (int tries = 0; sim.rig && int(sim.fixtures.size()) < o.fixture_targets;
+       ++tries) {
+    if (tries > 100 * o.fixture_targets)
+      throw Error("simulate_handeye: no fixture fits in the rig's view");
+    const Eigen::Isometry3d M = sample_rig_target(o, fixture_rng);
+    auto m = measure_in_rig(*sim.rig, M, o.vertex_sigma_px, fixture_rng);
+    if (!m)
+      continue;
+    m->label = "fixture " + std::to_string(sim.fixtures.size());
+    sim.fixtures.push_back(std::move(*m));
+    sim.fixtures_rig_true.push_back(M);
   }
   return sim;
 }

@@ -13,6 +13,8 @@
 #include "poscom/stereo/stereo_model.h"
 
 #include <memory>
+#include <optional>
+#include <random>
 #include <vector>
 
 namespace poscom {
@@ -50,6 +52,10 @@ struct HandEyeSimOptions {
   /// has it. The stations carry their pixels (StationViews) and keep every
   /// vertex 5 px inside both images. target_sigma_* are then unused.
   double vertex_sigma_px = 0;
+  /// Fixed targets elsewhere in the rig's view (vertex_sigma_px > 0 only),
+  /// measured once each like a station's target: to check what a fixture
+  /// located through the result in the robot base is worth.
+  int fixture_targets = 0;
 };
 
 struct HandEyeSim {
@@ -61,7 +67,19 @@ struct HandEyeSim {
   std::vector<Eigen::Isometry3d> T_rig_target_true;
   /// The rig's calibration (the truth) when vertex_sigma_px > 0.
   std::shared_ptr<const StereoModel> rig;
+  /// The fixtures as the rig measured them (T_rig_target, covariance,
+  /// views) and their true T_rig_target.
+  std::vector<Station> fixtures;
+  std::vector<Eigen::Isometry3d> fixtures_rig_true;
 };
+
+/// The rig's measurement of a target truly at T_rig_target: its 8 vertices
+/// projected into both views with `sigma_px` noise (rms of the 2-D error),
+/// and the project's stereo fit of them with the fit's covariance. nullopt
+/// when a vertex is within 5 px of an image's border or the fit fails.
+std::optional<Station> measure_in_rig(const StereoModel &rig,
+                                      const Eigen::Isometry3d &T_rig_target,
+                                      double sigma_px, std::mt19937 &rng);
 
 HandEyeSim simulate_handeye(const HandEyeSimOptions &o);
 
