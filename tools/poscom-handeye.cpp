@@ -35,8 +35,9 @@ const ToolInfo kInfo = {
     "robot's noise; outlier stations are flagged and left out, too little "
     "motion is refused.\n\n"
     "The refinement minimises the pose errors, each weighted by the pose "
-    "line's covariance (or by the --rig-sigma options when given or when a "
-    "line has none). With --calibration and --detections it minimises the "
+    "line's covariance (or by the --rig-sigma-* and --rig-depth-ratio "
+    "options when given or when a line has none). With --calibration and "
+    "--detections it minimises the "
     "reprojection error of the target's 8 vertices in both views instead "
     "(docs/handeye.md).\n\n"
     "The target's half-turn symmetry is resolved per station inside the "
@@ -122,13 +123,15 @@ std::vector<Option> options(Args &a) {
          a.o.use_pose_covariance = false;
        }},
       {"--rig-sigma-deg", "S",
-       "rig target orientation noise (deg, default: 0.03)",
+       "rig target orientation noise (deg, default: 0.03); given, it "
+       "replaces the pose lines' covariances",
        [&](ArgReader &r) {
          a.o.target_sigma_deg = positive(r);
          a.o.use_pose_covariance = false;
        }},
       {"--rig-depth-ratio", "R",
-       "rig noise along the line of sight / across it (default: 3)",
+       "rig noise along the line of sight / across it (default: 3); given, "
+       "it replaces the pose lines' covariances",
        [&](ArgReader &r) {
          a.o.target_depth_ratio = positive(r);
          a.o.use_pose_covariance = false;
@@ -174,6 +177,9 @@ bool parse(int argc, char **argv, Args &a) {
     throw UsageError("need --setup, --robot, --poses and --out (see --help)");
   if (a.calibration.empty() != a.detections.empty())
     throw UsageError("--calibration and --detections go together");
+  if (a.calibration.empty() && (!a.catalog.empty() || a.o.pixel_sigma_px > 0))
+    throw UsageError("--catalog and --pixel-sigma-px are for the "
+                     "reprojection mode: give --calibration and --detections");
   return true;
 }
 

@@ -22,7 +22,7 @@ namespace {
 struct Figures {
   double rig_mm = 0, rig_deg = 0, target_mm = 0, target_deg = 0;
   double rig_mm_median = 0;
-  double rig_sigma_mm = 0; ///< rms of the solver's predicted sigma norms
+  double rig_sigma_mm = 0;     ///< rms of the solver's predicted sigma norms
   double fixture_worst_mm = 0; ///< eye-to-hand fixtures in the base
   int wrong_flags = 0, wrong_half_turns = 0;
 };
@@ -117,9 +117,10 @@ TEST(HandEye, OutlierStationsFlagged) {
 // The rig measures the target's vertices (0.03 px, as the detector on
 // the default cell) and the solve uses their reprojection. Measured over
 // these 20 seeds: base<-rig 0.036 mm / 0.0020 deg, flange<-target 0.013 mm
-// (100 seeds: 0.038 mm, 0.012 mm); eye-in-hand flange<-rig 0.043 mm (100
-// seeds 0.054, predicted 0.056: the robot's 0.005 deg at the 1 m from the
-// rig to the target is 0.087 mm a station), base<-target 0.027 mm.
+// (100 seeds: 0.038 mm, 0.012 mm), fixtures in the base worst 0.094 mm;
+// eye-in-hand flange<-rig 0.043 mm (100 seeds 0.054, predicted 0.056: the
+// robot's 0.005 deg at the 1 m from the rig to the target is 0.087 mm a
+// station), base<-target 0.028 mm.
 TEST(HandEye, ReprojectionAccuracy) {
   const Figures a =
       run(HandEyeSetup::EyeToHand, 0, 20, test::RigMode::Reprojection);

@@ -172,7 +172,7 @@ TEST_F(HandEyeTool, SolvesOnTheReprojection) {
   nlohmann::json q;
   in2 >> q;
   EXPECT_EQ(q["mode"], "poses");
-  EXPECT_EQ(q["noise"]["pose_covariance"], true);
+  EXPECT_EQ(q["noise"]["stations_with_pose_covariance"], 20);
   EXPECT_EQ(q["stations_used"].get<int>(), 19);
 
   // Detections that are not those of the pose lines are refused.
@@ -185,6 +185,25 @@ TEST_F(HandEyeTool, SolvesOnTheReprojection) {
                     "/rx.json",
                 &out),
             2);
+  EXPECT_EQ(run(common + "--catalog c.json --out " + kDir + "/rx.json", &out),
+            2);
+  EXPECT_NE(out.find("reprojection mode"), std::string::npos) << out;
+  // A line with the target twice: which one rides on the flange is unknown.
+  {
+    std::ifstream in3(kDir + "/pv.jsonl");
+    std::string first;
+    std::getline(in3, first);
+    nlohmann::json l = nlohmann::json::parse(first);
+    l["targets"].push_back(l["targets"][0]);
+    std::ofstream dup(kDir + "/pdup.jsonl");
+    dup << l.dump() << "\n";
+  }
+  EXPECT_EQ(run("--setup eye-to-hand --robot " + kDir + "/rv.csv --poses " +
+                    kDir + "/pdup.jsonl --target-id 4 --rotation rotvec --out " +
+                    kDir + "/rx.json",
+                &out),
+            1);
+  EXPECT_NE(out.find("target 4 twice"), std::string::npos) << out;
 }
 
 TEST_F(HandEyeTool, RefusesOneAxisMotion) {

@@ -242,6 +242,9 @@ TEST(Locate, HandEyeResultGivesPosesInTheBase) {
   double worst = 0;
   for (guint k = 0; k < m->n_poses; ++k) {
     const GstPoscomPose &p = m->poses[k];
+    // The half-turn rule was applied in the rig frame, and says so.
+    EXPECT_NE(std::string(p.symmetry).find("(in world)"), std::string::npos)
+        << p.symmetry;
     const Eigen::Vector3d want = T_base_rig * true_position(p.id, "world");
     worst = std::max(worst, (Eigen::Vector3d(p.position_mm[0], p.position_mm[1],
                                              p.position_mm[2]) -

@@ -99,15 +99,16 @@ std::string handeye_result_json(const HandEyeResult &r, const HandEyeOptions &o,
   j["rms_reprojection_px"] = r.reprojection
                                  ? json(rounded(r.rms_reprojection_px, 1e-5))
                                  : json(nullptr);
-  j["noise"] = {{"robot_sigma_mm", o.robot_sigma_mm},
-                {"robot_sigma_deg", o.robot_sigma_deg},
-                {"rig_sigma_mm", o.target_sigma_mm},
-                {"rig_sigma_deg", o.target_sigma_deg},
-                {"rig_depth_ratio", o.target_depth_ratio},
-                {"pose_covariance", o.use_pose_covariance},
-                {"pixel_sigma_px", r.reprojection
-                                       ? json(rounded(r.pixel_sigma_px, 1e-6))
-                                       : json(nullptr)}};
+  j["noise"] = {
+      {"robot_sigma_mm", o.robot_sigma_mm},
+      {"robot_sigma_deg", o.robot_sigma_deg},
+      {"rig_sigma_mm", o.target_sigma_mm},
+      {"rig_sigma_deg", o.target_sigma_deg},
+      {"rig_depth_ratio", o.target_depth_ratio},
+      {"stations_with_pose_covariance",
+       r.reprojection ? json(nullptr) : json(r.pose_covariances_used)},
+      {"pixel_sigma_px",
+       r.reprojection ? json(rounded(r.pixel_sigma_px, 1e-6)) : json(nullptr)}};
   j["stations"] = stations;
   return j.dump(1);
 }

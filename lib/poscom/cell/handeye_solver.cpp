@@ -128,6 +128,14 @@ double chi2_same_tail(double chi2_6, double dof) {
   return dof * std::pow(1 - 2 / (9 * dof) + z * s, 3);
 }
 
+// The Huber threshold for a station's whitened error of `dof` numbers:
+// huber_k is stated for a pose's 6, whose norm is about sqrt(6); a 32-pixel
+// error's is about sqrt(32), and the same k would put every station on the
+// linear branch.
+double huber_k_for(const HandEyeOptions &o, Eigen::Index dof) {
+  return o.huber_k * std::sqrt(double(dof) / 6);
+}
+
 double huber(double r, double k) {
   return r <= k ? 0.5 * r * r : k * r - 0.5 * k * k;
 }
@@ -150,6 +158,11 @@ struct Problem {
         // The covariance depends on the labelling only in reprojection
         // mode (the points move), but is cheap enough to form twice.
         llt[f].compute(station_covariance(o, st[i], f == 1, u));
+        if (llt[f].info() != Eigen::Success)
+          throw Error("hand-eye: " + st[i].label +
+                      ": its error covariance is not positive definite (a "
+                      "pose line's covariance of zeros, or a pixel noise of "
+                      "0): give --rig-sigma-mm or --pixel-sigma-px");
         model[i].llt = llt[f];
         c[f] = whitened(o, st[i], model[i], u).squaredNorm();
       }
@@ -162,8 +175,9 @@ struct Problem {
     double c = 0;
     for (size_t i = 0; i < st.size(); ++i)
       if (used[i]) {
-        const double r = whitened(o, st[i], model[i], u).norm();
-        c += robust ? huber(r, o.huber_k) : 0.5 * r * r;
+        const VecX w = whitened(o, st[i], model[i], u);
+        const double r = w.norm();
+        c += robust ? huber(r, huber_k_for(o, w.size())) : 0.5 * r * r;
       }
     return c;
   }
@@ -187,8 +201,8 @@ struct Problem {
         const VecX m = whitened(o, st[i], model[i], moved(u, d));
         J.col(k) = (p - m) / (2 * h);
       }
-      const double n = r.norm();
-      const double w = robust && n > o.huber_k ? o.huber_k / n : 1.0;
+      const double n = r.norm(), k = huber_k_for(o, r.size());
+      const double w = robust && n > k ? k / n : 1.0;
       H += w * J.transpose() * J;
       g += w * J.transpose() * r;
     }
@@ -383,6 +397,9 @@ HandEyeResult solve_handeye(const std::vector<Station> &st,
   HandEyeResult r;
   r.setup = o.setup;
   r.reprojection = o.rig.model != nullptr;
+  for (const auto &s : st)
+    r.pose_covariances_used +=
+        !r.reprojection && o.use_pose_covariance && s.rig_covariance;
   r.pixel_sigma_px = p.o.pixel_sigma_px;
   const double var_factor = solve_flagging(p, u, r.iterations);
   Mat12 H;

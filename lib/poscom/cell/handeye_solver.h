@@ -83,7 +83,10 @@ struct HandEyeResult {
   Eigen::Vector3d X_sigma_mm, X_sigma_deg, Y_sigma_mm, Y_sigma_deg;
   std::vector<StationResidual> stations;
   int used = 0, flagged = 0, iterations = 0;
-  bool reprojection = false;      ///< solved on the vertices' pixels
+  bool reprojection = false; ///< solved on the vertices' pixels
+  /// Pose mode: stations weighted by their pose line's covariance (the
+  /// others by the sigma options).
+  int pose_covariances_used = 0;
   double pixel_sigma_px = 0;      ///< reprojection mode: the noise used
   double rms_reprojection_px = 0; ///< reprojection mode: used stations
   double rms_position_mm = 0, rms_rotation_deg = 0; ///< used stations

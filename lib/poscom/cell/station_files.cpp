@@ -182,8 +182,13 @@ std::vector<TargetObservation> load_target_poses(const std::string &path,
           found = &ts[0];
       } else {
         for (const auto &t : ts)
-          if (t.value("id", -1) == target_id)
+          if (t.value("id", -1) == target_id) {
+            if (found)
+              throw Error(where + ": target " + std::to_string(target_id) +
+                          " twice in the line: which one is on the flange "
+                          "is unknown");
             found = &t;
+          }
       }
       if (!found) {
         ++skip;

@@ -65,6 +65,8 @@ Eigen::Isometry3d model_from_rig(const StereoModel &model,
                                  const std::string &reference) {
   if (reference == model.reference_frame())
     return Eigen::Isometry3d::Identity();
+  if (reference == "left-camera") // a DLT's world, from its camera 1
+    return model.reference_from_left();
   const auto wfl = model.world_from_left();
   if (reference == "world" && wfl)
     return model.reference_from_left() * wfl->inverse();
@@ -156,7 +158,8 @@ void attach_station_views(std::vector<Station> &stations,
                     " view's vertices are " +
                     std::to_string(std::min(direct, turned)).substr(0, 6) +
                     " px from the pose line's target: not the same "
-                    "detections, or not this calibration");
+                    "detections, not this calibration, or not this "
+                    "catalog's geometry");
       const auto &order =
           direct <= turned ? kDirect : TargetGeometry::kHalfTurn;
       auto &px = v ? views.px_right : views.px_left;

@@ -43,8 +43,10 @@ double pooled_pixel_sigma(const RigCameras &rig,
                           const std::vector<Station> &stations);
 
 /// T_model_rig for pose lines in `reference`: identity when it is the
-/// model's frame, world_from_left^-1 for "world" over a pinhole model with
-/// world_from_left. Throws Error naming both frames otherwise.
+/// model's frame, reference_from_left for "left-camera" (a DLT model),
+/// world_from_left^-1 for "world" over a pinhole model with
+/// world_from_left. Throws Error naming both frames otherwise (a world map's
+/// frame among them: it is placed frame by frame).
 Eigen::Isometry3d model_from_rig(const StereoModel &model,
                                  const std::string &reference);
 

@@ -99,7 +99,8 @@ struct FramePoses {
 
 /// Every pose of the frame moved into a frame fixed to its reference
 /// (T_new_old; the robot base of a hand-eye result), named `reference`. The
-/// in-plane angle (the target's x axis) is measured in the new x-y plane;
+/// in-plane angle (the target's x axis) is measured in the new x-y plane,
+/// the symmetry says in which frame its rule was applied;
 /// T_world_left becomes the left camera in the new frame when the old
 /// reference was the left camera or the world, and is dropped otherwise.
 inline void move_frame_poses(FramePoses &poses,
@@ -109,6 +110,8 @@ inline void move_frame_poses(FramePoses &poses,
     move_pose(t, T_new_old);
     const Eigen::Vector3d d = t.T_ref_target.linear().col(0);
     t.angle_deg = std::atan2(d.y(), d.x()) * 180 / M_PI;
+    // The half-turn rule was applied in the old frame: say which.
+    t.symmetry += " (in " + poses.reference + ")";
   }
   if (poses.reference == "left-camera")
     poses.T_world_left = T_new_old;
