@@ -204,10 +204,12 @@ TEST(FuseTool, LiveThroughTheBroker) {
   ASSERT_TRUE(sub.wait_subscribed(std::chrono::seconds(5)));
   const int frames = 120;
   FuseProcess fuse(
-      // A wait of 500 ms: under the sanitizers on a loaded machine one
-      // line in 360 came more than the default 50 ms after its instant.
+      // A wait of 2 s: under the sanitizers on a loaded machine one line
+      // in 360 came more than the default 50 ms after its instant, and
+      // with a build beside it two came more than 500 ms late. Every line
+      // comes, so the wait costs nothing when the machine keeps up.
       {"--port", std::to_string(port), "--count", std::to_string(frames),
-       "--max-wait-ms", "500"},
+       "--max-wait-ms", "2000"},
       d + "/fuse.log");
   ASSERT_TRUE(fuse.wait_subscribed(std::chrono::seconds(10)))
       << read_all(d + "/fuse.log");

@@ -101,12 +101,15 @@ TEST(Recall, StripeWidths) {
 }
 
 // Half-light strips across the cards, one along the gap, up to three per
-// frame. Still short of the goal (99.5 %): a strip along the gap that
-// also covers the stripes' inner sides leaves those sides unfound or of
-// reversed polarity.
+// frame: 254/280 (90.7 %; 249 before the quick check tried each side
+// against the card across it), 64/70 in the sanitizer build's 10 frames.
+// Still short of the goal (99.5 %): two strips crossing over a pale
+// target (ids 10, 12: a shadowed gap is darker than a lit stripe) fail
+// the photometric checks, and a strip along the gap that also covers the
+// stripes' inner sides leaves those sides unfound or of reversed polarity.
 TEST(Recall, ShadowStrips) {
   const Figures f = run("shadows", frames());
-  EXPECT_GE(f.recall(), 0.85);
+  EXPECT_GE(f.recall(), 0.89);
 }
 
 } // namespace

@@ -419,9 +419,21 @@ bool quick_photometric_check(const TargetHypothesis &hyp,
   // gap or its margin alone let twice as many photo hypotheses through.
   if (agrees(x0, 0) && agrees(x1, 0))
     return agrees(x1, xm) || agrees(x0, -xm);
-  return agrees(x0, -xm) && agrees(x1, xm) &&
-         median_ratio(0, -xm) < kShadowedGap &&
-         median_ratio(0, xm) < kShadowedGap;
+  if (agrees(x0, -xm) && agrees(x1, xm) &&
+      median_ratio(0, -xm) < kShadowedGap && median_ratio(0, xm) < kShadowedGap)
+    return true;
+  // A shadow strip inside one stripe or over a margin: each long side
+  // against the card just across it, 0.2 w either side of the edge, where
+  // one strip most often covers both samples or neither; all four sides
+  // must agree (shadow class of test_recall: 254 of 280 found, 249
+  // without; the same 0 false targets on the photographs).
+  const double e = 0.2 * w;
+  const double sides[4] = {-h - w, -h, h, h + w};
+  const double into[4] = {1, -1, 1, -1}; // toward the stripe
+  for (int k = 0; k < 4; ++k)
+    if (!agrees(sides[k] + into[k] * e, sides[k] - into[k] * e))
+      return false;
+  return true;
 }
 
 std::optional<VerifiedTarget>
