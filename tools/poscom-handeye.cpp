@@ -15,6 +15,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
@@ -63,6 +64,15 @@ double positive(ArgReader &args) {
   if (!(v > 0))
     throw UsageError(args.arg() + ": must be > 0");
   return v;
+}
+
+// A rig noise option: given, the sigma options replace the pose lines'
+// covariances (HandEyeOptions::use_pose_covariance).
+std::function<void(ArgReader &)> rig_noise(Args &a, double &field) {
+  return [&a, &field](ArgReader &r) {
+    field = positive(r);
+    a.o.use_pose_covariance = false;
+  };
 }
 
 std::vector<Option> options(Args &a) {
@@ -118,24 +128,15 @@ std::vector<Option> options(Args &a) {
       {"--rig-sigma-mm", "S",
        "rig target position noise, rms 3-D (mm, default: 0.03); given, it "
        "replaces the pose lines' covariances",
-       [&](ArgReader &r) {
-         a.o.target_sigma_mm = positive(r);
-         a.o.use_pose_covariance = false;
-       }},
+       rig_noise(a, a.o.target_sigma_mm)},
       {"--rig-sigma-deg", "S",
        "rig target orientation noise (deg, default: 0.03); given, it "
        "replaces the pose lines' covariances",
-       [&](ArgReader &r) {
-         a.o.target_sigma_deg = positive(r);
-         a.o.use_pose_covariance = false;
-       }},
+       rig_noise(a, a.o.target_sigma_deg)},
       {"--rig-depth-ratio", "R",
        "rig noise along the line of sight / across it (default: 3); given, "
        "it replaces the pose lines' covariances",
-       [&](ArgReader &r) {
-         a.o.target_depth_ratio = positive(r);
-         a.o.use_pose_covariance = false;
-       }},
+       rig_noise(a, a.o.target_depth_ratio)},
       {"--calibration", "FILE",
        "the rig's stereo calibration (the one the poses were located with); "
        "with --detections: solve on the vertices' reprojection",

@@ -190,7 +190,6 @@ struct Session {
   std::shared_ptr<const StereoModel> model;
   std::vector<std::unique_ptr<ViewDetector>> views;
   std::unique_ptr<Locator> locator;
-  HandEyeCalibration handeye;
   std::unique_ptr<PoseContinuity> continuity;
 };
 
@@ -218,10 +217,8 @@ Session open_session(const Args &a) {
   }
   LocatorOptions lo;
   lo.reference = a.reference;
-  if (!a.handeye.empty()) { // located in the rig frame poscom-handeye had
-    s.handeye = load_handeye_result(a.handeye);
-    lo.reference = s.handeye.rig_frame;
-  }
+  if (!a.handeye.empty()) // located in the result's rig frame, then moved
+    locate_in_base(lo, load_handeye_result(a.handeye), a.handeye);
   if (!a.world_map.empty())
     lo.world_map = load_world_map(a.world_map);
   s.locator = std::make_unique<Locator>(s.model, catalog, lo);
@@ -275,8 +272,6 @@ void locate_pair(const Args &a, Session &s, size_t k) {
     det[v] = s.views[v]->detect(img[v], path[v]);
   LocateStats st;
   FramePoses poses = s.locator->locate(det[0], det[1], &st);
-  if (!a.handeye.empty())
-    poses = poses_in_base(poses, s.handeye);
   if (s.continuity)
     s.continuity->apply(poses);
   poses.rig = a.rig;

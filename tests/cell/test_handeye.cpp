@@ -256,13 +256,19 @@ TEST(HandEye, PosesInBase) {
   HandEyeCalibration c;
   c.Y = Eigen::Translation3d(10, 20, 30) *
         Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
+  LocatorOptions lo;
+  locate_in_base(lo, c, "result.json");
+  EXPECT_EQ(lo.reference, "left-camera"); // located in the result's frame
+  EXPECT_EQ(lo.output_frame, "base");
+  // What the locator then does with them (LocatorOptions::output_frame).
   FramePoses p;
   TargetPose t;
   t.id = 3;
   t.T_ref_target.translation() = Eigen::Vector3d(1, 0, 1000);
   t.vertices_mm[0] = Eigen::Vector3d(1, 0, 1000);
   p.targets.push_back(t);
-  const FramePoses b = poses_in_base(p, c);
+  FramePoses b = p;
+  move_frame_poses(b, lo.T_output_reference, lo.output_frame);
   EXPECT_EQ(b.reference, "base");
   EXPECT_LT((b.targets[0].position_mm() - Eigen::Vector3d(10, 21, 1030)).norm(),
             1e-12);
@@ -270,9 +276,6 @@ TEST(HandEye, PosesInBase) {
       (b.targets[0].vertices_mm[0] - Eigen::Vector3d(10, 21, 1030)).norm(),
       1e-12);
   EXPECT_NEAR(b.targets[0].angle_deg, 90, 1e-9); // target x now along base y
-  p.reference = "world";
-  EXPECT_THROW(poses_in_base(p, c), Error); // result is for left-camera
-  p.reference = "left-camera";
   c.setup = HandEyeSetup::EyeInHand;
-  EXPECT_THROW(poses_in_base(p, c), Error);
+  EXPECT_THROW(locate_in_base(lo, c, "result.json"), Error);
 }

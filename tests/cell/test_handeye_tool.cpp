@@ -199,7 +199,8 @@ TEST_F(HandEyeTool, SolvesOnTheReprojection) {
     dup << l.dump() << "\n";
   }
   EXPECT_EQ(run("--setup eye-to-hand --robot " + kDir + "/rv.csv --poses " +
-                    kDir + "/pdup.jsonl --target-id 4 --rotation rotvec --out " +
+                    kDir +
+                    "/pdup.jsonl --target-id 4 --rotation rotvec --out " +
                     kDir + "/rx.json",
                 &out),
             1);

@@ -141,16 +141,14 @@ HandEyeCalibration load_handeye_result(const std::string &path) {
   return c;
 }
 
-FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c) {
+void locate_in_base(LocatorOptions &lo, const HandEyeCalibration &c,
+                    const std::string &source) {
   if (c.setup != HandEyeSetup::EyeToHand)
-    throw Error("--reference base needs an eye-to-hand result: an "
-                "eye-in-hand rig moves with the flange");
-  if (poses.reference != c.rig_frame)
-    throw Error("--reference base: the hand-eye result is for rig frame '" +
-                c.rig_frame + "', the poses are in '" + poses.reference + "'");
-  FramePoses out = poses;
-  move_frame_poses(out, c.Y, "base"); // c.Y = T_base_rig
-  return out;
+    throw Error(source + ": an eye-in-hand result: the rig moves with the "
+                         "flange, its poses are not fixed in the base");
+  lo.reference = c.rig_frame;
+  lo.output_frame = "base";
+  lo.T_output_reference = c.Y; // T_base_rig
 }
 
 } // namespace poscom

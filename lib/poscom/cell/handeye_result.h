@@ -6,6 +6,7 @@
 
 #include "poscom/cell/handeye_solver.h"
 #include "poscom/core/pose.h"
+#include "poscom/stereo/locator.h"
 
 #include <Eigen/Geometry>
 #include <string>
@@ -26,10 +27,12 @@ struct HandEyeCalibration {
 /// Throws Error naming the file and field.
 HandEyeCalibration load_handeye_result(const std::string &path);
 
-/// Poses of the rig's frame (`poses.reference` == c.rig_frame) moved into
-/// the robot base: reference "base". Eye-to-hand only (an eye-in-hand rig
-/// moves with the flange: its base pose needs the robot's pose of the
-/// frame); throws Error otherwise.
-FramePoses poses_in_base(const FramePoses &poses, const HandEyeCalibration &c);
+/// Locator options for poses in the robot base: located in the result's
+/// rig frame, then moved by T_base_rig (LocatorOptions::output_frame,
+/// reference "base"). Eye-to-hand only (an eye-in-hand rig moves with the
+/// flange: its base pose needs the robot's pose of the frame); throws Error
+/// naming `source` otherwise.
+void locate_in_base(LocatorOptions &lo, const HandEyeCalibration &c,
+                    const std::string &source);
 
 } // namespace poscom

@@ -156,8 +156,11 @@ struct Problem {
       for (int f = 0; f < 2; ++f) {
         model[i].flip = f == 1;
         // The covariance depends on the labelling only in reprojection
-        // mode (the points move), but is cheap enough to form twice.
-        llt[f].compute(station_covariance(o, st[i], f == 1, u));
+        // mode (the points move with it).
+        if (f == 1 && !o.rig.model)
+          llt[1] = llt[0];
+        else
+          llt[f].compute(station_covariance(o, st[i], f == 1, u));
         if (llt[f].info() != Eigen::Success)
           throw Error("hand-eye: " + st[i].label +
                       ": its error covariance is not positive definite (a "
