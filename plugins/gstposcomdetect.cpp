@@ -27,6 +27,8 @@
  * one; the whole frame is searched every
  * #GstPoscomDetect:full-scan-period frames, at once when a target is lost,
  * and after a flush, a new stream, new caps or a DISCONT buffer.
+ * #GstPoscomDetect:threads shares one frame's work out over cores (same
+ * results); each view's detector already runs on its own streaming thread.
  *
  * #GstPoscomDetect:processing-latency is reported in the LATENCY query, so
  * live pipelines (poscomstereo's timeout, synchronised sinks) wait for the
@@ -138,6 +140,9 @@ static void gst_poscom_detect_set_property(GObject *object, guint prop_id,
   case PROP_FULL_SCAN_PERIOD:
     self->full_scan_period = g_value_get_int(value);
     break;
+  case PROP_THREADS:
+    self->threads = g_value_get_int(value);
+    break;
   case PROP_MIN_GRADIENT:
     self->min_gradient = g_value_get_double(value);
     break;
@@ -197,6 +202,9 @@ static void gst_poscom_detect_get_property(GObject *object, guint prop_id,
     break;
   case PROP_FULL_SCAN_PERIOD:
     g_value_set_int(value, self->full_scan_period);
+    break;
+  case PROP_THREADS:
+    g_value_set_int(value, self->threads);
     break;
   case PROP_TRACKED_FRAMES:
     g_value_set_uint64(value, self->tracked_frames);
@@ -500,6 +508,7 @@ static void gst_poscom_detect_init(GstPoscomDetect *self) {
   self->processing_latency = DEFAULT_PROCESSING_LATENCY;
   self->tracking = DEFAULT_TRACKING;
   self->full_scan_period = DEFAULT_FULL_SCAN_PERIOD;
+  self->threads = DEFAULT_THREADS;
   self->tracked_frames = self->full_scan_frames = 0;
   self->frames = self->targets = self->rejections = 0;
   self->truncated_frames = self->unidentified = 0;

@@ -43,6 +43,7 @@ struct _GstPoscomDetect {
   gint64 processing_latency; /* ns; -1: from the frame size */
   gboolean tracking;
   gint full_scan_period;
+  gint threads;
 
   /* statistics, under the object lock */
   guint64 frames;

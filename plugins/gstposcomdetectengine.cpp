@@ -30,6 +30,7 @@ std::shared_ptr<const DetectEngine> build_detector(GstPoscomDetect *self) {
     opts.response = response_file->response;
   opts.scan_spacing_px = self->scan_spacing;
   opts.min_gradient = self->min_gradient;
+  opts.threads = self->threads;
   const bool automatic = self->response == GST_POSCOM_RESPONSE_AUTO;
   std::optional<poscom::TrackerOptions> tracking;
   if (self->tracking) {

@@ -153,6 +153,17 @@ void gst_poscom_detect_install_properties(GObjectClass *oc) {
                        "where the frame changed); 1 = every frame",
                        1, 100000, DEFAULT_FULL_SCAN_PERIOD, rw));
   g_object_class_install_property(
+      oc, PROP_THREADS,
+      g_param_spec_int(
+          "threads", "Threads",
+          "Threads for one frame: the coarse search's bands of rows, the "
+          "edge model fit of each target and, when tracking, the targets' "
+          "regions run on this many cores (the same results for any "
+          "number). The two views' detectors already run side by side, so "
+          "more than 1 pays where cores are spare: a tracked 1280x1024 "
+          "frame 1.6x faster with 2",
+          1, 64, DEFAULT_THREADS, rw));
+  g_object_class_install_property(
       oc, PROP_TRACKED_FRAMES,
       g_param_spec_uint64("tracked-frames", "Tracked frames",
                           "Frames detected in the targets' regions only", 0,

@@ -37,6 +37,7 @@ enum {
   PROP_FULL_SCAN_PERIOD,
   PROP_TRACKED_FRAMES,
   PROP_FULL_SCAN_FRAMES,
+  PROP_THREADS,
 };
 
 #define DEFAULT_VIEW GST_POSCOM_VIEW_LEFT
@@ -50,6 +51,7 @@ enum {
 #define DEFAULT_PROCESSING_LATENCY (-1)
 #define DEFAULT_TRACKING TRUE
 #define DEFAULT_FULL_SCAN_PERIOD (poscom::TrackerOptions{}.full_scan_period)
+#define DEFAULT_THREADS (poscom::DetectorOptions{}.threads)
 
 /// Installs every property of poscomdetect on its class.
 void gst_poscom_detect_install_properties(GObjectClass *oc);

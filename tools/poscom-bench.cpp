@@ -60,6 +60,7 @@ struct Args {
   bool only_ours = false;
   bool video = false;
   int full_scan_period = 0; // 0: the sweep
+  int threads = 1;
 };
 
 std::vector<Option> options(Args &a) {
@@ -85,6 +86,12 @@ std::vector<Option> options(Args &a) {
        "with --video: time tracking with this full-scan period only, "
        "1..100000 (default: the four above)",
        [&](ArgReader &r) { a.full_scan_period = r.integer(1, 100000); }},
+      {"--threads", "N",
+       "also time our detector with N threads (DetectorOptions::threads, "
+       "poscomdetect threads=), side by side with one: full frames and, "
+       "with --video, tracking with full scans every 10 frames and full "
+       "detection; 1..64 (default: 1, one thread only)",
+       [&](ArgReader &r) { a.threads = r.integer(1, 64); }},
   };
 }
 
@@ -160,9 +167,11 @@ double pct_of(std::vector<double> v, double p) {
 
 // CPU time of this thread: on a shared machine wall time also counts the
 // time other processes had the core.
-double thread_cpu_ms() {
+// CPU time of the whole process: with --threads the detector's own
+// threads count too (the bench itself runs on one).
+double cpu_ms_now() {
   timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -175,7 +184,7 @@ struct Timing {
   void add(Clock::time_point t0, double cpu0) {
     ms.push_back(
         std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    cpu_ms.push_back(thread_cpu_ms() - cpu0);
+    cpu_ms.push_back(cpu_ms_now() - cpu0);
   }
 };
 
@@ -185,7 +194,7 @@ Timing time_frames(const std::vector<cv::Mat> &frames,
   detect(frames[0]); // warm-up: caches, lazy tables
   for (const cv::Mat &f : frames) {
     const auto t0 = Clock::now();
-    const double cpu0 = thread_cpu_ms();
+    const double cpu0 = cpu_ms_now();
     t.found += detect(f);
     t.add(t0, cpu0);
   }
@@ -566,7 +575,7 @@ void time_tracking(const Detector &det, const VideoFrames &v, int period,
   for (const cv::Mat &f : v.ours) {
     TrackerStats st;
     const auto t0 = Clock::now();
-    const double cpu0 = thread_cpu_ms();
+    const double cpu0 = cpu_ms_now();
     out.push_back(tracker.track(f, &st));
     t.add(t0, cpu0);
     ++full[static_cast<int>(st.full_scan)];
@@ -605,34 +614,46 @@ void time_tracking(const Detector &det, const VideoFrames &v, int period,
          watch_ms / n);
 }
 
+void time_full(const Detector &det, const VideoFrames &v, Progress *progress) {
+  progress->phase("timing full detection", 0);
+  std::vector<ViewDetections> out;
+  const Timing t = time_frames(v.ours, [&](const cv::Mat &img) {
+    out.push_back(det.detect(img));
+    return static_cast<int>(out.back().targets.size());
+  });
+  out.erase(out.begin()); // the warm-up
+  progress->finish();
+  print_video("poscom full detection every frame", t,
+              score(ours_answers(out), v, video_id));
+}
+
 int run_video(const Args &a) {
   const VideoPlan plan = video_plan(a.frames);
   const VideoFrames v = render_video(plan, a, !a.only_ours);
   const Detector det(Catalog::thesis_default());
   printf("%d frames 1280x1024 GRAY8, seven targets moving up to 28 px and 5 "
          "deg per frame (four tilting), one leaving from frame %d, one "
-         "entering from frame %d; photographs behind, single thread\n",
-         a.frames, plan.leave_start, plan.enter_start);
+         "entering from frame %d; photographs behind, single thread%s\n",
+         a.frames, plan.leave_start, plan.enter_start,
+         a.threads > 1 ? " unless said" : "");
   fflush(stdout);
   Progress progress("poscom-bench", "timing", 0);
-  {
-    progress.phase("timing full detection", 0);
-    std::vector<ViewDetections> out;
-    const Timing t = time_frames(v.ours, [&](const cv::Mat &img) {
-      out.push_back(det.detect(img));
-      return static_cast<int>(out.back().targets.size());
-    });
-    out.erase(out.begin()); // the warm-up
-    progress.finish();
-    print_video("poscom full detection every frame", t,
-                score(ours_answers(out), v, video_id));
-  }
+  time_full(det, v, &progress);
   std::vector<int> periods = {5, 10, 30, 100};
   if (a.full_scan_period > 0)
     periods = {a.full_scan_period};
   for (int p : periods)
     time_tracking(det, v, p, true, &progress);
   time_tracking(det, v, periods.size() > 1 ? 10 : periods[0], false, &progress);
+  if (a.threads > 1) {
+    DetectorOptions threaded;
+    threaded.threads = a.threads;
+    const Detector det_n(Catalog::thesis_default(), threaded);
+    printf("with %d threads:\n", a.threads);
+    time_full(det_n, v, &progress);
+    time_tracking(det_n, v, periods.size() > 1 ? 10 : periods[0], true,
+                  &progress);
+  }
   if (a.only_ours)
     return 0;
   // The markers carry ids 0..7, card i marker i.
@@ -704,7 +725,8 @@ int run(int argc, char **argv) {
     return run_video(a);
   const FrameSets s = render_frames(a);
   const Detector det(Catalog::thesis_default());
-  printf("%d frames 1280x1024 GRAY8, seven targets, single thread\n", a.frames);
+  printf("%d frames 1280x1024 GRAY8, seven targets, single thread%s\n",
+         a.frames, a.threads > 1 ? " unless said" : "");
   fflush(stdout);
   Timing t_ours;
   {
@@ -717,6 +739,17 @@ int run(int argc, char **argv) {
     no_saturated.report_saturated = false;
     time_ours(Detector(Catalog::thesis_default(), no_saturated), s.ours,
               "poscom on photographs, saturated targets not sought", &progress);
+    if (a.threads > 1) {
+      DetectorOptions threaded;
+      threaded.threads = a.threads;
+      const Detector det_n(Catalog::thesis_default(), threaded);
+      const std::string ph =
+          "poscom on photographs, " + std::to_string(a.threads) + " threads";
+      const std::string pl = "poscom on plain background, " +
+                             std::to_string(a.threads) + " threads";
+      time_ours(det_n, s.ours, ph.c_str(), &progress);
+      time_ours(det_n, s.plain, pl.c_str(), &progress);
+    }
   }
   if (!a.only_ours)
     time_others(s, t_ours);

@@ -342,6 +342,66 @@ TEST(Tracker, MovingSequenceFindsEveryTarget) {
   EXPECT_GE(found, 0.999 * in_view);
 }
 
+// The same detections, in the same order, with two threads as with one:
+// full detection and tracking of a moving sequence, on a photograph and
+// with lens distortion corrected (each thread its crop's lens).
+TEST(Tracker, ThreadsGiveTheSameAnswer) {
+  std::vector<Mover> ms = seven_at_rest(23);
+  for (int i = 0; i < 7; ++i) {
+    ms[i].omega = 0.1 + 0.02 * i;
+    ms[i].omega_x = 0.17;
+    ms[i].amp = Eigen::Vector2d(20, 60);
+    ms[i].turn_rate = i % 2 ? 3 : -2;
+  }
+  for (const bool distorted : {false, true}) {
+    DetectorOptions o1;
+    if (distorted)
+      o1.camera = test_camera(true);
+    DetectorOptions o2 = o1;
+    o2.threads = 2;
+    const Detector d1(Catalog::thesis_default(), o1),
+        d2(Catalog::thesis_default(), o2);
+    TrackerOptions to;
+    to.full_scan_period = 5;
+    Tracker t1(d1, to), t2(d2, to);
+    int compared = 0, tracked = 0;
+    const int frames = std::max(4, 12 / kInstrumentedDivisor);
+    for (int f = 0; f < frames; ++f) {
+      Scene s = moving_scene(ms, f, "board.jpg", 900 + f);
+      if (distorted)
+        s.cameras[0].intrinsics = test_camera(true);
+      const RenderedView v = render_view(s, 0);
+      DetectionEvidence e1, e2;
+      TrackerStats st;
+      const ViewDetections a = t1.track(v.image, &st, &e1);
+      const ViewDetections b = t2.track(v.image, nullptr, &e2);
+      tracked += st.full_scan == TrackerStats::FullScan::kNone;
+      const ViewDetections fa = d1.detect(v.image), fb = d2.detect(v.image);
+      for (const auto &[x, y] : {std::pair(&a, &b), std::pair(&fa, &fb)}) {
+        ASSERT_EQ(x->targets.size(), y->targets.size()) << "frame " << f;
+        for (size_t i = 0; i < x->targets.size(); ++i) {
+          EXPECT_EQ(x->targets[i].id, y->targets[i].id);
+          EXPECT_EQ(x->targets[i].score, y->targets[i].score);
+          for (int k = 0; k < 8; ++k)
+            EXPECT_EQ(x->targets[i].vertices_px[k],
+                      y->targets[i].vertices_px[k])
+                << "frame " << f << " target " << i << " vertex " << k;
+          ++compared;
+        }
+        EXPECT_EQ(x->unidentified.size(), y->unidentified.size());
+      }
+      ASSERT_EQ(e1.targets.size(), e2.targets.size());
+      for (size_t i = 0; i < e1.targets.size(); ++i)
+        EXPECT_EQ(e1.targets[i].dark_dn, e2.targets[i].dark_dn);
+    }
+    printf("%s: %d detections compared over %d frames (%d tracked), "
+           "identical\n",
+           distorted ? "distorted" : "plain lens", compared, frames, tracked);
+    EXPECT_GE(compared, 2 * 6 * frames);
+    EXPECT_GT(tracked, 0);
+  }
+}
+
 TEST(Tracker, BadInput) {
   const Detector det(Catalog::thesis_default());
   TrackerOptions bad;

@@ -105,6 +105,49 @@ TEST(Detect, MetaEqualsLibraryAndTruth) {
   gst_harness_teardown(h);
 }
 
+// threads=2 gives the metas of threads=1, value for value, on full and on
+// tracked frames (the same frame pushed again is tracked).
+TEST(Detect, ThreadsGiveTheSameMeta) {
+  GstHarness *one = detect_harness("response=fixed threads=1");
+  GstHarness *two = detect_harness("response=fixed threads=2");
+  int compared = 0;
+  for (int f = 0; f < 3; ++f) {
+    GstBuffer *a = nullptr, *b = nullptr;
+    ASSERT_EQ(gst_harness_push(one, buffer_from_mat(left_view().image,
+                                                    f * 100 * GST_MSECOND)),
+              GST_FLOW_OK);
+    ASSERT_EQ(gst_harness_push(two, buffer_from_mat(left_view().image,
+                                                    f * 100 * GST_MSECOND)),
+              GST_FLOW_OK);
+    a = gst_harness_pull(one);
+    b = gst_harness_pull(two);
+    const GstPoscomDetectionMeta *ma = gst_buffer_get_poscom_detection_meta(a),
+                                 *mb = gst_buffer_get_poscom_detection_meta(b);
+    ASSERT_NE(ma, nullptr);
+    ASSERT_NE(mb, nullptr);
+    ASSERT_EQ(ma->detections.n_targets, mb->detections.n_targets);
+    for (guint k = 0; k < ma->detections.n_targets; ++k) {
+      const GstPoscomTarget &ta = ma->detections.targets[k],
+                            &tb = mb->detections.targets[k];
+      EXPECT_EQ(ta.id, tb.id);
+      for (int i = 0; i < GST_POSCOM_VERTEX_COUNT; ++i)
+        for (int c = 0; c < 2; ++c)
+          EXPECT_EQ(ta.vertices_px[i][c], tb.vertices_px[i][c]);
+      ++compared;
+    }
+    gst_buffer_unref(a);
+    gst_buffer_unref(b);
+  }
+  guint64 tracked = 0;
+  GstElement *e = gst_harness_find_element(two, "poscomdetect");
+  g_object_get(e, "tracked-frames", &tracked, nullptr);
+  gst_object_unref(e);
+  EXPECT_EQ(tracked, 2u);
+  EXPECT_GE(compared, 18);
+  gst_harness_teardown(one);
+  gst_harness_teardown(two);
+}
+
 TEST(Detect, RegionOfInterestMetas) {
   GstHarness *h = detect_harness();
   GstBuffer *out = nullptr;

@@ -10,5 +10,6 @@ poscom_core_sources = files(
   'pinhole.cpp',
   'reference_frame.cpp',
   'target.cpp',
+  'worker_pool.cpp',
 )
 poscom_core_deps = []

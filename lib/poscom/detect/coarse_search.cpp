@@ -184,29 +184,87 @@ void load_columns(const LinearImage &img, int x0, int k, int ncols,
 // the scan on a virtual machine).
 constexpr int kColumnBlock = 16;
 
+// What one part of the scan found: the seeds of its lines in scan order.
+struct ScanPart {
+  std::vector<EdgeSeed> seeds, saturated;
+  int lines = 0;
+};
+
+// Scan rows y = first, first + k, ... below y_end.
 template <typename T, size_t PS = sizeof(T)>
-void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
-              std::vector<EdgeSeed> &seeds, DetectorStats &stats,
-              std::vector<EdgeSeed> *saturated) {
-  const int n = std::max(img.width, img.height);
-  std::vector<float> v(img.width), grad(n);
-  std::vector<uint8_t> cand(n);
-  for (int y = k / 2; y < img.height; y += k) {
+void scan_rows(const LinearImage &img, const ScanLimits &lim, int k, int first,
+               int y_end, bool want_saturated, ScanPart &out) {
+  std::vector<float> v(img.width), grad(img.width);
+  std::vector<uint8_t> cand(img.width);
+  for (int y = first; y < y_end; y += k) {
     load_row<T, PS>(img, y, v);
-    scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y, seeds,
-              saturated);
-    ++stats.scan_lines;
+    scan_line(v.data(), img.width, grad.data(), cand.data(), lim, 0, y,
+              out.seeds, want_saturated ? &out.saturated : nullptr);
+    ++out.lines;
   }
+}
+
+// Scan columns x = first, first + k, ... below x_end, kColumnBlock at a
+// time.
+template <typename T, size_t PS = sizeof(T)>
+void scan_columns(const LinearImage &img, const ScanLimits &lim, int k,
+                  int first, int x_end, bool want_saturated, ScanPart &out) {
   const size_t stride = size_t(img.height) + 16;
-  std::vector<float> cols(kColumnBlock * stride);
-  for (int x0 = k / 2; x0 < img.width; x0 += kColumnBlock * k) {
-    const int ncols = std::min(kColumnBlock, (img.width - x0 + k - 1) / k);
+  std::vector<float> cols(kColumnBlock * stride), grad(img.height);
+  std::vector<uint8_t> cand(img.height);
+  for (int x0 = first; x0 < x_end; x0 += kColumnBlock * k) {
+    const int ncols = std::min(kColumnBlock, (x_end - x0 + k - 1) / k);
     load_columns<T, PS>(img, x0, k, ncols, stride, cols.data());
     for (int j = 0; j < ncols; ++j) {
       scan_line(cols.data() + j * stride, img.height, grad.data(), cand.data(),
-                lim, 1, x0 + j * k, seeds, saturated);
-      ++stats.scan_lines;
+                lim, 1, x0 + j * k, out.seeds,
+                want_saturated ? &out.saturated : nullptr);
+      ++out.lines;
     }
+  }
+}
+
+// Rows, then columns, each split into bands of whole scan lines (two per
+// thread, so that a band of busy texture does not hold the others up); the
+// bands' seeds are joined in scan order, the same seeds in the same order
+// as one pass.
+template <typename T, size_t PS = sizeof(T)>
+void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
+              const WorkerPool *pool, std::vector<EdgeSeed> &seeds,
+              DetectorStats &stats, std::vector<EdgeSeed> *saturated) {
+  const int bands = pool ? 2 * pool->threads() : 1;
+  const int rows = (img.height - k / 2 + k - 1) / k;
+  const int col_blocks =
+      ((img.width - k / 2 + k - 1) / k + kColumnBlock - 1) / kColumnBlock;
+  const int row_bands = std::max(1, std::min(bands, rows));
+  const int col_bands = std::max(1, std::min(bands, col_blocks));
+  std::vector<ScanPart> parts(row_bands + col_bands);
+  auto run = [&](int p) {
+    if (p < row_bands) {
+      const int l0 = rows * p / row_bands, l1 = rows * (p + 1) / row_bands;
+      scan_rows<T, PS>(img, lim, k, k / 2 + l0 * k,
+                       std::min(img.height, k / 2 + l1 * k), saturated,
+                       parts[p]);
+    } else {
+      const int q = p - row_bands;
+      const int b0 = col_blocks * q / col_bands,
+                b1 = col_blocks * (q + 1) / col_bands;
+      scan_columns<T, PS>(img, lim, k, k / 2 + b0 * kColumnBlock * k,
+                          std::min(img.width, k / 2 + b1 * kColumnBlock * k),
+                          saturated, parts[p]);
+    }
+  };
+  if (pool)
+    pool->run(static_cast<int>(parts.size()), run);
+  else
+    for (int p = 0; p < static_cast<int>(parts.size()); ++p)
+      run(p);
+  for (ScanPart &p : parts) {
+    seeds.insert(seeds.end(), p.seeds.begin(), p.seeds.end());
+    if (saturated)
+      saturated->insert(saturated->end(), p.saturated.begin(),
+                        p.saturated.end());
+    stats.scan_lines += p.lines;
   }
 }
 
@@ -216,7 +274,8 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
                                     const DetectorOptions &o, double ratio_lo,
                                     double ratio_hi, DetectorStats &stats,
                                     std::vector<EdgeSeed> *saturated,
-                                    const NoiseProfile *noise) {
+                                    const NoiseProfile *noise,
+                                    const WorkerPool *pool) {
   ScanLimits lim;
   lim.noise = noise;
   lim.min_gradient = static_cast<float>(o.min_gradient);
@@ -234,11 +293,11 @@ std::vector<EdgeSeed> coarse_search(const LinearImage &img,
   const int k = std::max(1, o.scan_spacing_px);
   std::vector<EdgeSeed> seeds;
   if (img.is16)
-    scan_all<uint16_t>(img, lim, k, seeds, stats, saturated);
+    scan_all<uint16_t>(img, lim, k, pool, seeds, stats, saturated);
   else if (img.pixel_step == 2) // packed 4:2:2 luma
-    scan_all<uint8_t, 2>(img, lim, k, seeds, stats, saturated);
+    scan_all<uint8_t, 2>(img, lim, k, pool, seeds, stats, saturated);
   else
-    scan_all<uint8_t>(img, lim, k, seeds, stats, saturated);
+    scan_all<uint8_t>(img, lim, k, pool, seeds, stats, saturated);
   stats.seeds += static_cast<int>(seeds.size());
   return seeds;
 }

@@ -3,6 +3,7 @@
 // Rows and columns together make the seeds independent of rotation.
 #pragma once
 
+#include "poscom/core/worker_pool.h"
 #include "poscom/detect/detector.h"
 #include "poscom/detect/linear_image.h"
 #include "poscom/detect/noise_estimate.h"
@@ -25,13 +26,15 @@ struct EdgeSeed {
 /// (the edges of a clipped white card); the others are the same either way.
 /// With `noise`, a side counts as flat within kFlatNoiseSigmas of its noise
 /// as well as within the options' limits, and the step between the sides
-/// must exceed kStepNoiseSigmas.
+/// must exceed kStepNoiseSigmas. With `pool`, bands of scan lines run on
+/// its threads (the same seeds in the same order).
 std::vector<EdgeSeed> coarse_search(const LinearImage &img,
                                     const DetectorOptions &options,
                                     double ratio_lo, double ratio_hi,
                                     DetectorStats &stats,
                                     std::vector<EdgeSeed> *saturated = nullptr,
-                                    const NoiseProfile *noise = nullptr);
+                                    const NoiseProfile *noise = nullptr,
+                                    const WorkerPool *pool = nullptr);
 
 /// The range of 3-4 samples of pure noise stays within 2.5 sigma on about
 /// 60 % of sides: enough seeds on a noisy target (a dozen scan lines cross

@@ -80,6 +80,8 @@ void check_options(const DetectorOptions &o) {
          "must be in (0, mark_min_plain_ratio), which is <= 1");
   if (o.camera && (o.camera->K(0, 0) <= 0 || o.camera->K(1, 1) <= 0))
     fail("camera.K", "focal lengths must be > 0");
+  if (o.threads < 1 || o.threads > 64)
+    fail("threads", "must be in [1, 64]");
 }
 
 // Geometry of the catalog entry nearest in ratio (all entries usually share
@@ -105,6 +107,7 @@ bool inside_polygon(const Eigen::Vector2d &p, const Eigen::Vector2d *q, int n) {
 
 struct Accepted {
   VerifiedTarget target;
+  const TargetGeometry *geometry = nullptr;
   const CatalogEntry *entry = nullptr; // nullptr: unidentified
   double ratio = 0, score = 0;
 };
@@ -156,47 +159,17 @@ std::optional<TargetDetection> to_detection(const Accepted &a,
   return d;
 }
 
-std::vector<EdgeSegment> fine_search_all(const LinearImage &img,
-                                         const std::vector<EdgeSeed> &seeds,
-                                         const DetectorOptions &o,
-                                         double ratio_lo, double ratio_hi,
-                                         DetectorStats &st) {
-  TraceMask mask(img.width, img.height);
-  std::vector<EdgeSegment> segs;
-  for (const EdgeSeed &s : seeds) {
-    if (mask.used(s.x, s.y)) {
-      ++st.seeds_already_traced;
-      continue;
-    }
-    const size_t before = segs.size();
-    trace_edge(img, s, o, mask, segs);
-    // The segment's ratio is sharp (median of its points): drop edges no
-    // catalog target can have before the target graph sees them.
-    size_t keep = before;
-    for (size_t i = before; i < segs.size(); ++i)
-      if (segs[i].ratio >= ratio_lo - 0.04 &&
-          segs[i].ratio <= ratio_hi + 0.04) {
-        st.edge_points += static_cast<int>(segs[i].points.size());
-        if (keep != i)
-          segs[keep] = std::move(segs[i]);
-        ++keep;
-      }
-    segs.resize(keep);
-  }
-  st.segments = static_cast<int>(segs.size());
-  return segs;
-}
-
-// The best-scoring verified hypothesis built on stripe i: named by the
-// catalog when its ratio fits an entry, unnamed otherwise (or when
-// identification is deferred).
-std::optional<Accepted>
-verify_stripe(const Catalog &catalog, const DetectorOptions &o,
-              const std::vector<StripeCandidate> &stripes, int i,
-              const std::vector<EdgeSegment> &segs, const LinearImage &img,
-              DetectorStats &st) {
+// The verified hypotheses built on stripe i, best first: those named by
+// the catalog by score, then the unnamed ones (no entry fits their ratio,
+// or identification is deferred). The edge model fit, which decides, comes
+// later (refine_choice), for the chosen stripes only.
+std::vector<Accepted> verify_stripe(const Catalog &catalog,
+                                    const DetectorOptions &o,
+                                    const std::vector<StripeCandidate> &stripes,
+                                    int i, const std::vector<EdgeSegment> &segs,
+                                    const LinearImage &img, DetectorStats &st) {
   const TargetGeometry &g = geometry_for(catalog, stripes[i].ratio);
-  std::optional<Accepted> best, best_unnamed;
+  std::vector<Accepted> ranked;
   for (const auto &h : stripe_hypotheses(stripes[i], i, g)) {
     if (st.hypotheses >= o.max_hypotheses) {
       st.hypotheses_truncated = true;
@@ -214,19 +187,61 @@ verify_stripe(const Catalog &catalog, const DetectorOptions &o,
       continue;
     }
     Accepted a;
+    a.geometry = &g;
     a.ratio = target_ratio(vt->point_ratios);
     a.entry = o.defer_identification ? nullptr : identify(catalog, a.ratio);
     a.score = score_of(*vt, o);
     a.target = std::move(*vt);
-    auto &slot = a.entry ? best : best_unnamed;
-    if (!slot || a.score > slot->score)
-      slot = std::move(a);
+    ranked.push_back(std::move(a));
   }
-  if (best)
-    return best;
-  if (best_unnamed && !o.defer_identification)
-    st.reject(DetectorRejection::kRatioUnmatched);
-  return best_unnamed;
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const Accepted &x, const Accepted &y) {
+                     if ((x.entry != nullptr) != (y.entry != nullptr))
+                       return x.entry != nullptr;
+                     return x.score > y.score;
+                   });
+  return ranked;
+}
+
+// A stripe's target: the first of its ranked hypotheses that passes the
+// checks again after the edge model fit (refine_verified), without the
+// fit when it is off. nullopt when none does (`why` of the last).
+std::optional<Accepted> refine_choice(const DetectorOptions &o,
+                                      const LinearImage &img,
+                                      std::vector<Accepted> &ranked,
+                                      DetectorRejection &why) {
+  for (Accepted &a : ranked) {
+    if (o.edge_model_fit &&
+        !refine_verified(a.target, *a.geometry, img, o, why))
+      continue;
+    a.score = score_of(a.target, o);
+    return std::move(a);
+  }
+  return std::nullopt;
+}
+
+// Each chosen stripe's target refined, one stripe per part on the pool's
+// threads; a stripe none of whose hypotheses passes is counted, as is a
+// target whose ratio no catalog entry fits.
+std::vector<Accepted> refine_all(const DetectorOptions &o,
+                                 const WorkerPool &pool, const LinearImage &img,
+                                 std::vector<std::vector<Accepted>> &chosen,
+                                 DetectorStats &st) {
+  std::vector<DetectorRejection> why(chosen.size());
+  std::vector<std::optional<Accepted>> done(chosen.size());
+  pool.run(static_cast<int>(chosen.size()),
+           [&](int i) { done[i] = refine_choice(o, img, chosen[i], why[i]); });
+  std::vector<Accepted> accepted;
+  for (size_t i = 0; i < chosen.size(); ++i) {
+    if (!done[i]) {
+      st.reject(why[i]);
+      continue;
+    }
+    if (!done[i]->entry && !o.defer_identification)
+      st.reject(DetectorRejection::kRatioUnmatched);
+    accepted.push_back(std::move(*done[i]));
+  }
+  return accepted;
 }
 
 // Back from linear to raw values through the response the levels were
@@ -258,17 +273,76 @@ std::pair<double, double> ratio_span(const Catalog &catalog,
   return {catalog.ratio_floor(), catalog.ratio_ceiling()};
 }
 
+// What verify_stripe counted for one stripe, added to the frame's.
+void add_stripe_stats(DetectorStats &st, const DetectorStats &s) {
+  st.hypotheses += s.hypotheses;
+  st.quick_rejected += s.quick_rejected;
+  st.hypotheses_truncated = st.hypotheses_truncated || s.hypotheses_truncated;
+  for (int r = 0; r < kDetectorRejectionCount; ++r)
+    st.rejections[r] += s.rejections[r];
+}
+
+// The ranked hypotheses of each stripe not inside a target already chosen
+// (the same target from its other stripe), in stripe order. With threads
+// every stripe is verified at once, one per part, and the stripes that
+// turn out inside another's target are dropped after (their work wasted:
+// 6 of 49 stripes on the photographs); the choice, the counts and a
+// max_hypotheses cut are those of one thread, which verifies in order and
+// skips them.
+std::vector<std::vector<Accepted>>
+choose_stripes(const Catalog &catalog, const DetectorOptions &o,
+               const WorkerPool &pool,
+               const std::vector<StripeCandidate> &stripes,
+               const std::vector<EdgeSegment> &segs, const LinearImage &img,
+               DetectorStats &st) {
+  const int n = static_cast<int>(stripes.size());
+  std::vector<std::vector<Accepted>> ahead;
+  std::vector<DetectorStats> ahead_stats;
+  if (pool.threads() > 1 && n > 1) {
+    ahead.resize(n);
+    ahead_stats.resize(n);
+    pool.run(n, [&](int i) {
+      ahead[i] =
+          verify_stripe(catalog, o, stripes, i, segs, img, ahead_stats[i]);
+    });
+  }
+  std::vector<std::vector<Accepted>> chosen;
+  for (int i = 0; i < n && !st.hypotheses_truncated; ++i) {
+    const Eigen::Vector2d c =
+        0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
+                stripes[i].corners[2] + stripes[i].corners[3]);
+    bool dup = false;
+    for (const auto &ranked : chosen)
+      dup = dup || covers(ranked.front(), c);
+    if (dup) {
+      st.reject(DetectorRejection::kDuplicate);
+      continue;
+    }
+    std::vector<Accepted> ranked;
+    if (!ahead.empty() && !ahead_stats[i].hypotheses_truncated &&
+        st.hypotheses + ahead_stats[i].hypotheses <= o.max_hypotheses) {
+      ranked = std::move(ahead[i]);
+      add_stripe_stats(st, ahead_stats[i]);
+    } else { // one thread, or the frame's hypothesis budget ends here
+      ranked = verify_stripe(catalog, o, stripes, i, segs, img, st);
+    }
+    if (!ranked.empty())
+      chosen.push_back(std::move(ranked));
+  }
+  return chosen;
+}
+
 // Fine search, target graph and verification from the coarse search's
 // seeds: the targets, named by the catalog unless identification is
 // deferred.
-std::vector<Accepted> targets_from_seeds(const Catalog &catalog,
-                                         const DetectorOptions &o,
-                                         const LinearImage &img,
-                                         const std::vector<EdgeSeed> &seeds,
-                                         DetectorStats &st) {
+std::vector<Accepted>
+targets_from_seeds(const Catalog &catalog, const DetectorOptions &o,
+                   const WorkerPool &pool, const LinearImage &img,
+                   const std::vector<EdgeSeed> &seeds, DetectorStats &st) {
   const auto [ratio_lo, ratio_hi] = ratio_span(catalog, o);
   auto t = Clock::now();
-  const auto segs = fine_search_all(img, seeds, o, ratio_lo, ratio_hi, st);
+  const auto segs =
+      fine_search_all(img, seeds, o, ratio_lo, ratio_hi, &pool, st);
   st.fine_ms = ms_since(t);
   t = Clock::now();
   const auto stripes = find_stripe_candidates(
@@ -277,22 +351,9 @@ std::vector<Accepted> targets_from_seeds(const Catalog &catalog,
   st.stripe_candidates = static_cast<int>(stripes.size());
   st.graph_ms = ms_since(t);
   t = Clock::now();
-  std::vector<Accepted> accepted;
-  for (int i = 0;
-       i < static_cast<int>(stripes.size()) && !st.hypotheses_truncated; ++i) {
-    const Eigen::Vector2d c =
-        0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
-                stripes[i].corners[2] + stripes[i].corners[3]);
-    bool dup = false;
-    for (const auto &a : accepted)
-      dup = dup || covers(a, c);
-    if (dup) {
-      st.reject(DetectorRejection::kDuplicate);
-      continue;
-    }
-    if (auto best = verify_stripe(catalog, o, stripes, i, segs, img, st))
-      accepted.push_back(std::move(*best));
-  }
+  std::vector<std::vector<Accepted>> chosen =
+      choose_stripes(catalog, o, pool, stripes, segs, img, st);
+  std::vector<Accepted> accepted = refine_all(o, pool, img, chosen, st);
   st.verify_ms = ms_since(t);
   return accepted;
 }
@@ -311,8 +372,8 @@ double median_of(std::vector<float> v) {
 // only where the coarse search met such edges.
 std::vector<TargetDetection>
 find_saturated(const Catalog &catalog, const DetectorOptions &o,
-               const LinearImage &img, const cv::Mat &image,
-               const std::vector<EdgeSeed> &seeds,
+               const WorkerPool &pool, const LinearImage &img,
+               const cv::Mat &image, const std::vector<EdgeSeed> &seeds,
                const std::vector<Accepted> &reported) {
   DetectorOptions so = o;
   so.saturation_level = 2.0;
@@ -320,7 +381,7 @@ find_saturated(const Catalog &catalog, const DetectorOptions &o,
   DetectorStats ignored;
   std::vector<TargetDetection> out;
   for (const Accepted &c :
-       targets_from_seeds(catalog, so, img, seeds, ignored)) {
+       targets_from_seeds(catalog, so, pool, img, seeds, ignored)) {
     const auto &b = c.target.point_bright;
     const long clipped = std::count_if(
         b.begin(), b.end(), [&](float v) { return v >= o.saturation_level; });
@@ -354,6 +415,7 @@ Detector::Detector(Catalog catalog, DetectorOptions options)
                   "\"polarity\"");
   check_camera_response(options_.response);
   check_options(options_);
+  pool_ = std::make_shared<const WorkerPool>(options_.threads);
   lut8_ = make_linear_lut(options_.response, 255);
   lut16_ = make_linear_lut(options_.response, 65535);
 }
@@ -387,12 +449,12 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   auto t = Clock::now();
   const NoiseProfile noise = estimate_noise(img);
   st.noise_dn = noise.sigma_dn;
-  const auto seeds =
-      coarse_search(img, o, ratio_lo, ratio_hi, st,
-                    o.report_saturated ? &saturated_seeds : nullptr, &noise);
+  const auto seeds = coarse_search(
+      img, o, ratio_lo, ratio_hi, st,
+      o.report_saturated ? &saturated_seeds : nullptr, &noise, pool_.get());
   st.coarse_ms = ms_since(t);
   std::vector<Accepted> accepted =
-      targets_from_seeds(catalog_, o, img, seeds, st);
+      targets_from_seeds(catalog_, o, *pool_, img, seeds, st);
   t = Clock::now();
   for (const auto &a : accepted) {
     auto d = to_detection(a, image, &img, o);
@@ -408,8 +470,8 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   for (const auto &a : accepted)
     st.dim_targets += median_of(a.target.point_bright) < o.dim_level;
   if (static_cast<int>(saturated_seeds.size()) >= kMinSaturatedSeeds) {
-    out.saturated =
-        find_saturated(catalog_, o, img, image, saturated_seeds, accepted);
+    out.saturated = find_saturated(catalog_, o, *pool_, img, image,
+                                   saturated_seeds, accepted);
     st.saturated_targets = static_cast<int>(out.saturated.size());
     for (int i = 0; i < st.saturated_targets; ++i)
       st.reject(DetectorRejection::kSaturated);

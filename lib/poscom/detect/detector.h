@@ -21,6 +21,7 @@
 #include "poscom/core/detection.h"
 #include "poscom/core/edge_lens.h"
 #include "poscom/core/pinhole.h"
+#include "poscom/core/worker_pool.h"
 
 #include <array>
 #include <memory>
@@ -163,6 +164,11 @@ struct DetectorOptions {
   long max_graph_tests = 2000000;
   /// Target hypotheses verified per frame.
   int max_hypotheses = 10000;
+
+  /// Threads one detection uses (1..64; the calling thread is one of
+  /// them): the coarse search's scan lines and the edge model fit of each
+  /// target are shared out. The results are the same for any number.
+  int threads = 1;
 };
 
 /// Why a hypothesis was not reported.
@@ -234,16 +240,21 @@ public:
   /// luma of packed 4:2:2: YUY2 as is, UYVY from its second byte); any
   /// stride; never modified or copied.
   /// Throws poscom::Error for an empty image or an unsupported type.
-  /// Thread-safe: const, no shared mutable state.
+  /// Thread-safe: const. With options.threads > 1, concurrent calls share
+  /// the detector's threads: the one that comes second runs on its own
+  /// thread alone.
   ViewDetections detect(const cv::Mat &image, DetectorStats *stats = nullptr,
                         DetectionEvidence *evidence = nullptr) const;
 
   const Catalog &catalog() const { return catalog_; }
   const DetectorOptions &options() const { return options_; }
+  /// The threads of options.threads (shared by the copies of a detector).
+  const WorkerPool &pool() const { return *pool_; }
 
 private:
   Catalog catalog_;
   DetectorOptions options_;
+  std::shared_ptr<const WorkerPool> pool_;
   /// Linearisation tables for 8-bit and 16-bit values (camera response).
   std::vector<float> lut8_, lut16_;
 };

@@ -38,16 +38,24 @@ constexpr int kMinSidePixels = 3;
 constexpr double kTableRange = 6.0;
 constexpr int kTableSteps = 64; // per unit of u
 struct GaussTables {
-  std::vector<double> Phi, phi;
+  // Per step: Phi and phi at its start and their rises over it, side by
+  // side (one cache line per lookup).
+  struct Entry {
+    double Phi, dPhi, phi, dphi;
+  };
+  std::vector<Entry> e;
   GaussTables() {
     const int n = static_cast<int>(2 * kTableRange * kTableSteps) + 2;
-    Phi.resize(n);
-    phi.resize(n);
+    std::vector<double> Phi(n), phi(n);
     for (int i = 0; i < n; ++i) {
       const double u = -kTableRange + static_cast<double>(i) / kTableSteps;
       Phi[i] = 0.5 * std::erfc(-u * M_SQRT1_2);
       phi[i] = kInvSqrt2Pi * std::exp(-0.5 * u * u);
     }
+    e.resize(n);
+    for (int i = 0; i + 1 < n; ++i)
+      e[i] = {Phi[i], Phi[i + 1] - Phi[i], phi[i], phi[i + 1] - phi[i]};
+    e[n - 1] = {Phi[n - 1], 0, phi[n - 1], 0};
   }
   void at(double u, double &Phi_u, double &phi_u) const {
     const double x =
@@ -55,8 +63,9 @@ struct GaussTables {
         kTableSteps;
     const int i = static_cast<int>(x);
     const double f = x - i;
-    Phi_u = Phi[i] + f * (Phi[i + 1] - Phi[i]);
-    phi_u = phi[i] + f * (phi[i + 1] - phi[i]);
+    const Entry &t = e[i];
+    Phi_u = t.Phi + f * t.dPhi;
+    phi_u = t.phi + f * t.dphi;
   }
 };
 const GaussTables &gauss() {
@@ -65,10 +74,11 @@ const GaussTables &gauss() {
 }
 
 struct Sample {
-  Eigen::Vector2d q; // pixel centre relative to the start line's point
-  double value;
+  // The pixel centre from the start line's point, along the start's normal
+  // and direction.
+  double qn, qm;
+  float value;
   int chunk;
-  double qn = 0, qm = 0; // q along the start's normal and direction
 };
 
 // Raw pixel -> fit coordinates over one stretch of a span: the lens map
@@ -164,16 +174,18 @@ void gather(const LinearImage &img, const Line2 &start,
         const double rt = ru.dot(raw - rA);
         const int k = std::min(
             chunks - 1, std::max(0, static_cast<int>(rt / rlen * chunks)));
-        const Eigen::Vector2d p = maps[k](raw);
+        const Eigen::Vector2d p = lens ? maps[k](raw) : raw;
         const double t = u.dot(p - sp.A);
-        if (t < 0 || t > len || std::abs(start.distance(p)) > kBandPx)
+        const Eigen::Vector2d q = p - start.point;
+        const double qn = start.normal.dot(q);
+        if (t < 0 || t > len || std::abs(qn) > kBandPx)
           continue;
         bool clear = true;
         for (const auto &[on, oc] : other_lines)
           clear = clear && std::abs(on.dot(p) - oc) >= kClearPx;
         if (clear)
           out.push_back(
-              {p - start.point, img.at(x, y),
+              {qn, start.dir.dot(q), img.at(x, y),
                chunk0 + std::min(chunks - 1, static_cast<int>(t / chunk_len))});
       }
     }
@@ -196,8 +208,7 @@ double median_abs(const std::vector<double> &v) {
 // the -n0 and +n0 sides: the fit refines them, and the robust weights
 // follow from its residuals); the pixels of stretches with too few on a
 // side are dropped and the stretches renumbered. Returns their number.
-int start_levels(std::vector<Sample> &px, const Eigen::Vector2d &n0,
-                 std::vector<double> &neg_level,
+int start_levels(std::vector<Sample> &px, std::vector<double> &neg_level,
                  std::vector<double> &pos_level) {
   int chunks = 0;
   for (const Sample &s : px)
@@ -210,7 +221,7 @@ int start_levels(std::vector<Sample> &px, const Eigen::Vector2d &n0,
   n_pos.assign(chunks, 0);
   index.assign(chunks, -1);
   for (const Sample &s : px) {
-    const double d = n0.dot(s.q);
+    const double d = s.qn;
     if (d < -1.5) {
       sum_neg[s.chunk] += s.value;
       ++n_neg[s.chunk];
@@ -237,6 +248,112 @@ int start_levels(std::vector<Sample> &px, const Eigen::Vector2d &n0,
   return static_cast<int>(neg_level.size());
 }
 
+// The samples' coordinates and values as arrays ordered by stretch;
+// first[k] .. first[k + 1] are stretch k's.
+void by_stretch(const std::vector<Sample> &px, int chunks,
+                std::vector<double> &qn, std::vector<double> &qm,
+                std::vector<double> &val, std::vector<int> &first) {
+  first.assign(chunks + 1, 0);
+  for (const Sample &s : px)
+    ++first[s.chunk + 1];
+  for (int k = 0; k < chunks; ++k)
+    first[k + 1] += first[k];
+  thread_local std::vector<int> next;
+  next.assign(first.begin(), first.end() - 1);
+  qn.resize(px.size());
+  qm.resize(px.size());
+  val.resize(px.size());
+  for (const Sample &s : px) {
+    const int i = next[s.chunk]++;
+    qn[i] = s.qn;
+    qm[i] = s.qm;
+    val[i] = s.value;
+  }
+}
+
+// The line's current angle (as cos, sin), offset and blur.
+struct Trig {
+  double ct, st, c, s;
+};
+
+// One stretch's share of the normal equations: the shared block (angle,
+// offset, blur; upper triangle), its levels' block, the cross terms and
+// the right-hand sides.
+struct StretchSums {
+  double h00 = 0, h01 = 0, h02 = 0, h11 = 0, h12 = 0, h22 = 0;
+  double b0 = 0, b1 = 0, b2 = 0;
+  double l00 = 0, l01 = 0, l11 = 0, bl0 = 0, bl1 = 0;
+  double x00 = 0, x10 = 0, x20 = 0, x01 = 0, x11 = 0, x21 = 0;
+
+  void add_to(int il, Eigen::MatrixXd &A, Eigen::VectorXd &b) const {
+    A(0, 0) += h00;
+    A(0, 1) += h01;
+    A(0, 2) += h02;
+    A(1, 1) += h11;
+    A(1, 2) += h12;
+    A(2, 2) += h22;
+    A(1, 0) = A(0, 1);
+    A(2, 0) = A(0, 2);
+    A(2, 1) = A(1, 2);
+    b[0] += b0;
+    b[1] += b1;
+    b[2] += b2;
+    A(il, il) = l00;
+    A(il, il + 1) = A(il + 1, il) = l01;
+    A(il + 1, il + 1) = l11;
+    A(0, il) = A(il, 0) = x00;
+    A(1, il) = A(il, 1) = x10;
+    A(2, il) = A(il, 2) = x20;
+    A(0, il + 1) = A(il + 1, 0) = x01;
+    A(1, il + 1) = A(il + 1, 1) = x11;
+    A(2, il + 1) = A(il + 1, 2) = x21;
+    b[il] = bl0;
+    b[il + 1] = bl1;
+  }
+};
+
+StretchSums sum_stretch(const GaussTables &G, const Trig &t, double lo,
+                        double hi, double inv_c, const double *qn,
+                        const double *qm, const double *val, int n) {
+  StretchSums S;
+  const double step = hi - lo, inv_s = 1 / t.s;
+  for (int i = 0; i < n; ++i) {
+    const double u = (t.ct * qn[i] + t.st * qm[i] - t.c) * inv_s;
+    double Phi, phi;
+    G.at(u, Phi, phi);
+    const double r_i = val[i] - (lo + step * Phi);
+    const double r = r_i * inv_c;
+    if (std::abs(r) >= 1)
+      continue;
+    const double w = (1 - r * r) * (1 - r * r);
+    const double g = step * phi * inv_s;
+    const double j0 = g * (t.ct * qm[i] - t.st * qn[i]), j1 = -g, j2 = -g * u;
+    const double j_lo = 1 - Phi, j_hi = Phi;
+    const double wj0 = w * j0, wj1 = w * j1, wj2 = w * j2, wr = w * r_i;
+    S.h00 += wj0 * j0;
+    S.h01 += wj0 * j1;
+    S.h02 += wj0 * j2;
+    S.h11 += wj1 * j1;
+    S.h12 += wj1 * j2;
+    S.h22 += wj2 * j2;
+    S.b0 += wr * j0;
+    S.b1 += wr * j1;
+    S.b2 += wr * j2;
+    S.l00 += w * j_lo * j_lo;
+    S.l01 += w * j_lo * j_hi;
+    S.l11 += w * j_hi * j_hi;
+    S.bl0 += wr * j_lo;
+    S.bl1 += wr * j_hi;
+    S.x00 += wj0 * j_lo;
+    S.x10 += wj1 * j_lo;
+    S.x20 += wj2 * j_lo;
+    S.x01 += wj0 * j_hi;
+    S.x11 += wj1 * j_hi;
+    S.x21 += wj2 * j_hi;
+  }
+  return S;
+}
+
 } // namespace
 
 std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
@@ -249,7 +366,7 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
   gather(img, start, spans, others, lens, px);
   Eigen::Vector2d n0 = start.normal, m0 = start.dir;
   std::vector<double> lo, hi;
-  const int chunks = start_levels(px, n0, lo, hi);
+  const int chunks = start_levels(px, lo, hi);
   const int n = static_cast<int>(px.size());
   if (n < kMinPixels || chunks == 0)
     return std::nullopt;
@@ -264,11 +381,18 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
     lo.swap(hi);
   }
   double half_len = 0;
+  const double turn = n0.dot(start.normal); // -1: the normal was turned
   for (Sample &s : px) {
-    s.qn = n0.dot(s.q);
-    s.qm = m0.dot(s.q);
+    s.qn *= turn;
+    s.qm *= turn;
     half_len = std::max(half_len, std::abs(s.qm));
   }
+  // The pixels by stretch, as arrays: the normal equations are summed per
+  // stretch in registers (320 pixels x 4 passes per line, 6 lines per
+  // target, was most of the verification's time).
+  thread_local std::vector<double> qn, qm, val;
+  thread_local std::vector<int> first;
+  by_stretch(px, chunks, qn, qm, val, first);
   // x = angle (rad from n0), offset c (px along the normal), blur s (px),
   // then dark and bright of each stretch.
   const int P = 3 + 2 * chunks;
@@ -284,19 +408,17 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
   res.resize(n);
   Eigen::MatrixXd A(P, P);
   Eigen::VectorXd b(P);
-  Eigen::Matrix<double, 2, Eigen::Dynamic> Hl(2, 2 * chunks);
-  Eigen::Matrix<double, 3, Eigen::Dynamic> Xl(3, 2 * chunks);
-  Eigen::VectorXd bl(2 * chunks);
-  double scale = 0;
   int it = 0;
   double last_move = 0;
   const GaussTables &G = gauss();
   // Robust scale from the start's residuals, kept for the iterations.
-  for (int i = 0; i < n; ++i) {
-    const int il = 3 + 2 * px[i].chunk;
-    double Phi, phi;
-    G.at(px[i].qn / x[2], Phi, phi);
-    res[i] = px[i].value - (x[il] + (x[il + 1] - x[il]) * Phi);
+  for (int k = 0; k < chunks; ++k) {
+    const double lo_k = x[3 + 2 * k], step = x[4 + 2 * k] - lo_k;
+    for (int i = first[k]; i < first[k + 1]; ++i) {
+      double Phi, phi;
+      G.at(qn[i] / x[2], Phi, phi);
+      res[i] = val[i] - (lo_k + step * Phi);
+    }
   }
   // Floored at 2 % of the step: on a noise-free image the residuals are
   // the model's own error (a sharp edge is a pixel-wide ramp, not a
@@ -304,55 +426,22 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
   double mean_step = 0;
   for (int k = 0; k < chunks; ++k)
     mean_step += std::abs(x[4 + 2 * k] - x[3 + 2 * k]) / chunks;
-  scale = std::max({1e-4, 0.02 * mean_step, 1.4826 * median_abs(res)});
-  const double c = kTukey * scale;
+  const double scale =
+      std::max({1e-4, 0.02 * mean_step, 1.4826 * median_abs(res)});
+  const double inv_c = 1 / (kTukey * scale);
   for (; it < kMaxIterations; ++it) {
-    const double s = x[2];
     // The normal equations by blocks: the three shared parameters (angle,
     // offset, blur), each stretch's two levels, and their cross terms; a
     // pixel touches one stretch only.
-    Eigen::Matrix3d Hs = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d bs = Eigen::Vector3d::Zero();
-    Hl.setZero();
-    Xl.setZero();
-    bl.setZero();
-    const double ct = std::cos(x[0]), st = std::sin(x[0]);
-    for (int i = 0; i < n; ++i) {
-      const Sample &p = px[i];
-      const int k = p.chunk, il = 3 + 2 * k;
-      const double lo = x[il], step = x[il + 1] - lo;
-      const double u = (ct * p.qn + st * p.qm - x[1]) / s;
-      double Phi, phi;
-      G.at(u, Phi, phi);
-      const double r_i = p.value - (lo + step * Phi);
-      const double r = r_i / c;
-      if (std::abs(r) >= 1)
-        continue;
-      const double w = (1 - r * r) * (1 - r * r);
-      const double g = step * phi / s;
-      const Eigen::Vector3d Js(g * (ct * p.qm - st * p.qn), -g, -g * u);
-      const double j_lo = 1 - Phi, j_hi = Phi;
-      Hs.noalias() += w * Js * Js.transpose();
-      bs += (w * r_i) * Js;
-      Hl(0, 2 * k) += w * j_lo * j_lo;
-      Hl(0, 2 * k + 1) += w * j_lo * j_hi;
-      Hl(1, 2 * k + 1) += w * j_hi * j_hi;
-      Xl.col(2 * k) += (w * j_lo) * Js;
-      Xl.col(2 * k + 1) += (w * j_hi) * Js;
-      bl[2 * k] += w * r_i * j_lo;
-      bl[2 * k + 1] += w * r_i * j_hi;
-    }
     A.setZero();
-    A.topLeftCorner<3, 3>() = Hs;
-    b.head<3>() = bs;
+    b.setZero();
+    const Trig t{std::cos(x[0]), std::sin(x[0]), x[1], x[2]};
     for (int k = 0; k < chunks; ++k) {
       const int il = 3 + 2 * k;
-      A(il, il) = Hl(0, 2 * k);
-      A(il + 1, il) = A(il, il + 1) = Hl(0, 2 * k + 1);
-      A(il + 1, il + 1) = Hl(1, 2 * k + 1);
-      A.block<3, 2>(0, il) = Xl.middleCols<2>(2 * k);
-      A.block<2, 3>(il, 0) = Xl.middleCols<2>(2 * k).transpose();
-      b.segment<2>(il) = bl.segment<2>(2 * k);
+      const StretchSums S =
+          sum_stretch(G, t, x[il], x[il + 1], inv_c, &qn[first[k]],
+                      &qm[first[k]], &val[first[k]], first[k + 1] - first[k]);
+      S.add_to(il, A, b);
     }
     A.diagonal() *= 1 + 1e-9;
     const Eigen::VectorXd dx = A.ldlt().solve(b);

@@ -230,6 +230,17 @@ straight_runs(const std::vector<Eigen::Vector2d> &pts, double tolerance_px,
 int trace_edge(const LinearImage &img, const EdgeSeed &seed,
                const DetectorOptions &o, TraceMask &mask,
                std::vector<EdgeSegment> &out) {
+  thread_local std::vector<Eigen::Vector2i> traced;
+  traced.clear();
+  const int added = trace_edge(img, seed, o, traced, out);
+  for (const Eigen::Vector2i &p : traced)
+    mask.mark(p.x(), p.y());
+  return added;
+}
+
+int trace_edge(const LinearImage &img, const EdgeSeed &seed,
+               const DetectorOptions &o, std::vector<Eigen::Vector2i> &traced,
+               std::vector<EdgeSegment> &out) {
   const int x = seed.x, y = seed.y;
   if (!img.inside(x, y, 1))
     return 0;
@@ -265,7 +276,7 @@ int trace_edge(const LinearImage &img, const EdgeSeed &seed,
   whole.axis = axis;
   build_segment_points(prof, axis, o, whole);
   for (const EdgePoint &e : whole.points)
-    mask.mark(static_cast<int>(e.px.x()), static_cast<int>(e.px.y()));
+    traced.emplace_back(static_cast<int>(e.px.x()), static_cast<int>(e.px.y()));
   // Under strong tilt a stripe corner turns by 30-40 deg only, and the walk
   // follows it onto the short side; one line through both bends the
   // stripe. Split the chain where it is not straight.
@@ -343,6 +354,90 @@ bool finish_segment(const DetectorOptions &o, EdgeSegment &seg) {
   const int n_ratios = static_cast<int>(ratios.size());
   seg.ratio = kth_smallest(ratios.data(), n_ratios, n_ratios / 2);
   return true;
+}
+
+namespace {
+
+// One seed's trace, made ahead of the mask.
+struct SeedTrace {
+  bool traced = false;
+  std::vector<Eigen::Vector2i> marks;
+  std::vector<EdgeSegment> segments;
+};
+
+// Each band of rows traces its own seeds in order with a mask of its own:
+// a superset, nearly, of what the frame's mask lets through there (an edge
+// that crosses into another band is traced in both; a seed that only the
+// other band's trace would hide is traced here too).
+std::vector<SeedTrace> trace_ahead(const LinearImage &img,
+                                   const std::vector<EdgeSeed> &seeds,
+                                   const DetectorOptions &o,
+                                   const WorkerPool &pool) {
+  const int bands = 2 * pool.threads();
+  std::vector<std::vector<int>> in_band(bands);
+  for (int i = 0; i < static_cast<int>(seeds.size()); ++i)
+    in_band[std::min(bands - 1, seeds[i].y * bands / std::max(1, img.height))]
+        .push_back(i);
+  std::vector<SeedTrace> ahead(seeds.size());
+  pool.run(bands, [&](int b) {
+    TraceMask mask(img.width, img.height);
+    for (int i : in_band[b]) {
+      if (mask.used(seeds[i].x, seeds[i].y))
+        continue;
+      SeedTrace &t = ahead[i];
+      t.traced = true;
+      trace_edge(img, seeds[i], o, t.marks, t.segments);
+      for (const Eigen::Vector2i &p : t.marks)
+        mask.mark(p.x(), p.y());
+    }
+  });
+  return ahead;
+}
+
+} // namespace
+
+std::vector<EdgeSegment>
+fine_search_all(const LinearImage &img, const std::vector<EdgeSeed> &seeds,
+                const DetectorOptions &o, double ratio_lo, double ratio_hi,
+                const WorkerPool *pool, DetectorStats &st) {
+  // Traces are a function of the image and the seed alone, so those made
+  // ahead are taken as they are where the frame's mask reaches their seed,
+  // and the few it lets through that no band traced are traced here.
+  std::vector<SeedTrace> ahead;
+  if (pool && pool->threads() > 1 && seeds.size() > 1)
+    ahead = trace_ahead(img, seeds, o, *pool);
+  TraceMask mask(img.width, img.height);
+  std::vector<EdgeSegment> segs;
+  for (size_t k = 0; k < seeds.size(); ++k) {
+    const EdgeSeed &s = seeds[k];
+    if (mask.used(s.x, s.y)) {
+      ++st.seeds_already_traced;
+      continue;
+    }
+    const size_t before = segs.size();
+    if (!ahead.empty() && ahead[k].traced) {
+      for (const Eigen::Vector2i &p : ahead[k].marks)
+        mask.mark(p.x(), p.y());
+      for (EdgeSegment &e : ahead[k].segments)
+        segs.push_back(std::move(e));
+    } else {
+      trace_edge(img, s, o, mask, segs);
+    }
+    // The segment's ratio is sharp (median of its points): drop edges no
+    // catalog target can have before the target graph sees them.
+    size_t keep = before;
+    for (size_t i = before; i < segs.size(); ++i)
+      if (segs[i].ratio >= ratio_lo - 0.04 &&
+          segs[i].ratio <= ratio_hi + 0.04) {
+        st.edge_points += static_cast<int>(segs[i].points.size());
+        if (keep != i)
+          segs[keep] = std::move(segs[i]);
+        ++keep;
+      }
+    segs.resize(keep);
+  }
+  st.segments = static_cast<int>(segs.size());
+  return segs;
 }
 
 } // namespace poscom

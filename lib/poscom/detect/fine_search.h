@@ -9,6 +9,8 @@
 // blurred step, and it needs no interpolation.
 #pragma once
 
+#include "poscom/core/worker_pool.h"
+
 #include "poscom/detect/coarse_search.h"
 #include "poscom/detect/line_fit.h"
 
@@ -82,6 +84,24 @@ bool finish_segment(const DetectorOptions &options, EdgeSegment &seg);
 int trace_edge(const LinearImage &img, const EdgeSeed &seed,
                const DetectorOptions &options, TraceMask &mask,
                std::vector<EdgeSegment> &out);
+
+/// The same trace, the pixels to mark appended to `traced` instead: a
+/// trace depends on the image and the seed only, never on the mask, so it
+/// can run ahead of the mask on another thread.
+int trace_edge(const LinearImage &img, const EdgeSeed &seed,
+               const DetectorOptions &options,
+               std::vector<Eigen::Vector2i> &traced,
+               std::vector<EdgeSegment> &out);
+
+/// The fine search from every seed (coarse_search.h) in order: a seed on an
+/// edge already traced is skipped (counted in stats.seeds_already_traced),
+/// and segments whose ratio no target in [ratio_lo, ratio_hi] can have are
+/// dropped. With `pool`, bands of the frame are traced ahead on its
+/// threads; the segments are the same, in the same order.
+std::vector<EdgeSegment>
+fine_search_all(const LinearImage &img, const std::vector<EdgeSeed> &seeds,
+                const DetectorOptions &options, double ratio_lo,
+                double ratio_hi, const WorkerPool *pool, DetectorStats &stats);
 
 /// Index ranges [first, last] of the straight runs of a chain of points
 /// (Douglas-Peucker): a run is split where a point lies farther from the

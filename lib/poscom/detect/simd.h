@@ -4,7 +4,14 @@
 // sanitizers, whose run-time starts after the ifunc resolvers.
 #pragma once
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define POSCOM_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer) || __has_feature(address_sanitizer)
+#define POSCOM_SANITIZED 1
+#endif
+#endif
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(POSCOM_SANITIZED)
 #define POSCOM_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define POSCOM_SIMD_CLONES

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -186,8 +187,12 @@ struct Tracker::Impl {
   TrackerOptions options;
   // With lens correction the regions are detected by a copy of the
   // detector whose lens corrects at frame positions.
-  std::shared_ptr<CropLens> crop_lens;
-  std::unique_ptr<Detector> crop_detector;
+  // One per thread of the detector's pool (a crop lens holds its crop's
+  // origin), taken from `free_crops` for the duration of one region.
+  std::vector<std::shared_ptr<CropLens>> crop_lenses;
+  std::vector<std::unique_ptr<Detector>> crop_detectors;
+  std::mutex crop_mutex;
+  std::vector<int> free_crops;
   std::vector<Track> tracks;
   ChangeWatch change_watch;
   long frames_since_full = -1; // -1: no frame yet
@@ -205,11 +210,16 @@ struct Tracker::Impl {
     if (corrects_lens(o)) {
       const int w = o.camera ? o.camera->width : o.lens->image_width();
       const int h = o.camera ? o.camera->height : o.lens->image_height();
-      crop_lens = std::make_shared<CropLens>(o, w, h);
-      DetectorOptions co = o;
-      co.camera.reset();
-      co.lens = crop_lens;
-      crop_detector = std::make_unique<Detector>(detector->catalog(), co);
+      for (int t = 0; t < detector->pool().threads(); ++t) {
+        crop_lenses.push_back(std::make_shared<CropLens>(o, w, h));
+        DetectorOptions co = o;
+        co.camera.reset();
+        co.lens = crop_lenses.back();
+        co.threads = 1; // its regions are the parts of the tracker's job
+        crop_detectors.push_back(
+            std::make_unique<Detector>(detector->catalog(), co));
+        free_crops.push_back(t);
+      }
     }
   }
 
@@ -366,8 +376,7 @@ struct Tracker::Impl {
       return;
     }
     const size_t before = found.size();
-    for (const cv::Rect &r : rs)
-      detect_into(image, r, want_evidence, found, st.detector);
+    detect_regions(image, rs, want_evidence, found, st.detector);
     found.erase(
         std::remove_if(found.begin() + static_cast<long>(before), found.end(),
                        [&](const Found &f) { return !within(f, frame); }),
@@ -401,19 +410,33 @@ struct Tracker::Impl {
            0.5 * r;
   }
 
+  // The detections in `region` of the image, in frame coordinates.
   void detect_into(const cv::Mat &image, const cv::Rect &region,
                    bool want_evidence, std::vector<Found> &out,
                    DetectorStats &sum) {
     const bool whole = region == cv::Rect(0, 0, image.cols, image.rows);
     const Detector *d = detector;
-    if (!whole && crop_detector) {
-      crop_lens->set_origin(region.tl());
-      d = crop_detector.get();
+    int crop = -1;
+    if (!whole && !crop_detectors.empty()) {
+      {
+        std::lock_guard<std::mutex> l(crop_mutex);
+        crop = free_crops.back();
+        free_crops.pop_back();
+      }
+      crop_lenses[crop]->set_origin(region.tl());
+      d = crop_detectors[crop].get();
     }
     DetectorStats st;
     DetectionEvidence ev;
-    ViewDetections v = d->detect(whole ? image : image(region), &st,
-                                 want_evidence ? &ev : nullptr);
+    ViewDetections v;
+    try {
+      v = d->detect(whole ? image : image(region), &st,
+                    want_evidence ? &ev : nullptr);
+    } catch (...) {
+      release_crop(crop);
+      throw;
+    }
+    release_crop(crop);
     add_stats(sum, st);
     const Eigen::Vector2d shift(region.x, region.y);
     for (int k = 0; k < kKinds; ++k) {
@@ -432,6 +455,31 @@ struct Tracker::Impl {
         f.clearance = clearance(f.det.vertices_px, region, image.size());
         out.push_back(std::move(f));
       }
+    }
+  }
+
+  void release_crop(int crop) {
+    if (crop < 0)
+      return;
+    std::lock_guard<std::mutex> l(crop_mutex);
+    free_crops.push_back(crop);
+  }
+
+  // detect_into for each region, one region per part on the detector's
+  // threads; the detections are appended in region order, as one thread
+  // would.
+  void detect_regions(const cv::Mat &image, const std::vector<cv::Rect> &rs,
+                      bool want_evidence, std::vector<Found> &out,
+                      DetectorStats &sum) {
+    std::vector<std::vector<Found>> found(rs.size());
+    std::vector<DetectorStats> stats(rs.size());
+    detector->pool().run(static_cast<int>(rs.size()), [&](int i) {
+      detect_into(image, rs[i], want_evidence, found[i], stats[i]);
+    });
+    for (size_t i = 0; i < rs.size(); ++i) {
+      add_stats(sum, stats[i]);
+      for (Found &f : found[i])
+        out.push_back(std::move(f));
     }
   }
 
@@ -569,10 +617,9 @@ struct Tracker::Impl {
             stage == 0 ? regions(which, frame, options.predicted_margin_px, 0)
                        : regions(which, frame, options.max_motion_px,
                                  options.max_rotation_deg);
-        for (const cv::Rect &r : rs) {
-          detect_into(image, r, want_evidence, found, st.detector);
+        detect_regions(image, rs, want_evidence, found, st.detector);
+        for (const cv::Rect &r : rs)
           area += r.area();
-        }
         st.regions += static_cast<int>(rs.size());
         found.erase(
             std::remove_if(found.begin(), found.end(),

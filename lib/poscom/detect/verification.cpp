@@ -383,6 +383,44 @@ nearby_segments(const Eigen::Matrix3d &H, const TargetGeometry &g,
   return out;
 }
 
+// Before the edge model fit the checks pass a little more: the fit moves
+// the lines by up to a few hundredths of a pixel, which can carry a target
+// across the limits, and the checks after it decide.
+constexpr double kRefitRmsSlack = 2.0;
+constexpr double kRefitAgreementSlack = 0.05;
+
+// The checks on a target's homography H, set with its vertices: the model
+// fits the eight vertices, and the photometry agrees.
+bool check_fitted(const TargetGeometry &g, const LinearImage &img,
+                  const DetectorOptions &o, VerifiedTarget &t,
+                  DetectorRejection &why, bool before_refit) {
+  const double max_rms =
+      o.max_homography_rms_px * (before_refit ? kRefitRmsSlack : 1.0);
+  const double min_agreement =
+      o.min_photometric_agreement - (before_refit ? kRefitAgreementSlack : 0);
+  const auto model = g.vertices_2d_mm();
+  double ss = 0;
+  for (int i = 0; i < 8; ++i)
+    ss += (apply_homography(t.H, model[i]) - t.vertices_fit[i]).squaredNorm();
+  t.homography_rms_px = std::sqrt(ss / 8);
+  if (t.homography_rms_px > max_rms) {
+    why = DetectorRejection::kHomographyResidual;
+    return false;
+  }
+  // The reported vertices are the model's under the fitted homography: all
+  // six lines then fix every vertex, not only the two through it (the
+  // 8-vertex fit has 8 parameters for 16 coordinates). Vertex RMS on the
+  // accuracy renders 0.027 px, 0.032 px with the line intersections.
+  for (int i = 0; i < 8; ++i)
+    t.vertices_fit[i] = apply_homography(t.H, model[i]);
+  t.photometric_agreement = photometric_agreement(t.H, g, t.ratio, img, o);
+  if (t.photometric_agreement < min_agreement) {
+    why = DetectorRejection::kPhotometric;
+    return false;
+  }
+  return true;
+}
+
 } // namespace
 
 bool quick_photometric_check(const TargetHypothesis &hyp,
@@ -468,42 +506,41 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
     }
     H = *H8;
   }
-  if (o.edge_model_fit) {
-    LineFits refined = fits;
-    refine_from_pixels(H, g, img, o, refined);
-    std::array<Eigen::Vector2d, 8> v;
-    if (vertices_from_lines(refined, v) && stripes_well_formed(v, o))
-      if (const auto H8 = fit_homography(model_v, {v.begin(), v.end()})) {
-        H = *H8;
-        t.vertices_fit = v;
-      }
-  }
-  double ss = 0;
-  for (int i = 0; i < 8; ++i)
-    ss += (apply_homography(H, model[i]) - t.vertices_fit[i]).squaredNorm();
-  t.homography_rms_px = std::sqrt(ss / 8);
-  if (t.homography_rms_px > o.max_homography_rms_px) {
-    why = DetectorRejection::kHomographyResidual;
-    return std::nullopt;
-  }
   t.H = H;
-  // The reported vertices are the model's under the fitted homography: all
-  // six lines then fix every vertex, not only the two through it (the
-  // 8-vertex fit has 8 parameters for 16 coordinates). Vertex RMS on the
-  // accuracy renders 0.027 px, 0.032 px with the line intersections.
-  for (int i = 0; i < 8; ++i)
-    t.vertices_fit[i] = apply_homography(H, model[i]);
-  t.photometric_agreement = photometric_agreement(H, g, hyp.ratio, img, o);
-  if (t.photometric_agreement < o.min_photometric_agreement) {
-    why = DetectorRejection::kPhotometric;
+  t.ratio = hyp.ratio;
+  t.lines = fits.lines;
+  if (!check_fitted(g, img, o, t, why, o.edge_model_fit))
     return std::nullopt;
-  }
   t.min_coverage = fits.min_coverage;
   t.point_ratios = std::move(fits.ratios);
   t.point_dark = std::move(fits.darks);
   t.point_bright = std::move(fits.brights);
   t.edge_points = fits.points;
   return t;
+}
+
+bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
+                     const LinearImage &img, const DetectorOptions &o,
+                     DetectorRejection &why) {
+  LineFits fits;
+  fits.lines = t.lines;
+  refine_from_pixels(t.H, g, img, o, fits);
+  std::array<Eigen::Vector2d, 8> v;
+  if (!vertices_from_lines(fits, v) || !stripes_well_formed(v, o))
+    return true; // the edge-point fit stands
+  const auto model = g.vertices_2d_mm();
+  const auto H8 =
+      fit_homography({model.begin(), model.end()}, {v.begin(), v.end()});
+  if (!H8)
+    return true;
+  VerifiedTarget r = t;
+  r.H = *H8;
+  r.vertices_fit = v;
+  r.lines = fits.lines;
+  if (!check_fitted(g, img, o, r, why, false))
+    return false;
+  t = std::move(r);
+  return true;
 }
 
 } // namespace poscom

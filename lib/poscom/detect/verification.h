@@ -32,14 +32,29 @@ struct VerifiedTarget {
   /// estimate (response_estimate.h) re-reads them under other responses.
   std::vector<float> point_dark, point_bright;
   int edge_points = 0;
+  /// The six model lines the vertices come from, and the hypothesis's
+  /// stripe ratio (refine_verified starts from them).
+  std::array<Line2, 6> lines;
+  float ratio = 0;
 };
 
-/// Refit, check geometry and photometry. On failure returns nullopt and
-/// sets `why`.
+/// Refit from the edge points, check geometry and photometry. On failure
+/// returns nullopt and sets `why`.
 std::optional<VerifiedTarget>
 verify_hypothesis(const TargetHypothesis &h, const TargetGeometry &geometry,
                   const std::vector<EdgeSegment> &segments,
                   const LinearImage &img, const DetectorOptions &options,
                   DetectorRejection &why);
+
+/// The verified target's lines refitted from the pixels across them
+/// (DetectorOptions::edge_model_fit, edge_fit.h), its vertices and
+/// homography from those, and the checks of verify_hypothesis run again.
+/// Costs about 0.15 ms per target, so it runs only on the target a stripe's
+/// hypotheses chose, not on each hypothesis. A line that does not converge
+/// keeps its edge-point fit; false (and `why`) when the refitted target
+/// fails a check.
+bool refine_verified(VerifiedTarget &target, const TargetGeometry &geometry,
+                     const LinearImage &img, const DetectorOptions &options,
+                     DetectorRejection &why);
 
 } // namespace poscom
