@@ -67,9 +67,14 @@ TEST(WorkerPool, ExceptionReachesTheCaller) {
 
 TEST(WorkerPool, NestedAndConcurrentJobsRunInline) {
   const WorkerPool pool(2);
-  std::atomic<int> inner{0};
-  pool.run(4, [&](int) { pool.run(3, [&](int) { ++inner; }); });
+  std::atomic<int> inner{0}, free_inside{0};
+  EXPECT_EQ(pool.free_threads(), 2);
+  pool.run(4, [&](int) {
+    free_inside += pool.free_threads();
+    pool.run(3, [&](int) { ++inner; });
+  });
   EXPECT_EQ(inner, 12);
+  EXPECT_EQ(free_inside, 4); // 1 in each part: a job there runs inline
   // Two callers at once: both complete, every part once.
   std::atomic<int> a{0}, b{0};
   std::thread other([&] {

@@ -545,8 +545,9 @@ GstBuffer *yuv_frame(const cv::Mat &gray, GstVideoFormat format, bool limited,
   GST_BUFFER_PTS(buf) = 0;
   return buf;
 }
-std::vector<GstPoscomTarget> detect_once(GstBuffer *buf, GstCaps *caps) {
-  GstHarness *h = gst_harness_new("poscomdetect");
+std::vector<GstPoscomTarget> detect_once(GstBuffer *buf, GstCaps *caps,
+                                         const char *element = "poscomdetect") {
+  GstHarness *h = gst_harness_new_parse(element);
   gst_harness_set_src_caps(h, caps);
   GstBuffer *out = gst_harness_push_and_pull(h, buf);
   std::vector<GstPoscomTarget> t;
@@ -584,33 +585,59 @@ Difference compare(const std::vector<GstPoscomTarget> &got,
 
 // The same frames in a camera's YUV formats, read in place. Full-range
 // luma: exactly the GRAY8 result (same reads). Limited range: the same ids;
-// the vertices and ratios differ only by the requantisation to 219 levels
-// (measured 0.016 px, 0.0023; luma read as full range would shift the
-// ratios by ~0.026 and lose ids).
+// the vertices and ratios differ by the requantisation to 219 levels only.
+// On the noise-free render a flat card face is one value, so its rounding
+// does not average out: up to half a step (0.58 DN of 255) in each level,
+// measured 0.0092 px and 0.0023 in ratio (bounded by 0.003 here). With a
+// camera's 1 DN of read noise the levels' rounding averages out (ratio
+// 0.0016), but the rounding is 0.33 DN more noise on every pixel, which
+// moves the vertices as noise does (0.0104 px; bounded by 0.012). The same
+// with response=fixed and with response=auto. Luma read as full range
+// would shift the ratios by ~0.026 and lose ids.
 TEST(Live, CameraFormatsEqualGray) {
   gst_setup();
-  const cv::Mat &gray = small_cell().view[0];
-  const auto ref = detect_once(
-      buffer_from_mat(gray, 0),
-      gst_caps_from_string(gray_caps(gray.cols, gray.rows).c_str()));
-  ASSERT_GE(ref.size(), 5u);
-  for (GstVideoFormat fmt : {GST_VIDEO_FORMAT_I420, GST_VIDEO_FORMAT_NV12,
-                             GST_VIDEO_FORMAT_YUY2, GST_VIDEO_FORMAT_UYVY}) {
-    for (bool limited : {false, true}) {
-      GstVideoInfo info;
-      GstBuffer *buf = yuv_frame(gray, fmt, limited, &info);
-      const auto got = detect_once(buf, gst_video_info_to_caps(&info));
-      const Difference d = compare(got, ref);
-      std::printf("[ figures  ] %s %s range vs GRAY8: %zu targets, worst "
-                  "vertex difference %.4f px, worst ratio difference %.4f\n",
-                  gst_video_format_to_string(fmt), limited ? "limited" : "full",
-                  got.size(), d.vertex_px, d.ratio);
-      EXPECT_LE(d.vertex_px, limited ? 0.02 : 0.0)
-          << gst_video_format_to_string(fmt);
-      EXPECT_LE(d.ratio, limited ? 0.003 : 0.0)
-          << gst_video_format_to_string(fmt);
+  Scene noisy = small_cell().scene;
+  noisy.conditions.read_noise_dn = 1.0;
+  noisy.conditions.seed = 12;
+  const cv::Mat noisy_view = render_view(noisy, 0).image;
+  struct Frames {
+    const char *name;
+    const cv::Mat *gray;
+    double max_vertex_px, max_ratio;
+  };
+  for (const Frames &fr :
+       {Frames{"noise-free", &small_cell().view[0], 0.01, 0.003},
+        Frames{"1 DN noise", &noisy_view, 0.012, 0.002}})
+    for (const char *element :
+         {"poscomdetect response=fixed", "poscomdetect response=auto"}) {
+      const cv::Mat &gray = *fr.gray;
+      const auto ref = detect_once(
+          buffer_from_mat(gray, 0),
+          gst_caps_from_string(gray_caps(gray.cols, gray.rows).c_str()),
+          element);
+      ASSERT_GE(ref.size(), 5u);
+      for (GstVideoFormat fmt :
+           {GST_VIDEO_FORMAT_I420, GST_VIDEO_FORMAT_NV12, GST_VIDEO_FORMAT_YUY2,
+            GST_VIDEO_FORMAT_UYVY}) {
+        for (bool limited : {false, true}) {
+          GstVideoInfo info;
+          GstBuffer *buf = yuv_frame(gray, fmt, limited, &info);
+          const auto got =
+              detect_once(buf, gst_video_info_to_caps(&info), element);
+          const Difference d = compare(got, ref);
+          std::printf("[ figures  ] %s, %s, %s %s range vs GRAY8: %zu "
+                      "targets, worst vertex difference %.4f px, worst ratio "
+                      "difference %.4f\n",
+                      fr.name, element, gst_video_format_to_string(fmt),
+                      limited ? "limited" : "full", got.size(), d.vertex_px,
+                      d.ratio);
+          EXPECT_LE(d.vertex_px, limited ? fr.max_vertex_px : 0.0)
+              << fr.name << " " << gst_video_format_to_string(fmt);
+          EXPECT_LE(d.ratio, limited ? fr.max_ratio : 0.0)
+              << fr.name << " " << gst_video_format_to_string(fmt);
+        }
+      }
     }
-  }
 }
 
 namespace {

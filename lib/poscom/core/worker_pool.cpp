@@ -83,6 +83,8 @@ WorkerPool::~WorkerPool() {
 
 int WorkerPool::threads() const { return impl_->threads; }
 
+int WorkerPool::free_threads() const { return in_part ? 1 : impl_->threads; }
+
 void WorkerPool::run(int parts, const std::function<void(int)> &part) const {
   Impl &p = *impl_;
   std::unique_lock<std::mutex> job(p.job_mutex, std::defer_lock);

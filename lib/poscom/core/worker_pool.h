@@ -23,6 +23,10 @@ public:
   WorkerPool &operator=(const WorkerPool &) = delete;
 
   int threads() const;
+  /// The threads a job started here would run on: threads(), or 1 inside
+  /// a part (such a job runs inline). Work that only pays when shared
+  /// (tracing ahead, verifying every stripe at once) asks this first.
+  int free_threads() const;
 
   /// Runs part(i) for every i in [0, parts) and returns when all are done.
   /// The first exception a part throws is rethrown here (the other parts

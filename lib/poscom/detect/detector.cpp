@@ -298,7 +298,7 @@ choose_stripes(const Catalog &catalog, const DetectorOptions &o,
   const int n = static_cast<int>(stripes.size());
   std::vector<std::vector<Accepted>> ahead;
   std::vector<DetectorStats> ahead_stats;
-  if (pool.threads() > 1 && n > 1) {
+  if (pool.free_threads() > 1 && n > 1) {
     ahead.resize(n);
     ahead_stats.resize(n);
     pool.run(n, [&](int i) {

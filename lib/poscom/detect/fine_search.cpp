@@ -404,7 +404,7 @@ fine_search_all(const LinearImage &img, const std::vector<EdgeSeed> &seeds,
   // ahead are taken as they are where the frame's mask reaches their seed,
   // and the few it lets through that no band traced are traced here.
   std::vector<SeedTrace> ahead;
-  if (pool && pool->threads() > 1 && seeds.size() > 1)
+  if (pool && pool->free_threads() > 1 && seeds.size() > 1)
     ahead = trace_ahead(img, seeds, o, *pool);
   TraceMask mask(img.width, img.height);
   std::vector<EdgeSegment> segs;
