@@ -52,21 +52,31 @@ struct SmallCell {
   std::string calibration;
 };
 
+/// The default cell rendered for both views, scaled by `scale` (the
+/// cameras' sizes and focal lengths), with its calibration file.
+SmallCell render_cell(double scale, const char *dir) {
+  SmallCell s;
+  s.scene = make_default_cell();
+  for (auto &cam : s.scene.cameras) {
+    cam.intrinsics.width = int(cam.intrinsics.width * scale);
+    cam.intrinsics.height = int(cam.intrinsics.height * scale);
+    cam.intrinsics.K.topRows<2>() *= scale;
+  }
+  s.view[0] = render_view(s.scene, 0).image;
+  s.view[1] = render_view(s.scene, 1).image;
+  s.calibration = temp_dir(dir) + "/calib.yml";
+  save_calibration(s.scene, s.calibration);
+  return s;
+}
+
 const SmallCell &small_cell() {
-  static const SmallCell c = [] {
-    SmallCell s;
-    s.scene = make_default_cell();
-    for (auto &cam : s.scene.cameras) {
-      cam.intrinsics.width /= 2;
-      cam.intrinsics.height /= 2;
-      cam.intrinsics.K.topRows<2>() *= 0.5;
-    }
-    s.view[0] = render_view(s.scene, 0).image;
-    s.view[1] = render_view(s.scene, 1).image;
-    s.calibration = temp_dir("live") + "/calib.yml";
-    save_calibration(s.scene, s.calibration);
-    return s;
-  }();
+  static const SmallCell c = render_cell(0.5, "live");
+  return c;
+}
+
+/// The default cell at the cameras' full 1280x1024 (the benchmark only).
+const SmallCell &full_cell() {
+  static const SmallCell c = render_cell(1.0, "live-full");
   return c;
 }
 
@@ -83,6 +93,8 @@ struct LiveRun {
   int frames = 0;
   GstClockTime period = kPeriod;
   std::string stereo_props, left_chain, right_chain;
+  std::string detect_props;        ///< for both poscomdetect
+  const SmallCell *cell = nullptr; ///< nullptr: small_cell()
   CameraScript camera[2];
 };
 
@@ -194,7 +206,7 @@ double process_cpu_s() {
 
 LiveResult run_live(const LiveRun &run) {
   gst_setup();
-  const SmallCell &cell = small_cell();
+  const SmallCell &cell = run.cell ? *run.cell : small_cell();
   const std::string caps =
       gray_caps(cell.view[0].cols, cell.view[0].rows, "GRAY8", "60/1");
   auto src = [&](const char *name, const std::string &chain) {
@@ -203,10 +215,11 @@ LiveResult run_live(const LiveRun &run) {
            caps + "\" ! " + chain + " ";
   };
   const std::string calib = "calibration=" + cell.calibration;
+  const std::string detect = calib + " " + run.detect_props;
   const std::string desc =
-      src("l", run.left_chain + "poscomdetect name=dl view=left " + calib) +
+      src("l", run.left_chain + "poscomdetect name=dl view=left " + detect) +
       "! queue ! s.sink_0 " +
-      src("r", run.right_chain + "poscomdetect name=dr view=right " + calib) +
+      src("r", run.right_chain + "poscomdetect name=dr view=right " + detect) +
       "! queue ! s.sink_1 poscomstereo name=s " + run.stereo_props +
       " ! queue ! poscomlocate name=loc " + calib +
       " ! poscomjson ! queue ! fakesink name=out sync=true qos=true "
@@ -879,15 +892,28 @@ TEST(Live, LiveScriptHeadlessAndErrors) {
 }
 
 // Figures, not a test (run with --gtest_also_run_disabled_tests): capture
-// to pose latency and CPU time per pair at 30 and 60 fps, 10 s each.
+// to pose latency and CPU time per pair at 30 and 60 fps, 10 s each, at
+// 640x512 and at 1280x1024 (there also with threads=2 per view).
 TEST(Live, DISABLED_Benchmark) {
-  for (int fps : {30, 60}) {
-    LiveRun run;
-    run.period = GST_SECOND / fps;
-    run.frames = 10 * fps;
-    const LiveResult r = run_live(run);
-    print_figures(fps == 30 ? "benchmark 30 fps" : "benchmark 60 fps", r);
-  }
+  struct Case {
+    const char *name;
+    const SmallCell *cell;
+    const char *props;
+  };
+  for (const Case &c :
+       {Case{"640x512", &small_cell(), ""}, Case{"1280x1024", &full_cell(), ""},
+        Case{"1280x1024 threads=2", &full_cell(), "threads=2"}})
+    for (int fps : {30, 60}) {
+      LiveRun run;
+      run.period = GST_SECOND / fps;
+      run.frames = 10 * fps;
+      run.cell = c.cell;
+      run.detect_props = c.props;
+      const LiveResult r = run_live(run);
+      const std::string name = std::string("benchmark ") + c.name + " " +
+                               std::to_string(fps) + " fps";
+      print_figures(name.c_str(), r);
+    }
 }
 
 // A source that stamps the capture time (GstReferenceTimestampMeta, e.g.
