@@ -312,6 +312,42 @@ struct StretchSums {
   }
 };
 
+// One pixel's share: residual r_i at normalised offset u across the edge,
+// where the step model is Phi and its slope phi; `along`: the pixel's
+// offset along the line (the angle's lever).
+inline void add_pixel(StretchSums &S, double r_i, double u, double Phi,
+                      double phi, double along, double step, double inv_s,
+                      double inv_c) {
+  const double r = r_i * inv_c;
+  if (std::abs(r) >= 1)
+    return;
+  const double w = (1 - r * r) * (1 - r * r);
+  const double g = step * phi * inv_s;
+  const double j0 = g * along, j1 = -g, j2 = -g * u;
+  const double j_lo = 1 - Phi, j_hi = Phi;
+  const double wj0 = w * j0, wj1 = w * j1, wj2 = w * j2, wr = w * r_i;
+  S.h00 += wj0 * j0;
+  S.h01 += wj0 * j1;
+  S.h02 += wj0 * j2;
+  S.h11 += wj1 * j1;
+  S.h12 += wj1 * j2;
+  S.h22 += wj2 * j2;
+  S.b0 += wr * j0;
+  S.b1 += wr * j1;
+  S.b2 += wr * j2;
+  S.l00 += w * j_lo * j_lo;
+  S.l01 += w * j_lo * j_hi;
+  S.l11 += w * j_hi * j_hi;
+  S.bl0 += wr * j_lo;
+  S.bl1 += wr * j_hi;
+  S.x00 += wj0 * j_lo;
+  S.x10 += wj1 * j_lo;
+  S.x20 += wj2 * j_lo;
+  S.x01 += wj0 * j_hi;
+  S.x11 += wj1 * j_hi;
+  S.x21 += wj2 * j_hi;
+}
+
 StretchSums sum_stretch(const GaussTables &G, const Trig &t, double lo,
                         double hi, double inv_c, const double *qn,
                         const double *qm, const double *val, int n) {
@@ -321,36 +357,24 @@ StretchSums sum_stretch(const GaussTables &G, const Trig &t, double lo,
     const double u = (t.ct * qn[i] + t.st * qm[i] - t.c) * inv_s;
     double Phi, phi;
     G.at(u, Phi, phi);
-    const double r_i = val[i] - (lo + step * Phi);
-    const double r = r_i * inv_c;
-    if (std::abs(r) >= 1)
-      continue;
-    const double w = (1 - r * r) * (1 - r * r);
-    const double g = step * phi * inv_s;
-    const double j0 = g * (t.ct * qm[i] - t.st * qn[i]), j1 = -g, j2 = -g * u;
-    const double j_lo = 1 - Phi, j_hi = Phi;
-    const double wj0 = w * j0, wj1 = w * j1, wj2 = w * j2, wr = w * r_i;
-    S.h00 += wj0 * j0;
-    S.h01 += wj0 * j1;
-    S.h02 += wj0 * j2;
-    S.h11 += wj1 * j1;
-    S.h12 += wj1 * j2;
-    S.h22 += wj2 * j2;
-    S.b0 += wr * j0;
-    S.b1 += wr * j1;
-    S.b2 += wr * j2;
-    S.l00 += w * j_lo * j_lo;
-    S.l01 += w * j_lo * j_hi;
-    S.l11 += w * j_hi * j_hi;
-    S.bl0 += wr * j_lo;
-    S.bl1 += wr * j_hi;
-    S.x00 += wj0 * j_lo;
-    S.x10 += wj1 * j_lo;
-    S.x20 += wj2 * j_lo;
-    S.x01 += wj0 * j_hi;
-    S.x11 += wj1 * j_hi;
-    S.x21 += wj2 * j_hi;
+    add_pixel(S, val[i] - (lo + step * Phi), u, Phi, phi,
+              t.ct * qm[i] - t.st * qn[i], step, inv_s, inv_c);
   }
+  return S;
+}
+
+// The same at the start (angle 0, offset 0), from the residuals and model
+// values the robust scale was computed with: one table lookup per pixel
+// fewer.
+StretchSums sum_stretch_at_start(double lo, double hi, double inv_s,
+                                 double inv_c, const double *qn,
+                                 const double *qm, const double *res,
+                                 const double *Phi, const double *phi, int n) {
+  StretchSums S;
+  const double step = hi - lo;
+  for (int i = 0; i < n; ++i)
+    add_pixel(S, res[i], qn[i] * inv_s, Phi[i], phi[i], qm[i], step, inv_s,
+              inv_c);
   return S;
 }
 
@@ -411,13 +435,17 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
   int it = 0;
   double last_move = 0;
   const GaussTables &G = gauss();
-  // Robust scale from the start's residuals, kept for the iterations.
+  // Robust scale from the start's residuals, kept for the iterations; the
+  // model values are kept for the first iteration, which starts there.
+  thread_local std::vector<double> Phi0, phi0;
+  Phi0.resize(n);
+  phi0.resize(n);
+  const double inv_s0 = 1 / x[2];
   for (int k = 0; k < chunks; ++k) {
     const double lo_k = x[3 + 2 * k], step = x[4 + 2 * k] - lo_k;
     for (int i = first[k]; i < first[k + 1]; ++i) {
-      double Phi, phi;
-      G.at(qn[i] / x[2], Phi, phi);
-      res[i] = val[i] - (lo_k + step * Phi);
+      G.at(qn[i] * inv_s0, Phi0[i], phi0[i]);
+      res[i] = val[i] - (lo_k + step * Phi0[i]);
     }
   }
   // Floored at 2 % of the step: on a noise-free image the residuals are
@@ -437,10 +465,13 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
     b.setZero();
     const Trig t{std::cos(x[0]), std::sin(x[0]), x[1], x[2]};
     for (int k = 0; k < chunks; ++k) {
-      const int il = 3 + 2 * k;
+      const int il = 3 + 2 * k, i0 = first[k], m = first[k + 1] - i0;
       const StretchSums S =
-          sum_stretch(G, t, x[il], x[il + 1], inv_c, &qn[first[k]],
-                      &qm[first[k]], &val[first[k]], first[k + 1] - first[k]);
+          it == 0
+              ? sum_stretch_at_start(x[il], x[il + 1], inv_s0, inv_c, &qn[i0],
+                                     &qm[i0], &res[i0], &Phi0[i0], &phi0[i0], m)
+              : sum_stretch(G, t, x[il], x[il + 1], inv_c, &qn[i0], &qm[i0],
+                            &val[i0], m);
       S.add_to(il, A, b);
     }
     A.diagonal() *= 1 + 1e-9;
