@@ -157,11 +157,12 @@ void gst_poscom_detect_install_properties(GObjectClass *oc) {
       g_param_spec_int(
           "threads", "Threads",
           "Threads for one frame: the coarse search's bands of rows, the "
-          "edge model fit of each target and, when tracking, the targets' "
-          "regions run on this many cores (the same results for any "
-          "number). The two views' detectors already run side by side, so "
-          "more than 1 pays where cores are spare: a tracked 1280x1024 "
-          "frame 1.6x faster with 2",
+          "fine search's bands, the stripes' verification and, when "
+          "tracking, the targets' regions run on this many cores (the same "
+          "results for any number). The two views' detectors already run "
+          "side by side, so more than 1 pays where cores are spare (a "
+          "tracked 1280x1024 frame of seven targets: 3.2 ms on 1, 2.0 ms "
+          "on 2)",
           1, 64, DEFAULT_THREADS, rw));
   g_object_class_install_property(
       oc, PROP_TRACKED_FRAMES,

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -40,25 +41,42 @@ TEST(WorkerPool, EveryPartOnceOnSeveralThreads) {
 
 TEST(WorkerPool, OneThreadRunsInline) {
   const WorkerPool pool(1);
+  const std::thread::id caller = std::this_thread::get_id();
   std::vector<int> order;
   pool.run(5, [&](int i) {
-    EXPECT_EQ(std::this_thread::get_id(), std::this_thread::get_id());
+    EXPECT_EQ(std::this_thread::get_id(), caller);
     order.push_back(i);
   });
   EXPECT_EQ(order, (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_FALSE(pool.try_run(5, [&](int) { ADD_FAILURE() << "ran"; }));
 }
 
+// The lowest part's exception, whatever thread ran it, pooled or inline;
+// every part still runs.
 TEST(WorkerPool, ExceptionReachesTheCaller) {
   const WorkerPool pool(2);
-  std::atomic<int> ran{0};
-  EXPECT_THROW(pool.run(8,
-                        [&](int i) {
-                          ++ran;
-                          if (i == 3)
-                            throw std::runtime_error("part 3");
-                        }),
-               std::runtime_error);
-  EXPECT_EQ(ran, 8); // the other parts still ran
+  for (int job = 0; job < 50; ++job)
+    for (const bool nested : {false, true}) {
+      std::atomic<int> ran{0};
+      auto parts = [&](int i) {
+        ++ran;
+        if (i == 2 || i == 5)
+          throw std::runtime_error("part " + std::to_string(i));
+      };
+      try {
+        if (nested) // inside a part: inline
+          pool.run(2, [&](int k) {
+            if (k == 0)
+              pool.run(8, parts);
+          });
+        else
+          pool.run(8, parts);
+        ADD_FAILURE() << "no exception";
+      } catch (const std::runtime_error &e) {
+        EXPECT_STREQ(e.what(), "part 2");
+      }
+      EXPECT_EQ(ran, 8); // the other parts still ran
+    }
   // And the pool still works.
   std::atomic<int> after{0};
   pool.run(4, [&](int) { ++after; });
@@ -67,14 +85,13 @@ TEST(WorkerPool, ExceptionReachesTheCaller) {
 
 TEST(WorkerPool, NestedAndConcurrentJobsRunInline) {
   const WorkerPool pool(2);
-  std::atomic<int> inner{0}, free_inside{0};
-  EXPECT_EQ(pool.free_threads(), 2);
+  std::atomic<int> inner{0}, declined{0};
   pool.run(4, [&](int) {
-    free_inside += pool.free_threads();
+    declined += !pool.try_run(3, [&](int) { ADD_FAILURE() << "ran"; });
     pool.run(3, [&](int) { ++inner; });
   });
   EXPECT_EQ(inner, 12);
-  EXPECT_EQ(free_inside, 4); // 1 in each part: a job there runs inline
+  EXPECT_EQ(declined, 4); // inside a part a job runs inline
   // Two callers at once: both complete, every part once.
   std::atomic<int> a{0}, b{0};
   std::thread other([&] {

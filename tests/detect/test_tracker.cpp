@@ -342,9 +342,38 @@ TEST(Tracker, MovingSequenceFindsEveryTarget) {
   EXPECT_GE(found, 0.999 * in_view);
 }
 
-// The same detections, in the same order, with two threads as with one:
-// full detection and tracking of a moving sequence, on a photograph and
-// with lens distortion corrected (each thread its crop's lens).
+// The counts of a detection that must not depend on the threads.
+void expect_same_counts(const DetectorStats &a, const DetectorStats &b,
+                        const char *what, int frame) {
+  EXPECT_EQ(a.seeds, b.seeds) << what << " frame " << frame;
+  EXPECT_EQ(a.seeds_already_traced, b.seeds_already_traced) << what;
+  EXPECT_EQ(a.edge_points, b.edge_points) << what;
+  EXPECT_EQ(a.segments, b.segments) << what;
+  EXPECT_EQ(a.stripe_candidates, b.stripe_candidates) << what;
+  EXPECT_EQ(a.hypotheses, b.hypotheses) << what;
+  EXPECT_EQ(a.quick_rejected, b.quick_rejected) << what;
+  EXPECT_EQ(a.rejections, b.rejections) << what << " frame " << frame;
+  EXPECT_EQ(a.targets, b.targets) << what;
+}
+
+void expect_same_detections(const ViewDetections &x, const ViewDetections &y,
+                            int frame, int &compared) {
+  ASSERT_EQ(x.targets.size(), y.targets.size()) << "frame " << frame;
+  for (size_t i = 0; i < x.targets.size(); ++i) {
+    EXPECT_EQ(x.targets[i].id, y.targets[i].id);
+    EXPECT_EQ(x.targets[i].score, y.targets[i].score);
+    for (int k = 0; k < 8; ++k)
+      EXPECT_EQ(x.targets[i].vertices_px[k], y.targets[i].vertices_px[k])
+          << "frame " << frame << " target " << i << " vertex " << k;
+    ++compared;
+  }
+  EXPECT_EQ(x.unidentified.size(), y.unidentified.size());
+}
+
+// The same detections, in the same order, and the same counts with two
+// and three threads as with one: full detection and tracking of a moving
+// sequence, on a photograph and with lens distortion corrected (each
+// thread its crop's lens).
 TEST(Tracker, ThreadsGiveTheSameAnswer) {
   std::vector<Mover> ms = seven_at_rest(23);
   for (int i = 0; i < 7; ++i) {
@@ -357,10 +386,11 @@ TEST(Tracker, ThreadsGiveTheSameAnswer) {
     DetectorOptions o1;
     if (distorted)
       o1.camera = test_camera(true);
-    DetectorOptions o2 = o1;
+    DetectorOptions o2 = o1, o3 = o1;
     o2.threads = 2;
+    o3.threads = 3;
     const Detector d1(Catalog::thesis_default(), o1),
-        d2(Catalog::thesis_default(), o2);
+        d2(Catalog::thesis_default(), o2), d3(Catalog::thesis_default(), o3);
     TrackerOptions to;
     to.full_scan_period = 5;
     Tracker t1(d1, to), t2(d2, to);
@@ -372,24 +402,21 @@ TEST(Tracker, ThreadsGiveTheSameAnswer) {
         s.cameras[0].intrinsics = test_camera(true);
       const RenderedView v = render_view(s, 0);
       DetectionEvidence e1, e2;
-      TrackerStats st;
-      const ViewDetections a = t1.track(v.image, &st, &e1);
-      const ViewDetections b = t2.track(v.image, nullptr, &e2);
-      tracked += st.full_scan == TrackerStats::FullScan::kNone;
-      const ViewDetections fa = d1.detect(v.image), fb = d2.detect(v.image);
-      for (const auto &[x, y] : {std::pair(&a, &b), std::pair(&fa, &fb)}) {
-        ASSERT_EQ(x->targets.size(), y->targets.size()) << "frame " << f;
-        for (size_t i = 0; i < x->targets.size(); ++i) {
-          EXPECT_EQ(x->targets[i].id, y->targets[i].id);
-          EXPECT_EQ(x->targets[i].score, y->targets[i].score);
-          for (int k = 0; k < 8; ++k)
-            EXPECT_EQ(x->targets[i].vertices_px[k],
-                      y->targets[i].vertices_px[k])
-                << "frame " << f << " target " << i << " vertex " << k;
-          ++compared;
-        }
-        EXPECT_EQ(x->unidentified.size(), y->unidentified.size());
-      }
+      TrackerStats ts1, ts2;
+      const ViewDetections a = t1.track(v.image, &ts1, &e1);
+      const ViewDetections b = t2.track(v.image, &ts2, &e2);
+      tracked += ts1.full_scan == TrackerStats::FullScan::kNone;
+      EXPECT_EQ(ts1.full_scan, ts2.full_scan);
+      expect_same_counts(ts1.detector, ts2.detector, "tracked", f);
+      expect_same_detections(a, b, f, compared);
+      DetectorStats s1, s2, s3;
+      const ViewDetections fa = d1.detect(v.image, &s1),
+                           fb = d2.detect(v.image, &s2),
+                           fc = d3.detect(v.image, &s3);
+      expect_same_counts(s1, s2, "2 threads", f);
+      expect_same_counts(s1, s3, "3 threads", f);
+      expect_same_detections(fa, fb, f, compared);
+      expect_same_detections(fa, fc, f, compared);
       ASSERT_EQ(e1.targets.size(), e2.targets.size());
       for (size_t i = 0; i < e1.targets.size(); ++i)
         EXPECT_EQ(e1.targets[i].dark_dn, e2.targets[i].dark_dn);
@@ -397,8 +424,31 @@ TEST(Tracker, ThreadsGiveTheSameAnswer) {
     printf("%s: %d detections compared over %d frames (%d tracked), "
            "identical\n",
            distorted ? "distorted" : "plain lens", compared, frames, tracked);
-    EXPECT_GE(compared, 2 * 6 * frames);
+    EXPECT_GE(compared, 3 * 6 * frames);
     EXPECT_GT(tracked, 0);
+  }
+}
+
+// A hypothesis budget that ends within the frame cuts it where one thread
+// does, with two.
+TEST(Tracker, ThreadsKeepTheHypothesisBudget) {
+  const RenderedView v =
+      render_view(moving_scene(seven_at_rest(5), 0, "fruits.jpg", 77), 0);
+  for (int budget : {5, 30, 100}) {
+    DetectorOptions o1;
+    o1.max_hypotheses = budget;
+    DetectorOptions o2 = o1;
+    o2.threads = 2;
+    DetectorStats s1, s2;
+    int compared = 0;
+    const ViewDetections a =
+        Detector(Catalog::thesis_default(), o1).detect(v.image, &s1);
+    const ViewDetections b =
+        Detector(Catalog::thesis_default(), o2).detect(v.image, &s2);
+    EXPECT_TRUE(s1.hypotheses_truncated) << budget;
+    EXPECT_EQ(s1.hypotheses_truncated, s2.hypotheses_truncated);
+    expect_same_counts(s1, s2, "budget", budget);
+    expect_same_detections(a, b, budget, compared);
   }
 }
 

@@ -6,6 +6,7 @@
 #include <exception>
 #include <mutex>
 #include <string>
+#include <system_error>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -16,6 +17,23 @@ namespace {
 // Set while a thread runs a part: a job it starts runs inline (the job
 // lock is held, by this thread or another).
 thread_local bool in_part = false;
+
+// The exception of the lowest-numbered part that threw, whatever thread
+// ran it first: the same error for any number of threads.
+struct FirstError {
+  std::exception_ptr error;
+  int part = -1;
+  void keep(int i, std::exception_ptr e) {
+    if (part < 0 || i < part) {
+      part = i;
+      error = std::move(e);
+    }
+  }
+  void rethrow() {
+    if (error)
+      std::rethrow_exception(error);
+  }
+};
 } // namespace
 
 struct WorkerPool::Impl {
@@ -30,7 +48,7 @@ struct WorkerPool::Impl {
   const std::function<void(int)> *part = nullptr;
   int parts = 0, next = 0, finished = 0;
   bool stopping = false;
-  std::exception_ptr error;
+  FirstError error;
 
   // Runs part i with m unlocked, then counts it done.
   void run_part(std::unique_lock<std::mutex> &l, int i) {
@@ -45,8 +63,8 @@ struct WorkerPool::Impl {
     }
     in_part = false;
     l.lock();
-    if (e && !error)
-      error = e;
+    if (e)
+      error.keep(i, std::move(e));
     if (++finished == parts)
       done.notify_all();
   }
@@ -60,6 +78,17 @@ struct WorkerPool::Impl {
       run_part(l, next++);
     }
   }
+
+  void stop() {
+    {
+      std::lock_guard<std::mutex> l(m);
+      stopping = true;
+    }
+    wake.notify_all();
+    for (auto &w : workers)
+      w.join();
+    workers.clear();
+  }
 };
 
 WorkerPool::WorkerPool(int threads) : impl_(std::make_unique<Impl>()) {
@@ -67,45 +96,55 @@ WorkerPool::WorkerPool(int threads) : impl_(std::make_unique<Impl>()) {
     throw Error("threads: " + std::to_string(threads) +
                 " is out of range (1..64)");
   impl_->threads = threads;
-  for (int t = 1; t < threads; ++t)
-    impl_->workers.emplace_back([this] { impl_->worker(); });
+  try {
+    for (int t = 1; t < threads; ++t)
+      impl_->workers.emplace_back([this] { impl_->worker(); });
+  } catch (const std::system_error &e) {
+    impl_->stop();
+    throw Error("threads: could not start " + std::to_string(threads) +
+                " threads (" + e.what() + ")");
+  }
 }
 
-WorkerPool::~WorkerPool() {
-  {
-    std::lock_guard<std::mutex> l(impl_->m);
-    impl_->stopping = true;
-  }
-  impl_->wake.notify_all();
-  for (auto &w : impl_->workers)
-    w.join();
-}
+WorkerPool::~WorkerPool() { impl_->stop(); }
 
 int WorkerPool::threads() const { return impl_->threads; }
 
-int WorkerPool::free_threads() const { return in_part ? 1 : impl_->threads; }
-
 void WorkerPool::run(int parts, const std::function<void(int)> &part) const {
+  if (try_run(parts, part))
+    return;
+  FirstError error;
+  for (int i = 0; i < parts; ++i) {
+    try {
+      part(i);
+    } catch (...) {
+      error.keep(i, std::current_exception());
+    }
+  }
+  error.rethrow();
+}
+
+bool WorkerPool::try_run(int parts,
+                         const std::function<void(int)> &part) const {
   Impl &p = *impl_;
   std::unique_lock<std::mutex> job(p.job_mutex, std::defer_lock);
-  if (p.workers.empty() || parts < 2 || in_part || !job.try_lock()) {
-    for (int i = 0; i < parts; ++i)
-      part(i);
-    return;
-  }
+  if (p.workers.empty() || parts < 2 || in_part || !job.try_lock())
+    return false;
   std::unique_lock<std::mutex> l(p.m);
   p.part = &part;
   p.parts = parts;
   p.next = 0;
   p.finished = 0;
-  p.error = nullptr;
+  p.error = FirstError{};
   p.wake.notify_all();
   while (p.next < p.parts)
     p.run_part(l, p.next++);
   p.done.wait(l, [&] { return p.finished == p.parts; });
   p.part = nullptr;
-  if (p.error)
-    std::rethrow_exception(std::exchange(p.error, nullptr));
+  FirstError error = std::move(p.error);
+  l.unlock();
+  error.rethrow();
+  return true;
 }
 
 } // namespace poscom

@@ -6,7 +6,7 @@
 //
 // One job at a time: a job started while another runs (a second stream on
 // the same detector, or a part that starts a job itself) runs inline on its
-// caller's thread instead of waiting.
+// caller's thread instead of waiting (try_run declines it instead).
 #pragma once
 
 #include <functional>
@@ -23,15 +23,18 @@ public:
   WorkerPool &operator=(const WorkerPool &) = delete;
 
   int threads() const;
-  /// The threads a job started here would run on: threads(), or 1 inside
-  /// a part (such a job runs inline). Work that only pays when shared
-  /// (tracing ahead, verifying every stripe at once) asks this first.
-  int free_threads() const;
 
-  /// Runs part(i) for every i in [0, parts) and returns when all are done.
-  /// The first exception a part throws is rethrown here (the other parts
-  /// still run).
+  /// Runs part(i) for every i in [0, parts) and returns when all are done:
+  /// on the pool's threads when it is free, else inline on this thread.
+  /// Every part runs even when some throw; the exception of the lowest
+  /// part that threw is rethrown here.
   void run(int parts, const std::function<void(int)> &part) const;
+
+  /// The same, but only on the pool's threads: false, and no part run,
+  /// when it would run inline (one thread, inside a part, another job
+  /// running, fewer than 2 parts). For work that pays only when shared,
+  /// such as tracing ahead of a sequential pass.
+  bool try_run(int parts, const std::function<void(int)> &part) const;
 
 private:
   struct Impl;

@@ -232,7 +232,7 @@ template <typename T, size_t PS = sizeof(T)>
 void scan_all(const LinearImage &img, const ScanLimits &lim, int k,
               const WorkerPool *pool, std::vector<EdgeSeed> &seeds,
               DetectorStats &stats, std::vector<EdgeSeed> *saturated) {
-  const int bands = pool ? 2 * pool->free_threads() : 1;
+  const int bands = pool ? 2 * pool->threads() : 1;
   const int rows = (img.height - k / 2 + k - 1) / k;
   const int col_blocks =
       ((img.width - k / 2 + k - 1) / k + kColumnBlock - 1) / kColumnBlock;

@@ -161,8 +161,8 @@ std::optional<TargetDetection> to_detection(const Accepted &a,
 
 // The verified hypotheses built on stripe i, best first: those named by
 // the catalog by score, then the unnamed ones (no entry fits their ratio,
-// or identification is deferred). The edge model fit, which decides, comes
-// later (refine_choice), for the chosen stripes only.
+// or identification is deferred). The edge model fit, which decides, is
+// run on them in that order after (refine_choice).
 std::vector<Accepted> verify_stripe(const Catalog &catalog,
                                     const DetectorOptions &o,
                                     const std::vector<StripeCandidate> &stripes,
@@ -220,30 +220,6 @@ std::optional<Accepted> refine_choice(const DetectorOptions &o,
   return std::nullopt;
 }
 
-// Each chosen stripe's target refined, one stripe per part on the pool's
-// threads; a stripe none of whose hypotheses passes is counted, as is a
-// target whose ratio no catalog entry fits.
-std::vector<Accepted> refine_all(const DetectorOptions &o,
-                                 const WorkerPool &pool, const LinearImage &img,
-                                 std::vector<std::vector<Accepted>> &chosen,
-                                 DetectorStats &st) {
-  std::vector<DetectorRejection> why(chosen.size());
-  std::vector<std::optional<Accepted>> done(chosen.size());
-  pool.run(static_cast<int>(chosen.size()),
-           [&](int i) { done[i] = refine_choice(o, img, chosen[i], why[i]); });
-  std::vector<Accepted> accepted;
-  for (size_t i = 0; i < chosen.size(); ++i) {
-    if (!done[i]) {
-      st.reject(why[i]);
-      continue;
-    }
-    if (!done[i]->entry && !o.defer_identification)
-      st.reject(DetectorRejection::kRatioUnmatched);
-    accepted.push_back(std::move(*done[i]));
-  }
-  return accepted;
-}
-
 // Back from linear to raw values through the response the levels were
 // read with.
 TargetLevels raw_levels(const CameraResponse &r, double white_dn,
@@ -273,7 +249,8 @@ std::pair<double, double> ratio_span(const Catalog &catalog,
   return {catalog.ratio_floor(), catalog.ratio_ceiling()};
 }
 
-// What verify_stripe counted for one stripe, added to the frame's.
+// What one stripe's verification and choice counted, added to the
+// frame's.
 void add_stripe_stats(DetectorStats &st, const DetectorStats &s) {
   st.hypotheses += s.hypotheses;
   st.quick_rejected += s.quick_rejected;
@@ -282,52 +259,116 @@ void add_stripe_stats(DetectorStats &st, const DetectorStats &s) {
     st.rejections[r] += s.rejections[r];
 }
 
-// The ranked hypotheses of each stripe not inside a target already chosen
-// (the same target from its other stripe), in stripe order. With threads
-// every stripe is verified at once, one per part, and the stripes that
-// turn out inside another's target are dropped after (their work wasted:
-// 6 of 49 stripes on the photographs); the choice, the counts and a
-// max_hypotheses cut are those of one thread, which verifies in order and
-// skips them.
-std::vector<std::vector<Accepted>>
-choose_stripes(const Catalog &catalog, const DetectorOptions &o,
-               const WorkerPool &pool,
-               const std::vector<StripeCandidate> &stripes,
-               const std::vector<EdgeSegment> &segs, const LinearImage &img,
-               DetectorStats &st) {
-  const int n = static_cast<int>(stripes.size());
-  std::vector<std::vector<Accepted>> ahead;
-  std::vector<DetectorStats> ahead_stats;
-  if (pool.free_threads() > 1 && n > 1) {
-    ahead.resize(n);
-    ahead_stats.resize(n);
-    pool.run(n, [&](int i) {
-      ahead[i] =
-          verify_stripe(catalog, o, stripes, i, segs, img, ahead_stats[i]);
-    });
-  }
-  std::vector<std::vector<Accepted>> chosen;
-  for (int i = 0; i < n && !st.hypotheses_truncated; ++i) {
-    const Eigen::Vector2d c =
-        0.25 * (stripes[i].corners[0] + stripes[i].corners[1] +
-                stripes[i].corners[2] + stripes[i].corners[3]);
-    bool dup = false;
-    for (const auto &ranked : chosen)
-      dup = dup || covers(ranked.front(), c);
-    if (dup) {
+// The centre of stripe i's corners: inside a target chosen from an
+// earlier stripe, the stripe is that target's other one.
+bool inside_chosen(const StripeCandidate &s,
+                   const std::vector<Accepted> &chosen) {
+  const Eigen::Vector2d c =
+      0.25 * (s.corners[0] + s.corners[1] + s.corners[2] + s.corners[3]);
+  for (const Accepted &a : chosen)
+    if (covers(a, c))
+      return true;
+  return false;
+}
+
+// A stripe's target from its ranked hypotheses: the first to pass the edge
+// model fit's checks. A stripe none of whose hypotheses passes them counts
+// once (the last one's reason), and so does a chosen target whose ratio no
+// catalog entry fits; hypotheses ranked after the chosen one are not
+// looked at again.
+std::optional<Accepted> stripe_target(const DetectorOptions &o,
+                                      const LinearImage &img,
+                                      std::vector<Accepted> &ranked,
+                                      DetectorStats &st) {
+  if (ranked.empty())
+    return std::nullopt;
+  DetectorRejection why{};
+  std::optional<Accepted> a = refine_choice(o, img, ranked, why);
+  if (!a)
+    st.reject(why);
+  else if (!a->entry && !o.defer_identification)
+    st.reject(DetectorRejection::kRatioUnmatched);
+  return a;
+}
+
+// One thread: each stripe in order, skipped when inside a target already
+// chosen (the same target found from its other stripe).
+std::vector<Accepted>
+choose_in_order(const Catalog &catalog, const DetectorOptions &o,
+                const std::vector<StripeCandidate> &stripes,
+                const std::vector<EdgeSegment> &segs, const LinearImage &img,
+                DetectorStats &st) {
+  std::vector<Accepted> chosen;
+  for (int i = 0;
+       i < static_cast<int>(stripes.size()) && !st.hypotheses_truncated; ++i) {
+    if (inside_chosen(stripes[i], chosen)) {
       st.reject(DetectorRejection::kDuplicate);
       continue;
     }
-    std::vector<Accepted> ranked;
-    if (!ahead.empty() && !ahead_stats[i].hypotheses_truncated &&
-        st.hypotheses + ahead_stats[i].hypotheses <= o.max_hypotheses) {
-      ranked = std::move(ahead[i]);
-      add_stripe_stats(st, ahead_stats[i]);
-    } else { // one thread, or the frame's hypothesis budget ends here
-      ranked = verify_stripe(catalog, o, stripes, i, segs, img, st);
+    std::vector<Accepted> ranked =
+        verify_stripe(catalog, o, stripes, i, segs, img, st);
+    if (auto a = stripe_target(o, img, ranked, st))
+      chosen.push_back(std::move(*a));
+  }
+  return chosen;
+}
+
+// What the pool worked out for one stripe ahead of the pass in order.
+struct StripeAhead {
+  std::vector<Accepted> ranked;
+  DetectorStats stats; // verify_stripe's and stripe_target's counts
+  bool refined = false;
+  std::optional<Accepted> target;
+};
+
+// The same choice on the pool's threads, in three steps: every stripe's
+// hypotheses verified at once; the edge model fit, at once, of the stripes
+// whose best unrefined hypothesis no earlier one covers (the fit is 40 %
+// of a detection; the other stripes, 7 of 23 on the plain cell, are the
+// same targets' second stripes); then the pass in order with the refitted
+// targets, which fits a stripe the guess left out, should one be needed.
+// The targets and counts are choose_in_order's. Declined (nullopt) when
+// the pool is busy, or when the hypothesis budget could end inside the
+// frame (4 per stripe at most), so that it bounds the work here too.
+std::optional<std::vector<Accepted>>
+choose_ahead(const Catalog &catalog, const DetectorOptions &o,
+             const WorkerPool &pool,
+             const std::vector<StripeCandidate> &stripes,
+             const std::vector<EdgeSegment> &segs, const LinearImage &img,
+             DetectorStats &st) {
+  const int n = static_cast<int>(stripes.size());
+  if (pool.threads() < 2 || n < 2 ||
+      st.hypotheses + long(kStripeHypotheses) * n > o.max_hypotheses)
+    return std::nullopt;
+  std::vector<StripeAhead> w(n);
+  if (!pool.try_run(n, [&](int i) {
+        w[i].ranked =
+            verify_stripe(catalog, o, stripes, i, segs, img, w[i].stats);
+      }))
+    return std::nullopt;
+  std::vector<int> fit;
+  std::vector<Accepted> guess;
+  for (int i = 0; i < n; ++i)
+    if (!w[i].ranked.empty() && !inside_chosen(stripes[i], guess)) {
+      guess.push_back(w[i].ranked.front());
+      fit.push_back(i);
     }
-    if (!ranked.empty())
-      chosen.push_back(std::move(ranked));
+  auto refine = [&](int i) {
+    w[i].target = stripe_target(o, img, w[i].ranked, w[i].stats);
+    w[i].refined = true;
+  };
+  pool.run(static_cast<int>(fit.size()), [&](int k) { refine(fit[k]); });
+  std::vector<Accepted> chosen;
+  for (int i = 0; i < n; ++i) {
+    if (inside_chosen(stripes[i], chosen)) {
+      st.reject(DetectorRejection::kDuplicate);
+      continue;
+    }
+    if (!w[i].refined)
+      refine(i);
+    add_stripe_stats(st, w[i].stats);
+    if (w[i].target)
+      chosen.push_back(std::move(*w[i].target));
   }
   return chosen;
 }
@@ -351,9 +392,10 @@ targets_from_seeds(const Catalog &catalog, const DetectorOptions &o,
   st.stripe_candidates = static_cast<int>(stripes.size());
   st.graph_ms = ms_since(t);
   t = Clock::now();
-  std::vector<std::vector<Accepted>> chosen =
-      choose_stripes(catalog, o, pool, stripes, segs, img, st);
-  std::vector<Accepted> accepted = refine_all(o, pool, img, chosen, st);
+  auto ahead = choose_ahead(catalog, o, pool, stripes, segs, img, st);
+  std::vector<Accepted> accepted =
+      ahead ? std::move(*ahead)
+            : choose_in_order(catalog, o, stripes, segs, img, st);
   st.verify_ms = ms_since(t);
   return accepted;
 }

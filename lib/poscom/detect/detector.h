@@ -166,8 +166,12 @@ struct DetectorOptions {
   int max_hypotheses = 10000;
 
   /// Threads one detection uses (1..64; the calling thread is one of
-  /// them): the coarse search's scan lines and the edge model fit of each
-  /// target are shared out. The results are the same for any number.
+  /// them): the coarse search's bands of scan lines, the fine search's
+  /// bands of rows (traced ahead), each stripe's verification and edge
+  /// model fit, and a Tracker's regions are shared out. The results and
+  /// the stats' counts are the same for any number. A `lens` is then called
+  /// from several threads at once: it must be thread-safe (the project's
+  /// are; they are const).
   int threads = 1;
 };
 

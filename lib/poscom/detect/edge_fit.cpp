@@ -412,8 +412,8 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
     half_len = std::max(half_len, std::abs(s.qm));
   }
   // The pixels by stretch, as arrays: the normal equations are summed per
-  // stretch in registers (320 pixels x 4 passes per line, 6 lines per
-  // target, was most of the verification's time).
+  // stretch in registers (~330 pixels x 4 passes per line, 6 lines per
+  // target: 40 % of a detection on the plain cell).
   thread_local std::vector<double> qn, qm, val;
   thread_local std::vector<int> first;
   by_stretch(px, chunks, qn, qm, val, first);

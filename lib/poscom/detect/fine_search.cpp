@@ -368,7 +368,8 @@ struct SeedTrace {
 // Each band of rows traces its own seeds in order with a mask of its own:
 // a superset, nearly, of what the frame's mask lets through there (an edge
 // that crosses into another band is traced in both; a seed that only the
-// other band's trace would hide is traced here too).
+// other band's trace would hide is traced here too). Empty when the pool
+// would not share the bands out.
 std::vector<SeedTrace> trace_ahead(const LinearImage &img,
                                    const std::vector<EdgeSeed> &seeds,
                                    const DetectorOptions &o,
@@ -379,7 +380,7 @@ std::vector<SeedTrace> trace_ahead(const LinearImage &img,
     in_band[std::min(bands - 1, seeds[i].y * bands / std::max(1, img.height))]
         .push_back(i);
   std::vector<SeedTrace> ahead(seeds.size());
-  pool.run(bands, [&](int b) {
+  const bool shared = pool.try_run(bands, [&](int b) {
     TraceMask mask(img.width, img.height);
     for (int i : in_band[b]) {
       if (mask.used(seeds[i].x, seeds[i].y))
@@ -391,6 +392,8 @@ std::vector<SeedTrace> trace_ahead(const LinearImage &img,
         mask.mark(p.x(), p.y());
     }
   });
+  if (!shared)
+    ahead.clear();
   return ahead;
 }
 
@@ -404,7 +407,7 @@ fine_search_all(const LinearImage &img, const std::vector<EdgeSeed> &seeds,
   // ahead are taken as they are where the frame's mask reaches their seed,
   // and the few it lets through that no band traced are traced here.
   std::vector<SeedTrace> ahead;
-  if (pool && pool->free_threads() > 1 && seeds.size() > 1)
+  if (pool && pool->threads() > 1 && seeds.size() > 1)
     ahead = trace_ahead(img, seeds, o, *pool);
   TraceMask mask(img.width, img.height);
   std::vector<EdgeSegment> segs;

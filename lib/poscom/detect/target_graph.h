@@ -47,6 +47,9 @@ struct TargetHypothesis {
   int stripe = -1; // index of the stripe candidate it came from
 };
 
+/// Hypotheses per stripe at most (stripe_hypotheses).
+constexpr int kStripeHypotheses = 4;
+
 /// The 4 labellings of a stripe as stripe 0 of `geometry` (mirror images
 /// excluded: the printed face is the one seen), each by an affine map of
 /// the stripe's corners, or by their homography where the stripe is large

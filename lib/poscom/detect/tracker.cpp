@@ -185,10 +185,10 @@ struct Tracker::Impl {
   std::shared_ptr<const Detector> owned;
   const Detector *detector = nullptr;
   TrackerOptions options;
-  // With lens correction the regions are detected by a copy of the
-  // detector whose lens corrects at frame positions.
-  // One per thread of the detector's pool (a crop lens holds its crop's
-  // origin), taken from `free_crops` for the duration of one region.
+  // With lens correction the regions are detected by copies of the
+  // detector whose lens corrects at frame positions: one per thread of the
+  // detector's pool (a crop lens holds its crop's origin), each taken from
+  // `free_crops` for the duration of one region.
   std::vector<std::shared_ptr<CropLens>> crop_lenses;
   std::vector<std::unique_ptr<Detector>> crop_detectors;
   std::mutex crop_mutex;
@@ -420,6 +420,8 @@ struct Tracker::Impl {
     if (!whole && !crop_detectors.empty()) {
       {
         std::lock_guard<std::mutex> l(crop_mutex);
+        if (free_crops.empty()) // more regions at once than pool threads
+          throw Error("tracker: no crop detector free (internal)");
         crop = free_crops.back();
         free_crops.pop_back();
       }

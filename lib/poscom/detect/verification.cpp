@@ -383,10 +383,12 @@ nearby_segments(const Eigen::Matrix3d &H, const TargetGeometry &g,
   return out;
 }
 
-// Before the edge model fit the checks pass a little more: the fit moves
-// the lines by up to a few hundredths of a pixel, which can carry a target
-// across the limits, and the checks after it decide.
-constexpr double kRefitRmsSlack = 2.0;
+// Before the edge model fit the checks pass more, and the checks after it
+// decide: the fit moves the lines by a few hundredths of a pixel, which
+// can carry a target across the agreement limit, and it fits the vertices
+// up to 4x closer than the edge points do (a target at 0.08 px before and
+// 0.022 px after it).
+constexpr double kRefitRmsSlack = 4.0;
 constexpr double kRefitAgreementSlack = 0.05;
 
 // The checks on a target's homography H, set with its vertices: the model
@@ -525,14 +527,27 @@ bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
   LineFits fits;
   fits.lines = t.lines;
   refine_from_pixels(t.H, g, img, o, fits);
+  // Without a usable refit the edge-point fit stands, under the limits
+  // themselves, not the slack it was let through with.
+  auto unrefined_passes = [&] {
+    if (t.homography_rms_px > o.max_homography_rms_px) {
+      why = DetectorRejection::kHomographyResidual;
+      return false;
+    }
+    if (t.photometric_agreement < o.min_photometric_agreement) {
+      why = DetectorRejection::kPhotometric;
+      return false;
+    }
+    return true;
+  };
   std::array<Eigen::Vector2d, 8> v;
   if (!vertices_from_lines(fits, v) || !stripes_well_formed(v, o))
-    return true; // the edge-point fit stands
+    return unrefined_passes();
   const auto model = g.vertices_2d_mm();
   const auto H8 =
       fit_homography({model.begin(), model.end()}, {v.begin(), v.end()});
   if (!H8)
-    return true;
+    return unrefined_passes();
   VerifiedTarget r = t;
   r.H = *H8;
   r.vertices_fit = v;
