@@ -34,8 +34,9 @@ TEST(WorkerPool, EveryPartOnceOnSeveralThreads) {
     });
     for (int i = 0; i < parts; ++i)
       ASSERT_EQ(ran[i], 1) << "job " << job << " part " << i;
-    if (job == 16)
+    if (job == 16) {
       EXPECT_GE(ids.size(), 2u);
+    }
   }
 }
 
