@@ -42,6 +42,7 @@ using namespace poscom;
 const ToolInfo kInfo = {
     "poscom-bench", "[options]",
     "Times the detector, single-threaded, on rendered 1280x1024 GRAY8 frames "
+    "(--size for another size) "
     "with seven targets on real photographs and on the plain background of "
     "the demo cell: median and p99 ms per frame and the mean time per stage. "
     "Where available it times AprilTag (tag36h11) and OpenCV aruco "
@@ -61,6 +62,7 @@ struct Args {
   bool video = false;
   int full_scan_period = 0; // 0: the sweep
   int threads = 1;
+  int width = 1280, height = 1024; // cold frames only
 };
 
 std::vector<Option> options(Args &a) {
@@ -92,6 +94,22 @@ std::vector<Option> options(Args &a) {
        "with --video, tracking with full scans every 10 frames and full "
        "detection; 1..64 (default: 1, one thread only)",
        [&](ArgReader &r) { a.threads = r.integer(1, 64); }},
+      {"--size", "WxH",
+       "frame size of the cold-frame timing, 64x64..8192x8192, the "
+       "cameras' focal length scaled with the width, so the targets fill "
+       "the same part of the view (default: 1280x1024; --video is always "
+       "1280x1024)",
+       [&](ArgReader &r) {
+         const std::string v = r.value();
+         int w = 0, h = 0;
+         char x = 0, rest = 0;
+         if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 ||
+             x != 'x' || w < 64 || h < 64 || w > 8192 || h > 8192)
+           throw UsageError(r.arg() + ": '" + v +
+                            "' is not WxH within 64x64..8192x8192");
+         a.width = w;
+         a.height = h;
+       }},
   };
 }
 
@@ -127,12 +145,15 @@ cv::Mat marker_texture(const cv::Mat &marker, const TargetGeometry &g,
 
 // photo_dir empty: the renderer's plain background (the cell of the demo).
 Scene bench_scene(int frame, const std::string &photo_dir,
-                  const std::vector<cv::Mat> *markers) {
+                  const std::vector<cv::Mat> *markers, int width = 1280,
+                  int height = 1024) {
   Scene s;
   RenderCamera cam;
-  cam.intrinsics.width = 1280;
-  cam.intrinsics.height = 1024;
-  cam.intrinsics.K << 1500, 0, 639.5, 0, 1500, 511.5, 0, 0, 1;
+  cam.intrinsics.width = width;
+  cam.intrinsics.height = height;
+  const double f = 1500.0 * width / 1280;
+  cam.intrinsics.K << f, 0, (width - 1) / 2.0, 0, f, (height - 1) / 2.0, 0, 0,
+      1;
   s.cameras = {cam};
   std::mt19937_64 rng(1000 + frame);
   std::uniform_real_distribution<double> u(0, 1);
@@ -215,7 +236,7 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
                  const char *label, Progress *progress) {
   progress->phase(std::string("timing ") + label, 0);
   DetectorStats sum{};
-  int calls = 0;
+  int calls = 0, truncated = 0;
   const Timing t = time_frames(frames, [&](const cv::Mat &img) {
     DetectorStats st;
     const int k = static_cast<int>(det.detect(img, &st).targets.size());
@@ -227,6 +248,7 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
     sum.segments += st.segments;
     sum.hypotheses += st.hypotheses;
     sum.quick_rejected += st.quick_rejected;
+    truncated += st.graph_truncated || st.hypotheses_truncated;
     ++calls;
     return k;
   });
@@ -234,11 +256,15 @@ Timing time_ours(const Detector &det, const std::vector<cv::Mat> &frames,
   print(label, t, nullptr);
   printf("  per stage (mean ms): coarse %.3f  fine %.3f  graph %.3f  "
          "verify %.3f;  seeds %.0f  segments %.0f  hypotheses %.0f (%.0f "
-         "past the quick check)\n",
+         "past the quick check)%s\n",
          sum.coarse_ms / calls, sum.fine_ms / calls, sum.graph_ms / calls,
          sum.verify_ms / calls, double(sum.seeds) / calls,
          double(sum.segments) / calls, double(sum.hypotheses) / calls,
-         double(sum.hypotheses - sum.quick_rejected) / calls);
+         double(sum.hypotheses - sum.quick_rejected) / calls,
+         truncated ? ("; a work bound reached in " + std::to_string(truncated) +
+                      " frames")
+                         .c_str()
+                   : "");
   return t;
 }
 
@@ -268,10 +294,13 @@ FrameSets render_frames(const Args &a) {
   for (int f = 0; f < a.frames; ++f) {
     progress.update(f);
     s.ours.push_back(
-        render_view(bench_scene(f, a.photo_dir, nullptr), 0).image);
+        render_view(bench_scene(f, a.photo_dir, nullptr, a.width, a.height), 0)
+            .image);
     s.tags.push_back(
-        render_view(bench_scene(f, a.photo_dir, &markers), 0).image);
-    s.plain.push_back(render_view(bench_scene(f, "", nullptr), 0).image);
+        render_view(bench_scene(f, a.photo_dir, &markers, a.width, a.height), 0)
+            .image);
+    s.plain.push_back(
+        render_view(bench_scene(f, "", nullptr, a.width, a.height), 0).image);
   }
   return s;
 }
@@ -725,8 +754,8 @@ int run(int argc, char **argv) {
     return run_video(a);
   const FrameSets s = render_frames(a);
   const Detector det(Catalog::thesis_default());
-  printf("%d frames 1280x1024 GRAY8, seven targets, single thread%s\n",
-         a.frames, a.threads > 1 ? " unless said" : "");
+  printf("%d frames %dx%d GRAY8, seven targets, single thread%s\n", a.frames,
+         a.width, a.height, a.threads > 1 ? " unless said" : "");
   fflush(stdout);
   Timing t_ours;
   {
