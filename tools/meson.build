@@ -2,6 +2,7 @@
 # progress lines and the table 5.1 experiment. Tests of the tools link it
 # too (poscom_tools_dep).
 poscom_tools_lib = static_library('poscom_tools', files(
+    'common/bench_scenes.cpp',
     'common/cli_args.cpp',
     'common/image_io.cpp',
     'common/progress.cpp',

@@ -375,25 +375,31 @@ std::vector<SeedTrace> trace_ahead(const LinearImage &img,
                                    const DetectorOptions &o,
                                    const WorkerPool &pool) {
   const int bands = 2 * pool.threads();
-  std::vector<std::vector<int>> in_band(bands);
-  for (int i = 0; i < static_cast<int>(seeds.size()); ++i)
-    in_band[std::min(bands - 1, seeds[i].y * bands / std::max(1, img.height))]
-        .push_back(i);
-  std::vector<SeedTrace> ahead(seeds.size());
+  // Each band's traces by seed index; nothing frame-sized is made until
+  // the pool takes the job (inside a tracker region it declines).
+  std::vector<std::vector<std::pair<int, SeedTrace>>> traced(bands);
   const bool shared = pool.try_run(bands, [&](int b) {
     TraceMask mask(img.width, img.height);
-    for (int i : in_band[b]) {
-      if (mask.used(seeds[i].x, seeds[i].y))
+    for (int i = 0; i < static_cast<int>(seeds.size()); ++i) {
+      const EdgeSeed &s = seeds[i];
+      if (std::min(bands - 1, s.y * bands / std::max(1, img.height)) != b ||
+          mask.used(s.x, s.y))
         continue;
-      SeedTrace &t = ahead[i];
+      SeedTrace t;
       t.traced = true;
-      trace_edge(img, seeds[i], o, t.marks, t.segments);
+      trace_edge(img, s, o, t.marks, t.segments);
       for (const Eigen::Vector2i &p : t.marks)
         mask.mark(p.x(), p.y());
+      traced[b].emplace_back(i, std::move(t));
     }
   });
+  std::vector<SeedTrace> ahead;
   if (!shared)
-    ahead.clear();
+    return ahead;
+  ahead.resize(seeds.size());
+  for (auto &band : traced)
+    for (auto &[i, t] : band)
+      ahead[i] = std::move(t);
   return ahead;
 }
 

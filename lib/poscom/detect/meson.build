@@ -20,6 +20,7 @@ poscom_detect_sources = files(
   'target_graph.cpp',
   'target_mark.cpp',
   'tracker.cpp',
+  'tracker_regions.cpp',
   'verification.cpp',
 )
 poscom_detect_deps = [poscom_core_dep]

@@ -3,15 +3,13 @@
 #include "poscom/core/error.h"
 #include "poscom/detect/change_watch.h"
 #include "poscom/detect/crop_lens.h"
-#include "poscom/detect/homography.h"
-#include "poscom/detect/target_mark.h"
+#include "poscom/detect/tracker_regions.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <numeric>
-#include <opencv2/imgproc.hpp>
 
 namespace poscom {
 
@@ -34,7 +32,6 @@ const char *to_string(TrackerStats::FullScan f) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using Vertices = std::array<Eigen::Vector2d, TargetGeometry::kVertexCount>;
 using FullScan = TrackerStats::FullScan;
 
 // The three lists of a ViewDetections, in this order.
@@ -90,30 +87,6 @@ void add_stats(DetectorStats &sum, const DetectorStats &s) {
   sum.total_ms += s.total_ms;
 }
 
-Eigen::Vector2d mean_of(const Vertices &v) {
-  Eigen::Vector2d c = Eigen::Vector2d::Zero();
-  for (const auto &p : v)
-    c += p;
-  return c / static_cast<double>(v.size());
-}
-
-// The detection's vertices in the labelling (as is, or the half turn)
-// closest to `ref`: the detector's labelling rule flips when the target
-// turns through vertical, the motion does not.
-Vertices aligned_to(const Vertices &d, const Vertices &ref) {
-  double ss[2] = {0, 0};
-  for (int i = 0; i < 8; ++i) {
-    ss[0] += (d[i] - ref[i]).squaredNorm();
-    ss[1] += (d[TargetGeometry::kHalfTurn[i]] - ref[i]).squaredNorm();
-  }
-  if (ss[0] <= ss[1])
-    return d;
-  Vertices out;
-  for (int i = 0; i < 8; ++i)
-    out[i] = d[TargetGeometry::kHalfTurn[i]];
-  return out;
-}
-
 struct Track {
   int kind = kNamed;
   int id = -1;
@@ -139,45 +112,6 @@ struct Found {
   int track = -1;          // matched track
   bool reacquired = false; // a lost track's id, found elsewhere
 };
-
-// Distance of the vertices from the edges of `r` that are not the frame's:
-// of two copies of one target found in overlapping regions, the one
-// farther inside its region is the one a full frame would give.
-double clearance(const Vertices &v, const cv::Rect &r, const cv::Size &frame) {
-  double c = 1e9;
-  for (const auto &p : v) {
-    if (r.x > 0)
-      c = std::min(c, p.x() - r.x);
-    if (r.y > 0)
-      c = std::min(c, p.y() - r.y);
-    if (r.x + r.width < frame.width)
-      c = std::min(c, r.x + r.width - 1 - p.x());
-    if (r.y + r.height < frame.height)
-      c = std::min(c, r.y + r.height - 1 - p.y());
-  }
-  return c;
-}
-
-bool inside_hull(const Vertices &v, const Eigen::Vector2d &p) {
-  std::vector<cv::Point2f> pts, hull;
-  for (const auto &q : v)
-    pts.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
-  cv::convexHull(pts, hull);
-  return cv::pointPolygonTest(
-             hull,
-             cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y())),
-             false) >= 0;
-}
-
-bool all_inside(const Vertices &v, const cv::Size &frame) {
-  for (const auto &p : v)
-    if (!(p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= frame.width - 0.5 &&
-          p.y() <= frame.height - 0.5))
-      return false;
-  return true;
-}
-
-int lcm(int a, int b) { return a / std::gcd(a, b) * b; }
 
 } // namespace
 
@@ -231,106 +165,16 @@ struct Tracker::Impl {
     return &c.entries().front().geometry;
   }
 
-  // What the detector reads of a target with these vertices: the stripes
-  // and the surround its verification samples (up to half a stripe width
-  // outside, verification.cpp), grown by the probe reach. Box corners x0,
-  // y0, x1, y1 and the largest distance from the centre.
-  struct Extent {
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300, r = 0;
-  };
-  Extent extent_of(const Vertices &v, const TargetGeometry &g) const {
-    const DetectorOptions &o = detector->options();
-    const auto model = g.vertices_2d_mm();
-    const double w = g.stripe_width_mm;
-    const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
-    // A marked target's mark is read too (target_mark.h).
-    const Eigen::Vector2d mark = mark_reach_mm(g.mark);
-    const double hx = std::max(g.total_width_mm() / 2 + off, mark.x()),
-                 hy = std::max(g.stripe_length_mm / 2 + off, mark.y());
-    std::vector<Eigen::Vector2d> corners;
-    if (const auto H =
-            fit_homography({model.begin(), model.end()}, {v.begin(), v.end()}))
-      for (const Eigen::Vector2d &c :
-           {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy),
-            Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)})
-        corners.push_back(apply_homography(*H, c));
-    const Eigen::Vector2d centre = mean_of(v);
-    double size = 0;
-    for (const auto &p : v)
-      size = std::max(size, (p - centre).norm());
-    bool ok = corners.size() == 4;
-    for (const auto &c : corners)
-      ok = ok && c.allFinite() && (c - centre).norm() < 3 * size;
-    if (!ok) { // degenerate: the vertices' box, doubled
-      corners.clear();
-      for (const auto &p : v)
-        corners.push_back(centre + 2 * (p - centre));
-    }
-    Extent e;
-    for (const auto &c : corners) {
-      e.x0 = std::min(e.x0, c.x());
-      e.y0 = std::min(e.y0, c.y());
-      e.x1 = std::max(e.x1, c.x());
-      e.y1 = std::max(e.y1, c.y());
-      e.r = std::max(e.r, (c - centre).norm());
-    }
-    const double reach = o.probe_offset_px;
-    e.x0 -= reach;
-    e.y0 -= reach;
-    e.x1 += reach;
-    e.y1 += reach;
-    return e;
-  }
-
   // Where the track's target can be in this frame: its predicted extent
   // grown by `motion_px` and by `rotation_deg` at its size, on the scan
   // grid. Empty when it lies outside the frame.
   cv::Rect region_of(const Track &t, const cv::Size &frame, double motion_px,
                      double rotation_deg) const {
-    const Extent e = extent_of(t.predicted(), *t.geometry);
+    const RegionExtent e =
+        region_extent(detector->options(), t.predicted(), *t.geometry);
     const double grow = motion_px + e.r * rotation_deg * M_PI / 180;
-    return aligned(e.x0 - grow, e.y0 - grow, e.x1 + grow, e.y1 + grow, frame);
-  }
-
-  // The box on the scan grid, clipped to the frame; empty when (nearly)
-  // outside. The coarse search scans every k-th line from k / 2 and the
-  // trace mask has 4 px cells: a region starting on both grids sees the
-  // frame's seeds and skips the same ones.
-  cv::Rect aligned(double x0, double y0, double x1, double y1,
-                   const cv::Size &frame) const {
-    const int a = lcm(std::max(1, detector->options().scan_spacing_px), 4);
-    const int ix0 = std::max(0, static_cast<int>(std::floor(x0 / a)) * a);
-    const int iy0 = std::max(0, static_cast<int>(std::floor(y0 / a)) * a);
-    const int ix1 = std::min(frame.width, static_cast<int>(std::ceil(x1)) + 1);
-    const int iy1 = std::min(frame.height, static_cast<int>(std::ceil(y1)) + 1);
-    if (ix1 - ix0 < 16 || iy1 - iy0 < 16)
-      return {};
-    return {ix0, iy0, ix1 - ix0, iy1 - iy0};
-  }
-
-  // The card's box: where a tracked target changes the frame. The
-  // vertices' box grown by the card margin at the target's largest scale,
-  // times 1.5 (a card turned by 45 deg reaches sqrt(2) margins beyond its
-  // stripes' box; perspective): the cells it clears are 32 px anyway, and
-  // a homography per box cost more than the frame comparison.
-  cv::Rect card_box(const Vertices &v, const TargetGeometry &g,
-                    const cv::Size &frame) const {
-    const auto model = g.vertices_2d_mm();
-    double span_px = 0, span_mm = 0;
-    for (int i = 0; i < 8; ++i)
-      for (int j = i + 1; j < 8; ++j) {
-        span_px = std::max(span_px, (v[i] - v[j]).norm());
-        span_mm = std::max(span_mm, (model[i] - model[j]).norm());
-      }
-    const double grow = 1.5 * g.margin_mm * span_px / span_mm;
-    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-    for (const auto &p : v) {
-      x0 = std::min(x0, p.x());
-      y0 = std::min(y0, p.y());
-      x1 = std::max(x1, p.x());
-      y1 = std::max(y1, p.y());
-    }
-    return aligned(x0 - grow, y0 - grow, x1 + grow, y1 + grow, frame);
+    return grid_aligned(detector->options(), e.x0 - grow, e.y0 - grow,
+                        e.x1 + grow, e.y1 + grow, frame);
   }
 
   // Between full scans: detection where the frame changed and no track
@@ -342,18 +186,21 @@ struct Tracker::Impl {
     const cv::Size frame = image.size();
     std::vector<cv::Rect> explained;
     for (const Track &t : tracks) {
-      explained.push_back(card_box(t.vertices, *t.geometry, frame));
-      explained.push_back(card_box(t.predicted(), *t.geometry, frame));
+      explained.push_back(
+          card_box(detector->options(), t.vertices, *t.geometry, frame));
+      explained.push_back(
+          card_box(detector->options(), t.predicted(), *t.geometry, frame));
     }
     for (const Found &f : found)
-      explained.push_back(
-          card_box(f.det.vertices_px, *geometry_of(f.det.id), frame));
+      explained.push_back(card_box(detector->options(), f.det.vertices_px,
+                                   *geometry_of(f.det.id), frame));
     const int cell = change_watch.options().cell_px;
     std::vector<cv::Rect> rs;
     for (const cv::Rect &c : changed_regions(cells, cell, explained, frame)) {
       const int g = 2 * cell;
-      const cv::Rect r = aligned(c.x - g, c.y - g, c.x + c.width + g,
-                                 c.y + c.height + g, frame);
+      const cv::Rect r =
+          grid_aligned(detector->options(), c.x - g, c.y - g, c.x + c.width + g,
+                       c.y + c.height + g, frame);
       if (!r.empty())
         rs.push_back(r);
     }
@@ -391,7 +238,8 @@ struct Tracker::Impl {
   // answer. One that reaches past the region was found on a cut view and
   // is looked for again.
   bool within(const Found &f, const cv::Size &frame) const {
-    const Extent e = extent_of(f.det.vertices_px, *geometry_of(f.det.id));
+    const RegionExtent e = region_extent(detector->options(), f.det.vertices_px,
+                                         *geometry_of(f.det.id));
     const cv::Rect &r = f.region;
     return (r.x == 0 || e.x0 >= r.x) && (r.y == 0 || e.y0 >= r.y) &&
            (r.x + r.width == frame.width || e.x1 <= r.x + r.width - 1) &&
