@@ -6,6 +6,7 @@
 #include "test_env.h"
 
 #include <gtest/gtest.h>
+#include <limits>
 
 namespace poscom {
 namespace {
@@ -14,27 +15,36 @@ using namespace poscom::test;
 
 struct Figures : RecallTally {
   int false_targets = 0;
+  int off = 0; // found with a vertex more than 0.5 px from the truth
 };
 
-Figures run(const std::string &name, int frames) {
+// The class's frames from `seed`, detected with the frame's options, or
+// with those and max_residual_sigmas unbounded.
+Figures run(const std::string &name, int frames, uint64_t seed = 14,
+            bool residual_test = true) {
   const RecallClass cls = recall_class(name);
   EXPECT_FALSE(cls.name.empty()) << name;
   Figures f;
-  std::mt19937_64 rng(14);
+  std::mt19937_64 rng(seed);
   for (int i = 0; i < frames && cls.make; ++i) {
-    const RecallFrame rf = cls.make(rng);
+    RecallFrame rf = cls.make(rng);
+    if (!residual_test)
+      rf.options.max_residual_sigmas = std::numeric_limits<double>::infinity();
     const RenderedView v = render_view(rf.scene, 0);
     const ViewDetections d =
         Detector(Catalog::thesis_default(), rf.options).detect(v.image);
     for (const TargetTruth &t : v.truth)
-      if (t.in_view && t.facing)
-        f.add(t, match_truth(t, d));
+      if (t.in_view && t.facing) {
+        const TruthMatch m = match_truth(t, d);
+        f.add(t, m);
+        f.off += m.found && m.id == t.id && m.max_error_px > 0.5;
+      }
     f.false_targets += unmatched_detections(v.truth, d);
   }
   printf("%-13s %d/%d found (%.2f %%), wrong %d, false %d, vertex RMS %.4f px, "
-         "bias %+.4f px\n",
+         "bias %+.4f px, %d off by > 0.5 px\n",
          name.c_str(), f.found, f.total, 100 * f.recall(), f.wrong,
-         f.false_targets, f.rms(), f.bias());
+         f.false_targets, f.rms(), f.bias(), f.off);
   EXPECT_EQ(f.wrong, 0) << name;
   EXPECT_EQ(f.false_targets, 0) << name;
   return f;
@@ -101,15 +111,28 @@ TEST(Recall, StripeWidths) {
 }
 
 // Half-light strips across the cards, one along the gap, up to three per
-// frame: 254/280 (90.7 %; 249 before the quick check tried each side
-// against the card across it), 64/70 in the sanitizer build's 10 frames.
-// Still short of the goal (99.5 %): two strips crossing over a pale
-// target (ids 10, 12: a shadowed gap is darker than a lit stripe) fail
-// the photometric checks, and a strip along the gap that also covers the
-// stripes' inner sides leaves those sides unfound or of reversed polarity.
+// frame: 265/280 (94.6 %), 67/70 in the sanitizer build's 10 frames; 1027
+// of 1120 over seeds 14-17 (991 before shadowed pairs were left out of the
+// photometric agreement). Still short of the goal (99.5 %): a shadow
+// boundary parallel to an edge and within the fine search's reach of it
+// (4 px) spoils that edge's profiles, and when it runs along the gap both
+// stripes' inner sides go unfound.
 TEST(Recall, ShadowStrips) {
   const Figures f = run("shadows", frames());
-  EXPECT_GE(f.recall(), 0.89);
+  EXPECT_GE(f.recall(), 0.93);
+}
+
+// A shadow boundary beside an edge bends its fitted line; the homography
+// residual then exceeds what the image noise explains, and the target is
+// rejected instead of reported off. Seed 15: 0 found targets off by more
+// than 0.5 px (vertex RMS 0.021 px) against 5 without the test (up to
+// 4.1 px off, RMS 0.154 px); 1 of them in the sanitizer build's 10 frames.
+TEST(Recall, ShadowBentEdgesAreNotReported) {
+  const Figures with = run("shadows", frames(), 15);
+  const Figures without = run("shadows", frames(), 15, false);
+  EXPECT_EQ(with.off, 0);
+  EXPECT_GE(without.off, 1);
+  EXPECT_LT(with.rms(), 0.04);
 }
 
 } // namespace

@@ -1,6 +1,7 @@
 #include "poscom/detect/auto_response.h"
 
 #include <cmath>
+#include <limits>
 
 namespace poscom {
 
@@ -56,6 +57,11 @@ AutoResponseDetector::AutoResponseDetector(Catalog catalog,
                   : 255;
   DetectorOptions d = options_;
   d.defer_identification = true;
+  // Under the start response the edges need not be blurred steps in linear
+  // light (a gamma or black level not yet known biases every edge of a
+  // stripe the same way), so the residual is no sign of a bent edge here;
+  // these targets' levels are what fixes the response.
+  d.max_residual_sigmas = std::numeric_limits<double>::infinity();
   deferred_ = std::make_unique<Detector>(catalog_, d);
 }
 

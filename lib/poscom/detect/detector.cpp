@@ -64,6 +64,10 @@ void check_options(const DetectorOptions &o) {
     fail("edge_halfwidth_px", "must be in [1, 10]");
   if (!(o.integration_halfwidth_px >= 0.5 && o.integration_halfwidth_px <= 10))
     fail("integration_halfwidth_px", "must be in [0.5, 10]");
+  if (!(o.residual_floor_px >= 0))
+    fail("residual_floor_px", "must be >= 0");
+  if (!(o.max_residual_sigmas > 0))
+    fail("max_residual_sigmas", "must be > 0");
   if (!(o.min_contrast > 0))
     fail("min_contrast", "must be > 0");
   if (o.min_segment_points < 3)
@@ -117,9 +121,12 @@ bool covers(const Accepted &a, const Eigen::Vector2d &p) {
          inside_polygon(p, &a.target.vertices_fit[4], 4);
 }
 
-double score_of(const VerifiedTarget &t, const DetectorOptions &o) {
+// The homography residual at which the score's fit term is halved.
+constexpr double kScoreResidualPx = 0.35;
+
+double score_of(const VerifiedTarget &t) {
   const double fit =
-      1 - 0.5 * std::min(1.0, t.homography_rms_px / o.max_homography_rms_px);
+      1 - 0.5 * std::min(1.0, t.homography_rms_px / kScoreResidualPx);
   return t.photometric_agreement * fit *
          (0.5 + 0.5 * std::min(1.0, t.min_coverage));
 }
@@ -190,7 +197,7 @@ std::vector<Accepted> verify_stripe(const Catalog &catalog,
     a.geometry = &g;
     a.ratio = target_ratio(vt->point_ratios);
     a.entry = o.defer_identification ? nullptr : identify(catalog, a.ratio);
-    a.score = score_of(*vt, o);
+    a.score = score_of(*vt);
     a.target = std::move(*vt);
     ranked.push_back(std::move(a));
   }
@@ -214,7 +221,7 @@ std::optional<Accepted> refine_choice(const DetectorOptions &o,
     if (o.edge_model_fit &&
         !refine_verified(a.target, *a.geometry, img, o, why))
       continue;
-    a.score = score_of(a.target, o);
+    a.score = score_of(a.target);
     return std::move(a);
   }
   return std::nullopt;

@@ -136,6 +136,15 @@ struct DetectorOptions {
   double min_edge_coverage = 0.25;
   /// RMS distance of the 8 vertices from the best model homography.
   double max_homography_rms_px = 0.35;
+  /// After the edge model fit a residual above residual_floor_px must also
+  /// be explained by the image noise: at most max_residual_sigmas times the
+  /// lines' standard error. A shadow boundary along an edge bends the
+  /// fitted line, and such targets (0.12-0.3 px, vertices 0.6-4 px off)
+  /// are rejected; found targets of every other recall class stay under
+  /// the floor (lens curvature with no intrinsics: 0.09 px) or the
+  /// multiple (3 DN of noise on the palest id: 1.7).
+  double residual_floor_px = 0.1;
+  double max_residual_sigmas = 4.0;
   /// Fraction of the photometric samples (stripes dark, gap and surround
   /// bright, through the homography) that must agree.
   double min_photometric_agreement = 0.85;

@@ -38,6 +38,10 @@ struct EdgeFitLens {
 struct EdgeFitStats {
   int pixels = 0, iterations = 0;
   double blur_px = 0;
+  /// Standard error (px) of the refined line's position at its ends, from
+  /// the fit's normal equations and the pixels' robust noise scale: what
+  /// the image noise alone leaves of the line's uncertainty.
+  double end_sigma_px = 0;
 };
 
 /// The line through `spans` (fit coordinates) refined from the image, its

@@ -15,6 +15,7 @@ poscom_detect_sources = files(
   'line_fit.cpp',
   'noise_estimate.cpp',
   'order_statistic.cpp',
+  'photometric_check.cpp',
   'response_estimate.cpp',
   'response_file.cpp',
   'target_graph.cpp',

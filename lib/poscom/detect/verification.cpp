@@ -171,6 +171,9 @@ struct LineFits {
   std::vector<float> ratios, darks, brights;
   double min_coverage = 1e9;
   int points = 0;
+  /// RMS over the six lines of their ends' standard error (edge_fit.h)
+  /// when the edge model refined all six; 0 otherwise.
+  double line_sigma_px = 0;
 };
 
 bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
@@ -226,6 +229,12 @@ bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
   return true;
 }
 
+// Variance of a line fitted through N edge points spread evenly along
+// it, at its ends: rms^2 (1/N + 3/N).
+double edge_point_end_variance(const Line2 &l) {
+  return l.inliers > 0 ? 4 * l.rms_px * l.rms_px / l.inliers : 0;
+}
+
 // Each of the six lines refitted from the pixels across it (edge_fit.h),
 // over its parts between the current vertices; a line whose fit does not
 // converge keeps its edge-point fit.
@@ -243,6 +252,7 @@ void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
   }
   const auto v = g.vertices_2d_mm();
   std::array<Line2, 6> refined = fits.lines;
+  double sum_var = 0;
   for (int l = 0; l < 6; ++l) {
     const ModelLine &ml = kModelLines[l];
     std::vector<EdgeSpan> spans;
@@ -253,11 +263,18 @@ void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
     for (int k = 0; k < 6; ++k)
       if (k != l)
         others.push_back(fits.lines[k]);
-    if (const auto line = fit_edge_model(img, fits.lines[l], spans, others,
-                                         fit_is_raw(o) ? nullptr : &lens))
+    EdgeFitStats st;
+    if (const auto line =
+            fit_edge_model(img, fits.lines[l], spans, others,
+                           fit_is_raw(o) ? nullptr : &lens, &st)) {
       refined[l] = *line;
+      sum_var += st.end_sigma_px * st.end_sigma_px;
+    } else {
+      sum_var += edge_point_end_variance(fits.lines[l]);
+    }
   }
   fits.lines = refined;
+  fits.line_sigma_px = std::sqrt(sum_var / 6);
 }
 
 bool vertices_from_lines(const LineFits &f,
@@ -270,72 +287,6 @@ bool vertices_from_lines(const LineFits &f,
     vert[i] = *x;
   }
   return true;
-}
-
-float sample(const LinearImage &img, const DetectorOptions &o,
-             const Eigen::Matrix3d &H, double x, double y) {
-  const Eigen::Vector2d p =
-      fit_to_raw(o, apply_homography(H, Eigen::Vector2d(x, y)));
-  if (!p.allFinite())
-    return std::numeric_limits<float>::quiet_NaN();
-  return img.bilinear(p.x(), p.y());
-}
-
-// The gap counts as shadowed when it is this much darker than a margin.
-constexpr float kShadowedGap = 0.85f;
-
-// The quick check's tolerance on a measured dark / bright ratio.
-bool ratio_agrees(float measured, float ratio) {
-  return std::abs(measured - ratio) <= 0.08f + 0.25f * ratio;
-}
-
-// Looser, for the sample pairs of the verification: a shadow boundary
-// between the two samples halves or doubles their ratio; a dark sample
-// where the card must be bright (ratio near 1) still fails.
-bool pair_agrees(float dark, float bright, float ratio) {
-  if (!(dark >= 0) || !(bright > 0))
-    return false;
-  const float r = dark / bright;
-  return r >= 0.4f * ratio - 0.03f &&
-         r <= std::min(0.95f, 2.1f * ratio + 0.05f);
-}
-
-// Pairs of (stripe, bright) samples at the same model height: local pairs
-// keep the test valid under shadows and lighting gradients.
-double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
-                             float ratio, const LinearImage &img,
-                             const DetectorOptions &o) {
-  const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
-  const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
-  const double xs0 = -h - w / 2, xs1 = h + w / 2;
-  int valid = 0, agree = 0;
-  auto pair = [&](double xd, double yd, double xb, double yb) {
-    const float d = sample(img, o, H, xd, yd), b = sample(img, o, H, xb, yb);
-    if (std::isnan(d) || std::isnan(b))
-      return;
-    ++valid;
-    agree += pair_agrees(d, b, ratio);
-  };
-  for (int j = 0; j < 5; ++j) {
-    const double y = L * (-0.4 + 0.2 * j);
-    pair(xs0, y, 0, y);
-    pair(xs1, y, 0, y);
-    pair(xs0, y, -h - w - off, y);
-    pair(xs1, y, h + w + off, y);
-  }
-  for (double xs : {xs0, xs1}) {
-    pair(xs, -0.4 * L, xs, -L / 2 - off);
-    pair(xs, 0.4 * L, xs, L / 2 + off);
-    // Beyond the gap's ends and diagonally off the outer corners the card
-    // is bright too; a chessboard (dark, light, dark in a row, which a
-    // homography can stretch into a tilted target) is dark there.
-    pair(xs, -0.4 * L, 0, -L / 2 - off);
-    pair(xs, 0.4 * L, 0, L / 2 + off);
-    const double xo = xs < 0 ? -h - w - off : h + w + off;
-    pair(xs, -0.4 * L, xo, -L / 2 - off);
-    pair(xs, 0.4 * L, xo, L / 2 + off);
-  }
-  return valid >= 12 ? static_cast<double>(agree) / valid : 0.0;
 }
 
 bool stripes_well_formed(const std::array<Eigen::Vector2d, 8> &v,
@@ -387,8 +338,9 @@ nearby_segments(const Eigen::Matrix3d &H, const TargetGeometry &g,
 // decide: the fit moves the lines by a few hundredths of a pixel, which
 // can carry a target across the agreement limit, and it fits the vertices
 // up to 4x closer than the edge points do (a target at 0.08 px before and
-// 0.022 px after it).
-constexpr double kRefitRmsSlack = 4.0;
+// 0.022 px after it; noisy low-contrast targets at up to 1.4 px before
+// and under 0.1 px after).
+constexpr double kPreRefitMaxRmsPx = 1.4;
 constexpr double kRefitAgreementSlack = 0.05;
 
 // The checks on a target's homography H, set with its vertices: the model
@@ -397,7 +349,8 @@ bool check_fitted(const TargetGeometry &g, const LinearImage &img,
                   const DetectorOptions &o, VerifiedTarget &t,
                   DetectorRejection &why, bool before_refit) {
   const double max_rms =
-      o.max_homography_rms_px * (before_refit ? kRefitRmsSlack : 1.0);
+      before_refit ? std::max(kPreRefitMaxRmsPx, o.max_homography_rms_px)
+                   : o.max_homography_rms_px;
   const double min_agreement =
       o.min_photometric_agreement - (before_refit ? kRefitAgreementSlack : 0);
   const auto model = g.vertices_2d_mm();
@@ -405,7 +358,11 @@ bool check_fitted(const TargetGeometry &g, const LinearImage &img,
   for (int i = 0; i < 8; ++i)
     ss += (apply_homography(t.H, model[i]) - t.vertices_fit[i]).squaredNorm();
   t.homography_rms_px = std::sqrt(ss / 8);
-  if (t.homography_rms_px > max_rms) {
+  const bool unexplained =
+      !before_refit && t.line_sigma_px > 0 &&
+      t.homography_rms_px > o.residual_floor_px &&
+      t.homography_rms_px > o.max_residual_sigmas * t.line_sigma_px;
+  if (t.homography_rms_px > max_rms || unexplained) {
     why = DetectorRejection::kHomographyResidual;
     return false;
   }
@@ -424,57 +381,6 @@ bool check_fitted(const TargetGeometry &g, const LinearImage &img,
 }
 
 } // namespace
-
-bool quick_photometric_check(const TargetHypothesis &hyp,
-                             const TargetGeometry &g, const LinearImage &img,
-                             const DetectorOptions &o) {
-  const double w = g.stripe_width_mm, h = g.gap_mm / 2, L = g.stripe_length_mm;
-  const double off = std::max(0.2 * w, std::min(g.margin_mm, w) / 2);
-  // Dark / bright at five heights along the stripe axis, within 0.3 of
-  // its length from the centre (the hypothesis may still be a few pixels
-  // off at the ends), and the median of the five ratios: a shadow edge
-  // crossing the target spoils the heights where it passes between the two
-  // samples, not the median. (The median of each place's three samples,
-  // then their ratio, mixed shadowed and lit places: it rejected the right
-  // hypotheses of ids 8-14 under a half-brightness strip.)
-  auto median_ratio = [&](double x_dark, double x_bright) {
-    std::array<float, 5> r;
-    for (int k = 0; k < 5; ++k) {
-      const double y = 0.15 * L * (k - 2);
-      const float d = sample(img, o, hyp.H, x_dark, y),
-                  b = sample(img, o, hyp.H, x_bright, y);
-      r[k] = d >= 0 && b > 0 ? d / b : -1.0f; // NaN (outside) fails
-    }
-    std::sort(r.begin(), r.end());
-    return r[2];
-  };
-  auto agrees = [&](double x_dark, double x_bright) {
-    return ratio_agrees(median_ratio(x_dark, x_bright), hyp.ratio);
-  };
-  const double x0 = -h - w / 2, x1 = h + w / 2, xm = h + w + off;
-  // Both stripes against the gap and one against its outer margin (a
-  // shadow may lie along the other margin); or, when the gap is darker
-  // than both margins (a shadow strip along it: ratio 0.436 read for
-  // 0.218), both against their margins. Testing each stripe against the
-  // gap or its margin alone let twice as many photo hypotheses through.
-  if (agrees(x0, 0) && agrees(x1, 0))
-    return agrees(x1, xm) || agrees(x0, -xm);
-  if (agrees(x0, -xm) && agrees(x1, xm) &&
-      median_ratio(0, -xm) < kShadowedGap && median_ratio(0, xm) < kShadowedGap)
-    return true;
-  // A shadow strip inside one stripe or over a margin: each long side
-  // against the card just across it, 0.2 w either side of the edge, where
-  // one strip most often covers both samples or neither; all four sides
-  // must agree (shadow class of test_recall: 254 of 280 found, 249
-  // without; the same 0 false targets on the photographs).
-  const double e = 0.2 * w;
-  const double sides[4] = {-h - w, -h, h, h + w};
-  const double into[4] = {1, -1, 1, -1}; // toward the stripe
-  for (int k = 0; k < 4; ++k)
-    if (!agrees(sides[k] + into[k] * e, sides[k] - into[k] * e))
-      return false;
-  return true;
-}
 
 std::optional<VerifiedTarget>
 verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
@@ -552,6 +458,7 @@ bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
   r.H = *H8;
   r.vertices_fit = v;
   r.lines = fits.lines;
+  r.line_sigma_px = fits.line_sigma_px;
   if (!check_fitted(g, img, o, r, why, false))
     return false;
   t = std::move(r);

@@ -6,18 +6,12 @@
 #pragma once
 
 #include "poscom/core/catalog.h"
+#include "poscom/detect/photometric_check.h"
 #include "poscom/detect/target_graph.h"
 
 #include <optional>
 
 namespace poscom {
-
-/// Cheap test before the refit: centres of both stripes dark against the
-/// gap and the surround beyond, with about the stripe's ratio.
-bool quick_photometric_check(const TargetHypothesis &h,
-                             const TargetGeometry &geometry,
-                             const LinearImage &img,
-                             const DetectorOptions &options);
 
 /// A verified target in fit coordinates, before identification.
 struct VerifiedTarget {
@@ -32,6 +26,10 @@ struct VerifiedTarget {
   /// estimate (response_estimate.h) re-reads them under other responses.
   std::vector<float> point_dark, point_bright;
   int edge_points = 0;
+  /// The lines' standard error at their ends from the image noise (RMS
+  /// over the six; the edge model fit's, or the edge points' for a line it
+  /// left): the homography residual that noise explains.
+  double line_sigma_px = 0;
   /// The six model lines the vertices come from, and the hypothesis's
   /// stripe ratio (refine_verified starts from them).
   std::array<Line2, 6> lines;
