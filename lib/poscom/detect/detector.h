@@ -134,7 +134,10 @@ struct DetectorOptions {
   /// Each of the 6 model lines needs support over this fraction of its
   /// visible length, else the hypothesis is rejected (hidden edge).
   double min_edge_coverage = 0.25;
-  /// RMS distance of the 8 vertices from the best model homography.
+  /// RMS distance of the 8 vertices from the best model homography (the
+  /// edge points' fit before the edge model fit may reach 1.4 px, or this
+  /// when larger; a target's score halves its fit term at 0.35 px whatever
+  /// this is).
   double max_homography_rms_px = 0.35;
   /// After the edge model fit a residual above residual_floor_px must also
   /// be explained by the image noise: at most max_residual_sigmas times the

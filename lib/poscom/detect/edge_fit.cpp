@@ -383,21 +383,22 @@ StretchSums sum_stretch_at_start(double lo, double hi, double inv_s,
 // sqrt(var(c) + half_len^2 var(angle)). The levels of each stretch touch
 // only the three shared parameters (angle, offset, blur), so their
 // covariance is the inverse of A's Schur complement onto those: 2x2
-// blocks per stretch, no P x P factorisation per line.
+// blocks per stretch, no P x P factorisation per line. The scale is the
+// robust scale of the start's residuals (floored at 2 % of the step), so
+// the error is, if anything, overestimated. -1 when singular.
 double end_sigma(const Eigen::MatrixXd &A, double scale, double half_len) {
   Eigen::Matrix3d S = A.topLeftCorner<3, 3>();
   for (int il = 3; il + 1 < A.rows(); il += 2) {
     const Eigen::Matrix2d L = A.block<2, 2>(il, il);
     const Eigen::Matrix<double, 3, 2> C = A.block<3, 2>(0, il);
-    const double det = L.determinant();
-    if (!(std::abs(det) > 0))
-      return 0;
+    if (!(std::abs(L.determinant()) > 1e-12 * L.squaredNorm()))
+      return -1;
     S -= C * L.inverse() * C.transpose();
   }
   const Eigen::Matrix3d cov = S.inverse();
   const double v =
       scale * scale * (cov(1, 1) + half_len * half_len * cov(0, 0));
-  return v > 0 && std::isfinite(v) ? std::sqrt(v) : 0;
+  return v > 0 && std::isfinite(v) ? std::sqrt(v) : -1;
 }
 
 } // namespace

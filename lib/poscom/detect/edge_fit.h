@@ -40,7 +40,8 @@ struct EdgeFitStats {
   double blur_px = 0;
   /// Standard error (px) of the refined line's position at its ends, from
   /// the fit's normal equations and the pixels' robust noise scale: what
-  /// the image noise alone leaves of the line's uncertainty.
+  /// the image noise alone leaves of the line's uncertainty; -1 when the
+  /// equations are singular.
   double end_sigma_px = 0;
 };
 

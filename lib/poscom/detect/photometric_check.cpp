@@ -45,7 +45,7 @@ bool pair_agrees(float dark, float bright, float ratio) {
 // card sample is no such shadow (a chessboard's dark square).
 constexpr float kShadowLow = 0.2f, kShadowHigh = 0.75f;
 
-enum class CardPlace { kGap, kMargin, kGapEnd, kEnd };
+enum class CardPlace { kGap, kMargin, kGapEnd, kEnd, kDiagonal };
 
 struct SamplePair {
   float dark = 0, bright = 0;
@@ -73,13 +73,18 @@ bool shadow_explains(const SamplePair &p, float ratio, float lit) {
 
 // A shadow along the whole gap reaches beyond its ends: the card samples
 // there count as beside the stripes when they are as dark as the gap's
-// (within 25 %) and the gap is in shadow.
-void mark_gap_shadow(SamplePair *pairs, int n, float lit) {
+// (within 25 %), the gap is in shadow, and the card off the outer corners
+// is as bright as it must be (on a chessboard it is a dark square).
+void mark_gap_shadow(SamplePair *pairs, int n, float lit, float ratio) {
   std::array<float, 32> gap;
   int m = 0;
-  for (int k = 0; k < n; ++k)
+  for (int k = 0; k < n; ++k) {
     if (pairs[k].place == CardPlace::kGap)
       gap[m++] = pairs[k].bright;
+    if (pairs[k].place == CardPlace::kDiagonal &&
+        !pair_agrees(pairs[k].dark, pairs[k].bright, ratio))
+      return;
+  }
   if (m == 0)
     return;
   std::nth_element(gap.begin(), gap.begin() + m / 2, gap.begin() + m);
@@ -92,12 +97,13 @@ void mark_gap_shadow(SamplePair *pairs, int n, float lit) {
       pairs[k].beside = true;
 }
 
-// Pairs of (stripe, bright) samples at the same model height: local pairs
-// keep the test valid under shadows and lighting gradients. Pairs a shadow
-// explains (shadow_explains) say nothing and are left out; every other
-// pair that disagrees counts against.
 } // namespace
 
+// Pairs of (stripe, bright) samples at the same model height: local pairs
+// keep the test valid under shadows and lighting gradients. Pairs a shadow
+// explains (shadow_explains) say nothing and are left out, at most half of
+// those beside the stripes (else none is: the stripes' sides must still be
+// seen against the card); every other pair that disagrees counts against.
 double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
                              float ratio, const LinearImage &img,
                              const DetectorOptions &o) {
@@ -128,8 +134,8 @@ double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
     pair(xs, -0.4 * L, 0, -L / 2 - off, CardPlace::kGapEnd);
     pair(xs, 0.4 * L, 0, L / 2 + off, CardPlace::kGapEnd);
     const double xo = xs < 0 ? -h - w - off : h + w + off;
-    pair(xs, -0.4 * L, xo, -L / 2 - off, CardPlace::kEnd);
-    pair(xs, 0.4 * L, xo, L / 2 + off, CardPlace::kEnd);
+    pair(xs, -0.4 * L, xo, -L / 2 - off, CardPlace::kDiagonal);
+    pair(xs, 0.4 * L, xo, L / 2 + off, CardPlace::kDiagonal);
   }
   // The card's lit level: the upper quartile of its samples.
   std::array<float, 32> brights;
@@ -138,15 +144,25 @@ double photometric_agreement(const Eigen::Matrix3d &H, const TargetGeometry &g,
   const int q = 3 * n / 4;
   std::nth_element(brights.begin(), brights.begin() + q, brights.begin() + n);
   const float lit = n > 0 ? brights[q] : 0;
-  mark_gap_shadow(pairs.data(), n, lit);
-  int valid = 0, agree = 0;
+  mark_gap_shadow(pairs.data(), n, lit, ratio);
+  std::array<bool, 32> ok, explained;
+  int beside = 0, beside_explained = 0;
   for (int k = 0; k < n; ++k) {
     const SamplePair &p = pairs[k];
-    const bool ok = pair_agrees(p.dark, p.bright, ratio);
-    if (!ok && shadow_explains(p, ratio, lit))
+    ok[k] = pair_agrees(p.dark, p.bright, ratio);
+    explained[k] = !ok[k] && shadow_explains(p, ratio, lit);
+    const bool at_side =
+        p.place == CardPlace::kGap || p.place == CardPlace::kMargin;
+    beside += at_side;
+    beside_explained += at_side && explained[k];
+  }
+  const bool use_explained = 2 * beside_explained <= beside;
+  int valid = 0, agree = 0;
+  for (int k = 0; k < n; ++k) {
+    if (use_explained && explained[k])
       continue;
     ++valid;
-    agree += ok;
+    agree += ok[k];
   }
   return valid >= 12 ? static_cast<double>(agree) / valid : 0.0;
 }

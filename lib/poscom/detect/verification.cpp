@@ -264,14 +264,13 @@ void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
       if (k != l)
         others.push_back(fits.lines[k]);
     EdgeFitStats st;
-    if (const auto line =
-            fit_edge_model(img, fits.lines[l], spans, others,
-                           fit_is_raw(o) ? nullptr : &lens, &st)) {
+    const auto line = fit_edge_model(img, fits.lines[l], spans, others,
+                                     fit_is_raw(o) ? nullptr : &lens, &st);
+    if (line)
       refined[l] = *line;
-      sum_var += st.end_sigma_px * st.end_sigma_px;
-    } else {
-      sum_var += edge_point_end_variance(fits.lines[l]);
-    }
+    sum_var += line && st.end_sigma_px > 0
+                   ? st.end_sigma_px * st.end_sigma_px
+                   : edge_point_end_variance(fits.lines[l]);
   }
   fits.lines = refined;
   fits.line_sigma_px = std::sqrt(sum_var / 6);
