@@ -2,6 +2,7 @@
 // detection of it gives (same vertices on static targets, ids read from
 // scratch), lost targets are re-acquired, entering ones found by the next
 // full scan, and every target in view is found on a moving sequence.
+#include "bench_scenes.h"
 #include "detect_scenes.h"
 #include "poscom/core/error.h"
 #include "poscom/detect/homography.h"
@@ -39,8 +40,8 @@ Scene moving_scene(const std::vector<Mover> &movers, double t,
                             (c.y() - cam.K(1, 2)) * m.z / cam.K(1, 1), m.z);
     s.targets.push_back(make_target(
         cat.entries()[m.entry],
-        card_pose(p, m.angle0 + m.turn_rate * t,
-                  m.tilt_amp * std::sin(m.omega * t), m.tilt_axis)));
+        test::card_pose(p, m.angle0 + m.turn_rate * t,
+                        m.tilt_amp * std::sin(m.omega * t), m.tilt_axis)));
   }
   if (!background.empty())
     s.conditions.background_image = photo_dir() + "/" + background;
@@ -66,30 +67,6 @@ std::vector<Mover> seven_at_rest(uint64_t seed) {
     ms.push_back(m);
   }
   return ms;
-}
-
-// The card (stripes and white margin) of a truth target inside the image:
-// what "fully in view" means for the find rate.
-bool card_in_view(const TargetTruth &t, const cv::Size &size) {
-  if (!t.in_view)
-    return false;
-  const TargetGeometry g;
-  const auto model = g.vertices_2d_mm();
-  const auto H = fit_homography({model.begin(), model.end()},
-                                {t.vertices_px.begin(), t.vertices_px.end()});
-  if (!H)
-    return false;
-  const double hx = g.total_width_mm() / 2 + g.margin_mm,
-               hy = g.stripe_length_mm / 2 + g.margin_mm;
-  for (const Eigen::Vector2d &c :
-       {Eigen::Vector2d(-hx, -hy), Eigen::Vector2d(hx, -hy),
-        Eigen::Vector2d(hx, hy), Eigen::Vector2d(-hx, hy)}) {
-    const Eigen::Vector2d p = apply_homography(*H, c);
-    if (!(p.x() >= 0 && p.y() >= 0 && p.x() <= size.width - 1 &&
-          p.y() <= size.height - 1))
-      return false;
-  }
-  return true;
 }
 
 // Largest vertex difference between two detection lists of one frame
@@ -325,7 +302,7 @@ TEST(Tracker, MovingSequenceFindsEveryTarget) {
       const TruthMatch m = match_truth(t, d);
       if (m.found && m.id != t.id)
         ++wrong;
-      if (!card_in_view(t, v.image.size()))
+      if (!card_in_view(t, TargetGeometry{}, v.image.size()))
         continue;
       ++in_view;
       found += m.found;

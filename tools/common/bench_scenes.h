@@ -62,7 +62,8 @@ Eigen::Vector2d video_position(const VideoPlan &p, int i, int f);
 Scene video_scene(const VideoPlan &p, int f, const std::string &photo_dir,
                   const std::vector<cv::Mat> *markers);
 
-/// The card (stripes and white margin) inside the image: "in view".
+/// The card (stripes and white margin) of a truth target inside the image:
+/// what "fully in view" means for a find rate.
 bool card_in_view(const TargetTruth &t, const TargetGeometry &g,
                   const cv::Size &size);
 

@@ -31,13 +31,14 @@ bool ratio_agrees(float measured, float ratio) {
 // Looser, for the sample pairs of the verification: a shadow boundary
 // between the two samples halves or doubles their ratio; a dark sample
 // where the card must be bright (ratio near 1) still fails.
-constexpr float kPairCeiling = 0.95f;
+float pair_ceiling(float ratio) {
+  return std::min(0.95f, 2.1f * ratio + 0.05f);
+}
 bool pair_agrees(float dark, float bright, float ratio) {
   if (!(dark >= 0) || !(bright > 0))
     return false;
   const float r = dark / bright;
-  return r >= 0.4f * ratio - 0.03f &&
-         r <= std::min(kPairCeiling, 2.1f * ratio + 0.05f);
+  return r >= 0.4f * ratio - 0.03f && r <= pair_ceiling(ratio);
 }
 
 // Shadows of a cell's thin objects leave 0.5 of the light, 0.25 where two
@@ -64,7 +65,7 @@ bool shadow_explains(const SamplePair &p, float ratio, float lit) {
   if (!p.beside || !(lit > 0) || !(p.bright > 0))
     return false;
   const float r = p.dark / p.bright;
-  if (r > 2.1f * ratio + 0.05f || r > kPairCeiling) // card in shadow
+  if (r > pair_ceiling(ratio)) // card in shadow
     return p.bright >= kShadowLow * lit && p.bright < kShadowHigh * lit &&
            ratio_agrees(p.dark / lit, ratio);
   const float f = r / ratio; // stripe in shadow: its share of the light
@@ -174,11 +175,11 @@ namespace {
 // shadow of the card's lit level (its brightest region), each stripe the
 // ratio of the lit level or in a shadow of it; one stripe and two card
 // regions lit, so that the ratio is seen, and a stripe beside a card
-// region in the same light has the ratio to it. The ratio is held to a
-// third of ratio_agrees' tolerance: with that tolerance, and without the
-// neighbours' test, 4 more hypotheses per photograph frame passed (a dark
-// background taken for a shadowed stripe and margin), 0.3 ms more
-// verification.
+// region in the same light has the ratio to it (else a dark background
+// passes as a shadowed stripe and margin). The lit stripe is held to a
+// third of ratio_agrees' tolerance: with that tolerance 12 more hypotheses
+// per photograph frame passed the quick check (0.35 ms more verification);
+// as it is, 2 more.
 bool regions_lit_or_shadowed(const std::array<float, 5> &level, float ratio) {
   const float lit = std::max({level[0], level[2], level[4]});
   if (!(lit > 0) || *std::min_element(level.begin(), level.end()) < 0)

@@ -171,8 +171,9 @@ struct LineFits {
   std::vector<float> ratios, darks, brights;
   double min_coverage = 1e9;
   int points = 0;
-  /// RMS over the six lines of their ends' standard error (edge_fit.h)
-  /// when the edge model refined all six; 0 otherwise.
+  /// RMS over the six lines of their ends' standard error after the edge
+  /// model fit (edge_fit.h; the edge points' for a line it left); 0
+  /// before it.
   double line_sigma_px = 0;
 };
 
