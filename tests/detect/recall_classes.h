@@ -155,6 +155,16 @@ inline RecallFrame distorted_frame(std::mt19937_64 &rng) {
   return seven_frame(cam, rng, 40);
 }
 
+/// The same with the principal point up to 40 px off the image centre: the
+/// detector's own radial term (radial_term.h) assumes the frame's centre.
+inline RecallFrame off_centre_frame(std::mt19937_64 &rng) {
+  PinholeCamera cam = test_camera(false);
+  cam.D << uniform(rng, -0.25, 0.25), uniform(rng, -0.05, 0.05), 0, 0, 0;
+  cam.K(0, 2) += uniform(rng, -40, 40);
+  cam.K(1, 2) += uniform(rng, -40, 40);
+  return seven_frame(cam, rng, 40);
+}
+
 inline RecallFrame tilt_frame(std::mt19937_64 &rng) {
   return seven_frame(test_camera(false), rng, 60);
 }
@@ -208,6 +218,8 @@ inline std::vector<RecallClass> recall_classes() {
        close_frame},
       {"low-contrast", "gamma 0.45 given, read noise 3 DN", low_contrast_frame},
       {"distorted", "k1 -0.25..0.25, no intrinsics given", distorted_frame},
+      {"off-centre", "the same, principal point up to 40 px off centre",
+       off_centre_frame},
       {"tilt", "tilt to 60 deg", tilt_frame},
       {"gain", "gain 0.3-1, gradient to +-30 %", gain_frame},
       {"stripe-width", "stripes 8-256 px wide (40 % of the width long)",

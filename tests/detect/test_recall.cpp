@@ -19,9 +19,10 @@ struct Figures : RecallTally {
 };
 
 // The class's frames from `seed`, detected with the frame's options, or
-// with those and max_residual_sigmas unbounded.
+// with those and max_residual_sigmas unbounded, or without the targets'
+// radial term.
 Figures run(const std::string &name, int frames, uint64_t seed = 14,
-            bool residual_test = true) {
+            bool residual_test = true, bool radial_term = true) {
   const RecallClass cls = recall_class(name);
   EXPECT_FALSE(cls.name.empty()) << name;
   Figures f;
@@ -30,6 +31,7 @@ Figures run(const std::string &name, int frames, uint64_t seed = 14,
     RecallFrame rf = cls.make(rng);
     if (!residual_test)
       rf.options.max_residual_sigmas = std::numeric_limits<double>::infinity();
+    rf.options.target_radial_term = radial_term;
     const RenderedView v = render_view(rf.scene, 0);
     const ViewDetections d =
         Detector(Catalog::thesis_default(), rf.options).detect(v.image);
@@ -67,11 +69,12 @@ TEST(Recall, PlainConditions) {
 // The thesis's own camera close up: stripes 80-110 px wide, edges curved
 // by k1 -0.2, no intrinsics given. The affine prediction of the other
 // stripe from one stripe missed it by 4-5 px under 17 deg of yaw (9 of 20
-// lost); the stripe's homography carries the perspective.
+// lost); the stripe's homography carries the perspective. Vertex RMS
+// 0.0108 px with each target's radial term, 0.044 px with straight lines.
 TEST(Recall, LargeCloseTargets) {
   const Figures f = run("close", frames());
   EXPECT_GE(f.recall(), 0.995);
-  EXPECT_LT(f.rms(), 0.06);
+  EXPECT_LT(f.rms(), 0.015);
 }
 
 // Gamma 0.45 and read noise 3 DN: the palest target (ratio 0.82) has a
@@ -82,10 +85,18 @@ TEST(Recall, LowContrastWithNoise) {
   EXPECT_GE(f.recall(), 0.98);
 }
 
+// k1 to +-0.25 and no intrinsics: straight lines fitted to curved edges
+// left 0.036 px; each target's own radial term (radial_term.h) takes the
+// curvature out: 0.0146 px over 40 frames, 0.0161 px with the principal
+// point up to 40 px off the centre the term assumes (0.0386 straight).
 TEST(Recall, StrongDistortionWithoutIntrinsics) {
-  const Figures f = run("distorted", frames());
-  EXPECT_GE(f.recall(), 0.995);
-  EXPECT_LT(f.rms(), 0.05);
+  for (const char *name : {"distorted", "off-centre"}) {
+    const Figures f = run(name, frames());
+    const Figures straight = run(name, frames(), 14, true, false);
+    EXPECT_GE(f.recall(), 0.995) << name;
+    EXPECT_LT(f.rms(), 0.018) << name;
+    EXPECT_GT(straight.rms(), 2 * f.rms()) << name;
+  }
 }
 
 TEST(Recall, SteepTilt) {

@@ -99,6 +99,12 @@ struct DetectorOptions {
   /// points alone: vertex RMS 0.0086 px on the plain recall class, 0.0157
   /// without (the bound is 0.005), for about 0.25 ms per target.
   bool edge_model_fit = true;
+  /// Without a lens correction (no `camera` with distortion, no `lens`),
+  /// fit each target's own radial lens term to its edge points and refine
+  /// it where its edges bend (radial_term.h): vertex RMS 0.036 -> 0.015 px
+  /// on the distorted recall class (k1 -0.25..0.25), 0.044 -> 0.011 px on
+  /// the thesis camera close up; 0.0085 -> 0.0087 px on the plain class.
+  bool target_radial_term = true;
   /// A traced point may be this far (px) from the position predicted by
   /// the edge so far.
   double trace_max_deviation_px = 1.0;

@@ -401,13 +401,83 @@ double end_sigma(const Eigen::MatrixXd &A, double scale, double half_len) {
   return v > 0 && std::isfinite(v) ? std::sqrt(v) : -1;
 }
 
+// The radial probe's share (EdgeFitStats::radial_*) at the fitted x: each
+// pixel's model slope along the probe's displacement, its cross terms with
+// the line's parameters eliminated through A (the last normal equations).
+// The displacement is taken at the pixel's foot on the line, less its
+// straight part a + b t (which the line's offset and angle take up): the
+// whole displacement is ~100 px per unit lambda against under 1 px bend,
+// and A, from the iteration before the last step, does not cancel it to
+// that precision.
+void probe_radial(const EdgeFitRadialProbe &probe, const Eigen::Vector2d &p0,
+                  const Eigen::Vector2d &n0, const Eigen::Vector2d &m0,
+                  const Eigen::VectorXd &x, const Eigen::MatrixXd &A,
+                  const std::vector<int> &first, const double *qn,
+                  const double *qm, const double *val, double scale,
+                  EdgeFitStats &st) {
+  const GaussTables &G = gauss();
+  const int P = static_cast<int>(x.size()), chunks = (P - 3) / 2;
+  const double ct = std::cos(x[0]), sn = std::sin(x[0]), c = x[1],
+               inv_s = 1 / x[2], inv_c = 1 / (kTukey * scale);
+  const Eigen::Vector2d n = ct * n0 + sn * m0;
+  auto displacement = [&](int i) {
+    const Eigen::Vector2d d = p0 + qm[i] * m0 - probe.centre_px;
+    return probe.k * d.squaredNorm() * n.dot(d);
+  };
+  double S = 0, St = 0, Stt = 0, Sg = 0, Sgt = 0;
+  for (int i = 0; i < first[chunks]; ++i) {
+    const double g = displacement(i);
+    S += 1;
+    St += qm[i];
+    Stt += qm[i] * qm[i];
+    Sg += g;
+    Sgt += g * qm[i];
+  }
+  const double det = S * Stt - St * St;
+  if (!(det > 0))
+    return;
+  const double ga = (Stt * Sg - St * Sgt) / det, gb = (S * Sgt - St * Sg) / det;
+  Eigen::VectorXd cross = Eigen::VectorXd::Zero(P);
+  double info = 0, grad = 0;
+  for (int k = 0; k < chunks; ++k) {
+    const int il = 3 + 2 * k;
+    const double lo = x[il], step = x[il + 1] - lo;
+    for (int i = first[k]; i < first[k + 1]; ++i) {
+      const double u = (ct * qn[i] + sn * qm[i] - c) * inv_s;
+      double Phi, phi;
+      G.at(u, Phi, phi);
+      const double r_i = val[i] - (lo + step * Phi), r = r_i * inv_c;
+      if (std::abs(r) >= 1)
+        continue;
+      const double w = (1 - r * r) * (1 - r * r);
+      const double slope = step * phi * inv_s;
+      const double j_lambda = slope * (displacement(i) - ga - gb * qm[i]);
+      const double wj = w * j_lambda;
+      info += wj * j_lambda;
+      grad += wj * r_i;
+      cross[0] += wj * slope * (ct * qm[i] - sn * qn[i]);
+      cross[1] -= wj * slope;
+      cross[2] -= wj * slope * u;
+      cross[il] += wj * (1 - Phi);
+      cross[il + 1] += wj * Phi;
+    }
+  }
+  const Eigen::VectorXd y = A.ldlt().solve(cross);
+  const double schur = info - cross.dot(y);
+  if (!(schur > 0) || !y.allFinite())
+    return;
+  st.radial_information = schur / (scale * scale);
+  st.radial_gradient = grad / (scale * scale);
+}
+
 } // namespace
 
 std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
                                     const std::vector<EdgeSpan> &spans,
                                     const std::vector<Line2> &others,
                                     const EdgeFitLens *lens,
-                                    EdgeFitStats *stats) {
+                                    EdgeFitStats *stats,
+                                    const EdgeFitRadialProbe *probe) {
   thread_local std::vector<Sample> px;
   px.clear();
   gather(img, start, spans, others, lens, px);
@@ -526,6 +596,9 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
     stats->iterations += it + 1;
     stats->blur_px = x[2];
     stats->end_sigma_px = end_sigma(A, scale, half_len);
+    if (probe)
+      probe_radial(*probe, start.point, n0, m0, x, A, first, qn.data(),
+                   qm.data(), val.data(), scale, *stats);
   }
   return out;
 }

@@ -35,6 +35,13 @@ struct EdgeFitLens {
       raw_to_fit;
 };
 
+/// A radial lens term probed by the fit (radial_term.h): fit coordinates p
+/// would move by lambda k |p - centre|^2 (p - centre).
+struct EdgeFitRadialProbe {
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  double k = 0; // per px^2
+};
+
 struct EdgeFitStats {
   int pixels = 0, iterations = 0;
   double blur_px = 0;
@@ -43,6 +50,12 @@ struct EdgeFitStats {
   /// the image noise alone leaves of the line's uncertainty; -1 when the
   /// equations are singular.
   double end_sigma_px = 0;
+  /// With a probe: the line's share of the normal equation of lambda at
+  /// lambda = 0, the line's own parameters eliminated (Schur complement)
+  /// and scaled by 1 / noise^2. Over the lines of a target, lambda =
+  /// sum(radial_gradient) / sum(radial_information), with standard error
+  /// 1 / sqrt(sum(radial_information)).
+  double radial_information = 0, radial_gradient = 0;
 };
 
 /// The line through `spans` (fit coordinates) refined from the image, its
@@ -55,6 +68,7 @@ std::optional<Line2> fit_edge_model(const LinearImage &img, const Line2 &start,
                                     const std::vector<EdgeSpan> &spans,
                                     const std::vector<Line2> &others,
                                     const EdgeFitLens *lens = nullptr,
-                                    EdgeFitStats *stats = nullptr);
+                                    EdgeFitStats *stats = nullptr,
+                                    const EdgeFitRadialProbe *probe = nullptr);
 
 } // namespace poscom

@@ -16,6 +16,7 @@ poscom_detect_sources = files(
   'noise_estimate.cpp',
   'order_statistic.cpp',
   'photometric_check.cpp',
+  'radial_term.cpp',
   'response_estimate.cpp',
   'response_file.cpp',
   'target_graph.cpp',

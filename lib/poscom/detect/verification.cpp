@@ -4,6 +4,7 @@
 #include "poscom/detect/fit_coordinates.h"
 #include "poscom/detect/guided_search.h"
 #include "poscom/detect/homography.h"
+#include "poscom/detect/radial_term.h"
 
 #include <algorithm>
 #include <cmath>
@@ -175,6 +176,10 @@ struct LineFits {
   /// model fit (edge_fit.h; the edge points' for a line it left); 0
   /// before it.
   double line_sigma_px = 0;
+  /// The target's radial term (radial_term.h) as the edge model fit's
+  /// probe measured it: lambda, its standard error and the bend it gives
+  /// (px); 0 without a probe.
+  double radial_lambda = 0, radial_sigma = 0, radial_bend_px = 0;
 };
 
 bool refit_lines(const Eigen::Matrix3d &H, const TargetGeometry &g, float ratio,
@@ -241,7 +246,8 @@ double edge_point_end_variance(const Line2 &l) {
 // converge keeps its edge-point fit.
 void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
                         const LinearImage &img, const DetectorOptions &o,
-                        LineFits &fits) {
+                        LineFits &fits,
+                        const EdgeFitRadialProbe *probe = nullptr) {
   EdgeFitLens lens;
   if (!fit_is_raw(o)) {
     lens.fit_to_raw = [&o](const Eigen::Vector2d &p) {
@@ -253,10 +259,11 @@ void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
   }
   const auto v = g.vertices_2d_mm();
   std::array<Line2, 6> refined = fits.lines;
-  double sum_var = 0;
+  std::array<std::vector<EdgeSpan>, 6> line_spans;
+  double sum_var = 0, info = 0, grad = 0;
   for (int l = 0; l < 6; ++l) {
     const ModelLine &ml = kModelLines[l];
-    std::vector<EdgeSpan> spans;
+    std::vector<EdgeSpan> &spans = line_spans[l];
     for (int p = 0; p < ml.parts; ++p)
       spans.push_back({apply_homography(H, v[ml.ends[p][0]]),
                        apply_homography(H, v[ml.ends[p][1]])});
@@ -265,16 +272,26 @@ void refine_from_pixels(const Eigen::Matrix3d &H, const TargetGeometry &g,
       if (k != l)
         others.push_back(fits.lines[k]);
     EdgeFitStats st;
-    const auto line = fit_edge_model(img, fits.lines[l], spans, others,
-                                     fit_is_raw(o) ? nullptr : &lens, &st);
-    if (line)
+    const auto line =
+        fit_edge_model(img, fits.lines[l], spans, others,
+                       fit_is_raw(o) ? nullptr : &lens, &st, probe);
+    if (line) {
       refined[l] = *line;
+      info += st.radial_information;
+      grad += st.radial_gradient;
+    }
     sum_var += line && st.end_sigma_px > 0
                    ? st.end_sigma_px * st.end_sigma_px
                    : edge_point_end_variance(fits.lines[l]);
   }
   fits.lines = refined;
   fits.line_sigma_px = std::sqrt(sum_var / 6);
+  if (probe && info > 0) {
+    fits.radial_lambda = grad / info;
+    fits.radial_sigma = 1 / std::sqrt(info);
+    fits.radial_bend_px =
+        radial_term_bend_px(line_spans, *probe, fits.radial_lambda);
+  }
 }
 
 bool vertices_from_lines(const LineFits &f,
@@ -427,14 +444,15 @@ verify_hypothesis(const TargetHypothesis &hyp, const TargetGeometry &g,
   return t;
 }
 
-bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
-                     const LinearImage &img, const DetectorOptions &o,
-                     DetectorRejection &why) {
-  LineFits fits;
-  fits.lines = t.lines;
-  refine_from_pixels(t.H, g, img, o, fits);
-  // Without a usable refit the edge-point fit stands, under the limits
-  // themselves, not the slack it was let through with.
+namespace {
+
+// The target with its refitted lines `fits`: vertices and homography from
+// them and the checks again. Without a usable refit the edge-point fit
+// stands, under the limits themselves, not the slack it was let through
+// with.
+bool adopt_refined(VerifiedTarget &t, const TargetGeometry &g,
+                   const LinearImage &img, const DetectorOptions &o,
+                   const LineFits &fits, DetectorRejection &why) {
   auto unrefined_passes = [&] {
     if (t.homography_rms_px > o.max_homography_rms_px) {
       why = DetectorRejection::kHomographyResidual;
@@ -463,6 +481,140 @@ bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
     return false;
   t = std::move(r);
   return true;
+}
+
+// A line through a smooth map: the chord of two of its points 20 px
+// either side of its centroid (the map bends it by far less than a pixel
+// there).
+template <class Map> std::optional<Line2> map_line(const Line2 &l, Map map) {
+  const auto a = map(Eigen::Vector2d(l.point - 20 * l.dir)),
+             b = map(Eigen::Vector2d(l.point + 20 * l.dir)), p = map(l.point);
+  if (!a || !b || !p)
+    return std::nullopt;
+  Line2 out = l;
+  out.point = *p;
+  out.dir = (*b - *a).normalized();
+  out.normal = Eigen::Vector2d(-out.dir.y(), out.dir.x());
+  return out;
+}
+
+// Maps the target's vertices and lines through `map` and refits its
+// homography to the vertices; false where the map fails.
+template <class Map>
+bool map_target(VerifiedTarget &t, const TargetGeometry &g, Map map) {
+  for (auto &v : t.vertices_fit) {
+    const auto m = map(v);
+    if (!m)
+      return false;
+    v = *m;
+  }
+  for (auto &l : t.lines) {
+    const auto m = map_line(l, map);
+    if (!m)
+      return false;
+    l = *m;
+  }
+  const auto model = g.vertices_2d_mm();
+  const auto H = fit_homography({model.begin(), model.end()},
+                                {t.vertices_fit.begin(), t.vertices_fit.end()});
+  if (!H)
+    return false;
+  t.H = *H;
+  return true;
+}
+
+// The target refined in the coordinates of its own radial term `lambda`,
+// from the straight refit `fits`, and brought back to raw pixels: the
+// vertices through the term, the homography refitted to them (it serves
+// sampling: the mark, the centre). false when the term cannot map the
+// target or the target fails a check there.
+bool refine_with_radial_term(VerifiedTarget &t, const TargetGeometry &g,
+                             const LinearImage &img, const DetectorOptions &o,
+                             const LineFits &fits, double lambda,
+                             DetectorRejection &why) {
+  const auto lens = std::make_shared<const RadialTermLens>(img.frame, lambda);
+  DetectorOptions ot = o;
+  ot.lens = lens;
+  VerifiedTarget c = t;
+  c.lines = fits.lines;
+  if (!map_target(
+          c, g, [&](const Eigen::Vector2d &p) { return lens->raw_to_fit(p); }))
+    return false;
+  LineFits curved;
+  curved.lines = c.lines;
+  refine_from_pixels(c.H, g, img, ot, curved);
+  if (!adopt_refined(c, g, img, ot, curved, why))
+    return false;
+  if (!map_target(
+          c, g, [&](const Eigen::Vector2d &p) { return lens->fit_to_raw(p); }))
+    return false;
+  c.radial_term = lambda;
+  t = std::move(c);
+  return true;
+}
+
+// One target's radial term is known to 0.01-0.02 (standard error) on the
+// distorted recall class, a bend of 0.005-0.015 px at the line ends. Used
+// as measured it made the plain class's vertices worse (0.0085 -> 0.0104
+// px RMS); past 3 standard errors only, it left most of the distorted
+// class's curvature (0.0185 px). Shrunk towards 0 by its relative
+// variance, lambda (1 - sigma^2 / lambda^2), past 1.5 standard errors:
+// 0.0088 and 0.0139 px (past 1: 0.0089 and 0.0137, with 32 % of straight
+// targets fitted twice; past 2: 0.0086 and 0.0152), all with a bend floor
+// of 0.003 px.
+double shrunk_radial_term(const LineFits &f) {
+  return f.radial_lambda * (1 - f.radial_sigma * f.radial_sigma /
+                                    (f.radial_lambda * f.radial_lambda));
+}
+
+constexpr double kRadialTermSigmas = 1.5;
+// The vertices' homography residual with the term may exceed the straight
+// fit's by this (px), the residual's own noise: on the distorted class
+// 0.0149 px vertex RMS with none, 0.0138 with this (bend floor 0.003 px);
+// the shadow-bent targets of test_robustness are the same with either.
+constexpr double kRadialTermRmsSlackPx = 0.01;
+// A bend under this (px) is not corrected. With 0.003 or 0.005 px, on the
+// noise-free cell (whose residuals are the model's own error, not noise)
+// a term passed on a straight target and moved it by 0.003 px, and the
+// distorted class gained 0.0008 px RMS over this (0.0146 px).
+constexpr double kRadialTermMinBendPx = 0.01;
+
+} // namespace
+
+bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
+                     const LinearImage &img, const DetectorOptions &o,
+                     DetectorRejection &why) {
+  // Only with no lens at all: a calibration without distortion says the
+  // edges are straight.
+  const bool radial = o.target_radial_term && !o.camera && !o.lens;
+  const EdgeFitRadialProbe probe = radial_probe(img.frame);
+  LineFits fits;
+  fits.lines = t.lines;
+  refine_from_pixels(t.H, g, img, o, fits, radial ? &probe : nullptr);
+  VerifiedTarget straight = t;
+  const bool straight_passes = adopt_refined(straight, g, img, o, fits, why);
+  if (radial &&
+      std::abs(fits.radial_lambda) > kRadialTermSigmas * fits.radial_sigma) {
+    const double lambda = shrunk_radial_term(fits);
+    DetectorRejection why_curved{};
+    VerifiedTarget curved = t;
+    // The term must also fit the eight vertices about as well: a shadow
+    // boundary beside an edge bends it too, and a term fitted to that bend
+    // moved the palest id's vertices by 0.45 px instead of 0.18
+    // (test_robustness).
+    if (fits.radial_bend_px * lambda / fits.radial_lambda >
+            kRadialTermMinBendPx &&
+        refine_with_radial_term(curved, g, img, o, fits, lambda, why_curved) &&
+        (!straight_passes ||
+         curved.homography_rms_px <
+             straight.homography_rms_px + kRadialTermRmsSlackPx)) {
+      t = std::move(curved);
+      return true;
+    }
+  }
+  if (straight_passes)
+    t = std::move(straight);
+  return straight_passes;
 }
 
 } // namespace poscom

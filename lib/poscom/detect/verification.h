@@ -33,6 +33,8 @@ struct VerifiedTarget {
   /// The six model lines the vertices come from, and the hypothesis's
   /// stripe ratio (refine_verified starts from them).
   std::array<Line2, 6> lines;
+  /// The radial term (radial_term.h) the target was refined with; 0: none.
+  double radial_term = 0;
   float ratio = 0;
 };
 
