@@ -56,13 +56,14 @@ Figures run(const std::string &name, int frames, uint64_t seed = 14,
 // that under the sanitizers; the seeds are fixed, so the figures repeat.
 int frames() { return kInstrumentedDivisor > 1 ? 10 : 40; }
 
-// Noise 1 DN, blur 0.6 px: vertex RMS 0.0085 px with the edge model fit
+// Noise 1 DN, blur 0.6 px: vertex RMS 0.0087 px with the edge model fit
 // (0.0157 px from the edge points alone), the Cramer-Rao bound 0.005 px
-// (bench_crb).
+// (bench_crb); 0.0094 px in the first 10 frames (the sanitizer build's).
+// The radial term taken as measured on straight targets made it 0.0104.
 TEST(Recall, PlainConditions) {
   const Figures f = run("plain", frames());
   EXPECT_GE(f.recall(), 0.995);
-  EXPECT_LT(f.rms(), 0.015);
+  EXPECT_LT(f.rms(), kInstrumentedDivisor > 1 ? 0.011 : 0.0095);
   EXPECT_LT(std::abs(f.bias()), 0.003);
 }
 

@@ -91,17 +91,20 @@ double max_vertex_difference(const ViewDetections &a, const ViewDetections &b) {
 
 // Static targets: each tracked frame (new noise every frame) equals the
 // full detection of the same frame, on the plain background, on a
-// photograph and with lens distortion corrected (the crop's lens).
+// photograph, with lens distortion corrected (the crop's lens) and with
+// the same distortion and no intrinsics (each target's radial term, about
+// the frame's centre, not the region's).
 TEST(Tracker, StaticTargetsMatchFullDetection) {
   struct Case {
     const char *name, *background;
-    bool distorted;
+    bool distorted, intrinsics;
   };
-  for (const Case c :
-       {Case{"plain", "", false}, Case{"photograph", "building.jpg", false},
-        Case{"distorted", "home.jpg", true}}) {
+  for (const Case c : {Case{"plain", "", false, false},
+                       Case{"photograph", "building.jpg", false, false},
+                       Case{"distorted", "home.jpg", true, true},
+                       Case{"curved", "home.jpg", true, false}}) {
     DetectorOptions o;
-    if (c.distorted)
+    if (c.intrinsics)
       o.camera = test_camera(true);
     const auto det =
         std::make_shared<const Detector>(Catalog::thesis_default(), o);

@@ -470,7 +470,8 @@ Detector::Detector(Catalog catalog, DetectorOptions options)
 }
 
 ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
-                                DetectionEvidence *evidence) const {
+                                DetectionEvidence *evidence,
+                                const FramePlacement *placement) const {
   if (image.empty())
     throw Error("detector: image: is empty");
   if (image.type() != CV_8UC1 && image.type() != CV_16UC1 &&
@@ -491,8 +492,9 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   out.image_width = image.cols;
   out.image_height = image.rows;
   const DetectorOptions &o = options_;
-  const LinearImage img(image,
-                        image.depth() == CV_8U ? lut8_.data() : lut16_.data());
+  LinearImage img(image, image.depth() == CV_8U ? lut8_.data() : lut16_.data());
+  if (placement)
+    img.frame = *placement;
   const auto [ratio_lo, ratio_hi] = ratio_span(catalog_, o);
   std::vector<EdgeSeed> saturated_seeds;
   auto t = Clock::now();

@@ -22,6 +22,7 @@
 #include "poscom/core/edge_lens.h"
 #include "poscom/core/pinhole.h"
 #include "poscom/core/worker_pool.h"
+#include "poscom/detect/frame_placement.h"
 
 #include <array>
 #include <memory>
@@ -99,9 +100,9 @@ struct DetectorOptions {
   /// points alone: vertex RMS 0.0086 px on the plain recall class, 0.0157
   /// without (the bound is 0.005), for about 0.25 ms per target.
   bool edge_model_fit = true;
-  /// Without a lens correction (no `camera` with distortion, no `lens`),
-  /// fit each target's own radial lens term to its edge points and refine
-  /// it where its edges bend (radial_term.h): vertex RMS 0.036 -> 0.015 px
+  /// Without a lens correction (no `camera`, no `lens`), measure each
+  /// target's own radial lens term from its pixels and refine it where its
+  /// edges bend (radial_term.h): vertex RMS 0.036 -> 0.015 px
   /// on the distorted recall class (k1 -0.25..0.25), 0.044 -> 0.011 px on
   /// the thesis camera close up; 0.0085 -> 0.0087 px on the plain class.
   bool target_radial_term = true;
@@ -265,8 +266,11 @@ public:
   /// Thread-safe: const. With options.threads > 1, concurrent calls share
   /// the detector's threads: the one that comes second runs on its own
   /// thread alone.
+  /// `placement`: where `image` lies in its camera's frame when it is a
+  /// region of it (the tracker's); by default the image is the frame.
   ViewDetections detect(const cv::Mat &image, DetectorStats *stats = nullptr,
-                        DetectionEvidence *evidence = nullptr) const;
+                        DetectionEvidence *evidence = nullptr,
+                        const FramePlacement *placement = nullptr) const;
 
   const Catalog &catalog() const { return catalog_; }
   const DetectorOptions &options() const { return options_; }

@@ -2,21 +2,15 @@
 // camera-response table, so no linearised copy of the frame is ever made.
 #pragma once
 
+#include "poscom/detect/frame_placement.h"
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+
 #include <opencv2/core.hpp>
 
 namespace poscom {
-
-/// Where a view lies in its frame: the tracker detects cv::Mat views of
-/// regions of a frame, and what belongs to the frame (the lens's centre)
-/// is placed by this.
-struct FramePlacement {
-  int origin_x = 0, origin_y = 0; // the view's pixel (0, 0) in the frame
-  int width = 0, height = 0;      // the frame's size
-};
 
 struct LinearImage {
   const uchar *data = nullptr;
@@ -27,18 +21,14 @@ struct LinearImage {
   int width = 0, height = 0;
   bool is16 = false;
   const float *lut = nullptr;
-  /// A view of part of a larger cv::Mat (Mat::locateROI) is placed in it.
+  /// The image in its camera's frame: by default the image is the frame.
   FramePlacement frame;
 
   LinearImage(const cv::Mat &image, const float *table)
       : data(image.data), step(image.step[0]),
         pixel_step(static_cast<int>(image.elemSize())), width(image.cols),
-        height(image.rows), is16(image.depth() == CV_16U), lut(table) {
-    cv::Size whole;
-    cv::Point origin;
-    image.locateROI(whole, origin);
-    frame = {origin.x, origin.y, whole.width, whole.height};
-  }
+        height(image.rows), is16(image.depth() == CV_16U),
+        lut(table), frame{0, 0, image.cols, image.rows} {}
 
   float at(int x, int y) const {
     return at_ptr(data + static_cast<size_t>(y) * step +

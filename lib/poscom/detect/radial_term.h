@@ -23,7 +23,7 @@
 
 #include "poscom/core/edge_lens.h"
 #include "poscom/detect/edge_fit.h"
-#include "poscom/detect/linear_image.h"
+#include "poscom/detect/frame_placement.h"
 
 #include <Eigen/Core>
 #include <array>

@@ -280,8 +280,9 @@ struct Tracker::Impl {
     DetectionEvidence ev;
     ViewDetections v;
     try {
+      const FramePlacement placed{region.x, region.y, image.cols, image.rows};
       v = d->detect(whole ? image : image(region), &st,
-                    want_evidence ? &ev : nullptr);
+                    want_evidence ? &ev : nullptr, &placed);
     } catch (...) {
       release_crop(crop);
       throw;

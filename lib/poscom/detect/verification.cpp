@@ -449,10 +449,12 @@ namespace {
 // The target with its refitted lines `fits`: vertices and homography from
 // them and the checks again. Without a usable refit the edge-point fit
 // stands, under the limits themselves, not the slack it was let through
-// with.
+// with; `refitted` says which it was.
 bool adopt_refined(VerifiedTarget &t, const TargetGeometry &g,
                    const LinearImage &img, const DetectorOptions &o,
-                   const LineFits &fits, DetectorRejection &why) {
+                   const LineFits &fits, DetectorRejection &why,
+                   bool &refitted) {
+  refitted = false;
   auto unrefined_passes = [&] {
     if (t.homography_rms_px > o.max_homography_rms_px) {
       why = DetectorRejection::kHomographyResidual;
@@ -477,6 +479,7 @@ bool adopt_refined(VerifiedTarget &t, const TargetGeometry &g,
   r.vertices_fit = v;
   r.lines = fits.lines;
   r.line_sigma_px = fits.line_sigma_px;
+  refitted = true;
   if (!check_fitted(g, img, o, r, why, false))
     return false;
   t = std::move(r);
@@ -543,7 +546,10 @@ bool refine_with_radial_term(VerifiedTarget &t, const TargetGeometry &g,
   LineFits curved;
   curved.lines = c.lines;
   refine_from_pixels(c.H, g, img, ot, curved);
-  if (!adopt_refined(c, g, img, ot, curved, why))
+  // Only a refit in the term's coordinates: the unrefined fallback would
+  // bring back the straight edge points' target under the term's name.
+  bool refitted = false;
+  if (!adopt_refined(c, g, img, ot, curved, why, refitted) || !refitted)
     return false;
   if (!map_target(
           c, g, [&](const Eigen::Vector2d &p) { return lens->fit_to_raw(p); }))
@@ -570,13 +576,13 @@ double shrunk_radial_term(const LineFits &f) {
 constexpr double kRadialTermSigmas = 1.5;
 // The vertices' homography residual with the term may exceed the straight
 // fit's by this (px), the residual's own noise: on the distorted class
-// 0.0149 px vertex RMS with none, 0.0138 with this (bend floor 0.003 px);
+// 0.0149 px vertex RMS with none, 0.0139 with this (bend floor 0.003 px);
 // the shadow-bent targets of test_robustness are the same with either.
 constexpr double kRadialTermRmsSlackPx = 0.01;
 // A bend under this (px) is not corrected. With 0.003 or 0.005 px, on the
 // noise-free cell (whose residuals are the model's own error, not noise)
-// a term passed on a straight target and moved it by 0.003 px, and the
-// distorted class gained 0.0008 px RMS over this (0.0146 px).
+// a term passed on a straight target and moved it by 0.003 px; the
+// distorted class is 0.0146 px with this, 0.0139 with 0.003 px.
 constexpr double kRadialTermMinBendPx = 0.01;
 
 } // namespace
@@ -592,7 +598,9 @@ bool refine_verified(VerifiedTarget &t, const TargetGeometry &g,
   fits.lines = t.lines;
   refine_from_pixels(t.H, g, img, o, fits, radial ? &probe : nullptr);
   VerifiedTarget straight = t;
-  const bool straight_passes = adopt_refined(straight, g, img, o, fits, why);
+  bool refitted = false;
+  const bool straight_passes =
+      adopt_refined(straight, g, img, o, fits, why, refitted);
   if (radial &&
       std::abs(fits.radial_lambda) > kRadialTermSigmas * fits.radial_sigma) {
     const double lambda = shrunk_radial_term(fits);

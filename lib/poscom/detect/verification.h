@@ -34,6 +34,10 @@ struct VerifiedTarget {
   /// stripe ratio (refine_verified starts from them).
   std::array<Line2, 6> lines;
   /// The radial term (radial_term.h) the target was refined with; 0: none.
+  /// With a term, vertices_fit are raw pixels mapped back through it and H
+  /// is refitted to them (it serves sampling: the mark, the centre), while
+  /// homography_rms_px and line_sigma_px are those of the term's
+  /// coordinates, where the model fits.
   double radial_term = 0;
   float ratio = 0;
 };
