@@ -59,7 +59,7 @@ EdgeFitRadialProbe radial_probe(const FramePlacement &frame) {
   return {centre_in_view(frame), 1 / std::pow(half_diagonal_px(frame), 2)};
 }
 
-// Sampled every pixel along each line: the term's normal displacement g,
+// Sampled along each line: the term's normal displacement g, its
 // least-squares straight part a + b t removed.
 double radial_term_bend_px(const std::array<std::vector<EdgeSpan>, 6> &spans,
                            const EdgeFitRadialProbe &probe, double lambda) {
@@ -73,7 +73,8 @@ double radial_term_bend_px(const std::array<std::vector<EdgeSpan>, 6> &spans,
     tg.clear();
     for (const EdgeSpan &sp : line) {
       const double len = (sp.B - sp.A).norm();
-      const int steps = std::max(2, static_cast<int>(len));
+      // The displacement is a cubic along the line: every 4 px is plenty.
+      const int steps = std::max(4, static_cast<int>(len / 4));
       for (int i = 0; i <= steps; ++i) {
         const Eigen::Vector2d p = sp.A + (sp.B - sp.A) * (double(i) / steps);
         const Eigen::Vector2d d = p - probe.centre_px;
