@@ -81,9 +81,11 @@ TEST(Recall, LargeCloseTargets) {
 // Gamma 0.45 and read noise 3 DN: the palest target (ratio 0.82) has a
 // 0.14 step in 0.023 of noise, and a fixed flatness floor rejected every
 // seed of it (0 of 40); the coarse search now scales with the frame's noise.
+// 279/280 (1116/1120 over seeds 14-17): a target whose outer sides and two
+// ends closed a false quadrilateral is found from its stripes' long sides.
 TEST(Recall, LowContrastWithNoise) {
   const Figures f = run("low-contrast", frames());
-  EXPECT_GE(f.recall(), 0.98);
+  EXPECT_GE(f.recall(), kInstrumentedDivisor > 1 ? 0.98 : 0.995);
 }
 
 // k1 to +-0.25 and no intrinsics: straight lines fitted to curved edges

@@ -331,18 +331,29 @@ find_stripe_candidates(const std::vector<EdgeSegment> &segs,
         out.push_back(c);
     }
   }
-  std::vector<char> in_quad(segs.size(), 0);
+  // Pairs of segments that bound one quadrilateral together.
+  std::vector<std::pair<int, int>> in_quad;
   for (const auto &c : out)
-    for (int k : c.segments)
-      in_quad[k] = 1;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        in_quad.emplace_back(std::min(c.segments[i], c.segments[j]),
+                             std::max(c.segments[i], c.segments[j]));
+  std::sort(in_quad.begin(), in_quad.end());
   std::stable_sort(out.begin(), out.end(), [](const auto &x, const auto &y) {
     return x.points > y.points;
   });
   // Small or strongly tilted stripes may lack short sides long enough to
   // trace: a pair of long sides alone, closed at its segment ends, still
-  // predicts the target well enough for the refit to take over.
+  // predicts the target well enough for the refit to take over. Every pair
+  // no quadrilateral already has: a side may also bound a false one (the
+  // outer sides of both stripes closed by two of their ends, when the
+  // others went untraced: a low-contrast target lost). On the photographs
+  // 353 hypotheses per frame against 326 when a side in any quadrilateral
+  // was left out, 83 past the quick check against 79.
   for (const PairKey &P : pkey)
-    if (!in_quad[P.pair.a] && !in_quad[P.pair.b]) {
+    if (!std::binary_search(in_quad.begin(), in_quad.end(),
+                            std::make_pair(std::min(P.pair.a, P.pair.b),
+                                           std::max(P.pair.a, P.pair.b)))) {
       StripeCandidate c;
       if (pair_quad(segs, P.pair, o, c))
         out.push_back(c);
