@@ -176,6 +176,7 @@ int run(int argc, char **argv) {
   const Detector fixed(catalog, a.options);
   AutoResponseDetector automatic(catalog, a.options);
   double said_gamma = 0, said_black = -1;
+  bool said_curved = false; // the curved-edges hint is given once
   int failures = 0;
   for (size_t k = 0; k < a.images.size(); ++k) {
     const std::string &path = a.images[k];
@@ -195,6 +196,12 @@ int run(int argc, char **argv) {
       if (st.dim_targets > 0)
         std::cerr << "poscom-detect: " << path << ": " << st.dim_targets
                   << " target(s) dim: more light or exposure helps\n";
+      if (st.curved_targets > 0 && !said_curved) {
+        said_curved = true;
+        std::cerr << "poscom-detect: " << path << ": " << st.curved_targets
+                  << " target(s) with edges the lens bends, corrected per "
+                     "target; --calibration corrects the lens exactly\n";
+      }
       std::cout << detections_json_line(stamp, a.view, dets) << "\n";
       const ResponseTracker &t = automatic.tracker();
       if (a.auto_response && t.established() &&

@@ -183,6 +183,17 @@ TEST(Cli, CalibrationUndistortsWithTheViewsCamera) {
   EXPECT_GE(right_n, 48); // at least six of the seven targets
   EXPECT_LT(right_px, 0.1);
   EXPECT_GT(wrong_px, 2 * right_px);
+  // Without the calibration each target's radial term straightens its
+  // edges, and the tool says once that a calibration would do it exactly.
+  const CliRun none = run(image);
+  ASSERT_EQ(none.code, 0) << none.err;
+  const auto [none_px, none_n] = vertex_error(none.out, v.truth);
+  std::printf("k1 -0.25 without intrinsics: mean vertex error %.3f px (%d "
+              "vertices)\n",
+              none_px, none_n);
+  const std::string hint = "edges the lens bends";
+  EXPECT_NE(none.err.find(hint), std::string::npos) << none.err;
+  EXPECT_EQ(right.err.find(hint), std::string::npos) << right.err;
   // An image of another size than the calibrated one names both sizes.
   const std::string small = dir + "/cli_empty.png";
   ASSERT_TRUE(cv::imwrite(small, cv::Mat(64, 64, CV_8UC1, cv::Scalar(40))));

@@ -15,7 +15,8 @@ using namespace poscom::test;
 
 struct Figures : RecallTally {
   int false_targets = 0;
-  int off = 0; // found with a vertex more than 0.5 px from the truth
+  int off = 0;    // found with a vertex more than 0.5 px from the truth
+  int curved = 0; // refined with their own radial term (DetectorStats)
 };
 
 // The class's frames from `seed`, detected with the frame's options, or
@@ -33,8 +34,10 @@ Figures run(const std::string &name, int frames, uint64_t seed = 14,
       rf.options.max_residual_sigmas = std::numeric_limits<double>::infinity();
     rf.options.target_radial_term = radial_term;
     const RenderedView v = render_view(rf.scene, 0);
+    DetectorStats st;
     const ViewDetections d =
-        Detector(Catalog::thesis_default(), rf.options).detect(v.image);
+        Detector(Catalog::thesis_default(), rf.options).detect(v.image, &st);
+    f.curved += st.curved_targets;
     for (const TargetTruth &t : v.truth)
       if (t.in_view && t.facing) {
         const TruthMatch m = match_truth(t, d);
@@ -44,9 +47,9 @@ Figures run(const std::string &name, int frames, uint64_t seed = 14,
     f.false_targets += unmatched_detections(v.truth, d);
   }
   printf("%-13s %d/%d found (%.2f %%), wrong %d, false %d, vertex RMS %.4f px, "
-         "bias %+.4f px, %d off by > 0.5 px\n",
+         "bias %+.4f px, %d off by > 0.5 px, %d curved\n",
          name.c_str(), f.found, f.total, 100 * f.recall(), f.wrong,
-         f.false_targets, f.rms(), f.bias(), f.off);
+         f.false_targets, f.rms(), f.bias(), f.off, f.curved);
   EXPECT_EQ(f.wrong, 0) << name;
   EXPECT_EQ(f.false_targets, 0) << name;
   return f;
@@ -64,6 +67,9 @@ TEST(Recall, PlainConditions) {
   const Figures f = run("plain", frames());
   EXPECT_GE(f.recall(), 0.995);
   EXPECT_LT(f.rms(), kInstrumentedDivisor > 1 ? 0.011 : 0.0095);
+  // Straight edges are refitted curved only where noise passes the gate
+  // and the bend floor: 3 of 280.
+  EXPECT_LE(f.curved, f.found / 20);
   EXPECT_LT(std::abs(f.bias()), 0.003);
 }
 
@@ -76,6 +82,7 @@ TEST(Recall, LargeCloseTargets) {
   const Figures f = run("close", frames());
   EXPECT_GE(f.recall(), 0.995);
   EXPECT_LT(f.rms(), 0.015);
+  EXPECT_GE(f.curved, f.found * 9 / 10); // 40 of 40
 }
 
 // Gamma 0.45 and read noise 3 DN: the palest target (ratio 0.82) has a
@@ -99,6 +106,9 @@ TEST(Recall, StrongDistortionWithoutIntrinsics) {
     EXPECT_GE(f.recall(), 0.995) << name;
     EXPECT_LT(f.rms(), 0.018) << name;
     EXPECT_GT(straight.rms(), 2 * f.rms()) << name;
+    // 168 and 186 of 280 bend by more than the 0.01 px floor.
+    EXPECT_GE(f.curved, f.found / 2) << name;
+    EXPECT_EQ(straight.curved, 0) << name;
   }
 }
 

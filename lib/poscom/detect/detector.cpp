@@ -520,6 +520,8 @@ ViewDetections Detector::detect(const cv::Mat &image, DetectorStats *stats,
   }
   for (const auto &a : accepted)
     st.dim_targets += median_of(a.target.point_bright) < o.dim_level;
+  for (const auto &a : accepted)
+    st.curved_targets += a.target.radial_term != 0;
   if (static_cast<int>(saturated_seeds.size()) >= kMinSaturatedSeeds) {
     out.saturated = find_saturated(catalog_, o, *pool_, img, image,
                                    saturated_seeds, accepted);

@@ -229,6 +229,10 @@ struct DetectorStats {
   int saturated_targets = 0;
   /// Targets found (named or not) whose card is below dim_level.
   int dim_targets = 0;
+  /// Targets found whose edges a lens bends, refined with their own radial
+  /// term (DetectorOptions::target_radial_term): a calibration would
+  /// correct them exactly.
+  int curved_targets = 0;
   /// Estimated sensor noise sigma (DN of the image type; noise_estimate.h).
   double noise_dn = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;

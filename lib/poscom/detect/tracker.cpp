@@ -80,6 +80,7 @@ void add_stats(DetectorStats &sum, const DetectorStats &s) {
   sum.targets += s.targets;
   sum.saturated_targets += s.saturated_targets;
   sum.dim_targets += s.dim_targets;
+  sum.curved_targets += s.curved_targets;
   sum.coarse_ms += s.coarse_ms;
   sum.fine_ms += s.fine_ms;
   sum.graph_ms += s.graph_ms;
