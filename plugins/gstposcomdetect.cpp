@@ -404,7 +404,8 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                       G_TYPE_BOOLEAN, gboolean(truncated), "unidentified",
                       G_TYPE_UINT, guint(dets.unidentified.size()), "saturated",
                       G_TYPE_UINT, guint(stats.saturated_targets), "dim",
-                      G_TYPE_UINT, guint(stats.dim_targets), "full-scan",
+                      G_TYPE_UINT, guint(stats.dim_targets), "curved",
+                      G_TYPE_UINT, guint(stats.curved_targets), "full-scan",
                       G_TYPE_STRING, r.full_scan, nullptr);
     gst_element_post_message(GST_ELEMENT(self),
                              gst_message_new_element(GST_OBJECT(self), s));

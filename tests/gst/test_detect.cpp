@@ -301,6 +301,10 @@ TEST(Detect, MessagesAndStatistics) {
   EXPECT_STREQ(gst_structure_get_string(s, "view"), "right");
   EXPECT_EQ(gst_value_array_get_size(gst_structure_get_value(s, "targets")),
             m->detections.n_targets);
+  // Targets refined with their own radial term: at most all of them.
+  guint curved = G_MAXUINT;
+  EXPECT_TRUE(gst_structure_get_uint(s, "curved", &curved));
+  EXPECT_LE(curved, m->detections.n_targets);
   gst_message_unref(msg);
   guint64 frames = 0, targets = 0;
   g_object_get(e, "frames", &frames, "targets", &targets, nullptr);
