@@ -449,6 +449,31 @@ find_saturated(const Catalog &catalog, const DetectorOptions &o,
 
 } // namespace
 
+void DetectorStats::add(const DetectorStats &s) {
+  DetectorStats &sum = *this;
+  sum.scan_lines += s.scan_lines;
+  sum.seeds += s.seeds;
+  sum.seeds_already_traced += s.seeds_already_traced;
+  sum.edge_points += s.edge_points;
+  sum.segments += s.segments;
+  sum.stripe_candidates += s.stripe_candidates;
+  sum.hypotheses += s.hypotheses;
+  sum.quick_rejected += s.quick_rejected;
+  sum.graph_truncated = sum.graph_truncated || s.graph_truncated;
+  sum.hypotheses_truncated = sum.hypotheses_truncated || s.hypotheses_truncated;
+  for (int r = 0; r < kDetectorRejectionCount; ++r)
+    sum.rejections[r] += s.rejections[r];
+  sum.targets += s.targets;
+  sum.saturated_targets += s.saturated_targets;
+  sum.dim_targets += s.dim_targets;
+  sum.curved_targets += s.curved_targets;
+  sum.coarse_ms += s.coarse_ms;
+  sum.fine_ms += s.fine_ms;
+  sum.graph_ms += s.graph_ms;
+  sum.verify_ms += s.verify_ms;
+  sum.total_ms += s.total_ms;
+}
+
 Detector::Detector(Catalog catalog, DetectorOptions options)
     : catalog_(std::move(catalog)), options_(std::move(options)) {
   if (catalog_.empty())

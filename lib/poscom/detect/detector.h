@@ -237,6 +237,10 @@ struct DetectorStats {
   double noise_dn = 0;
   double coarse_ms = 0, fine_ms = 0, graph_ms = 0, verify_ms = 0, total_ms = 0;
 
+  /// Adds the counts and times of another detection (the tracker's
+  /// regions of one frame).
+  void add(const DetectorStats &other);
+
   int rejected(DetectorRejection r) const {
     return rejections[static_cast<int>(r)];
   }

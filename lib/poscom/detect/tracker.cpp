@@ -64,30 +64,6 @@ void check_options(const TrackerOptions &o) {
     fail("max_rotation_deg", "must be in [0, 90]");
 }
 
-void add_stats(DetectorStats &sum, const DetectorStats &s) {
-  sum.scan_lines += s.scan_lines;
-  sum.seeds += s.seeds;
-  sum.seeds_already_traced += s.seeds_already_traced;
-  sum.edge_points += s.edge_points;
-  sum.segments += s.segments;
-  sum.stripe_candidates += s.stripe_candidates;
-  sum.hypotheses += s.hypotheses;
-  sum.quick_rejected += s.quick_rejected;
-  sum.graph_truncated = sum.graph_truncated || s.graph_truncated;
-  sum.hypotheses_truncated = sum.hypotheses_truncated || s.hypotheses_truncated;
-  for (int r = 0; r < kDetectorRejectionCount; ++r)
-    sum.rejections[r] += s.rejections[r];
-  sum.targets += s.targets;
-  sum.saturated_targets += s.saturated_targets;
-  sum.dim_targets += s.dim_targets;
-  sum.curved_targets += s.curved_targets;
-  sum.coarse_ms += s.coarse_ms;
-  sum.fine_ms += s.fine_ms;
-  sum.graph_ms += s.graph_ms;
-  sum.verify_ms += s.verify_ms;
-  sum.total_ms += s.total_ms;
-}
-
 struct Track {
   int kind = kNamed;
   int id = -1;
@@ -289,7 +265,7 @@ struct Tracker::Impl {
       throw;
     }
     release_crop(crop);
-    add_stats(sum, st);
+    sum.add(st);
     const Eigen::Vector2d shift(region.x, region.y);
     for (int k = 0; k < kKinds; ++k) {
       auto &l = list(v, k);
@@ -329,7 +305,7 @@ struct Tracker::Impl {
       detect_into(image, rs[i], want_evidence, found[i], stats[i]);
     });
     for (size_t i = 0; i < rs.size(); ++i) {
-      add_stats(sum, stats[i]);
+      sum.add(stats[i]);
       for (Found &f : found[i])
         out.push_back(std::move(f));
     }
