@@ -175,13 +175,13 @@ double check_rms(const char *what, const BoardCalibration &cal,
 
 } // namespace
 
-// 30 pairs of a 9x6 board of 40 mm squares (60 px at 1 m). Positions
+// 30 pairs of a 9x6 board of 40 mm squares (60 px at 1 m). The residual
+// is 1.12x the sensor noise alone (pose sets 5, 11, 12: 1.09x, 1.04x,
+// 1.09x; 1.51x before the corners were put on their grid lines). Positions
 // differ from the true calibration's mostly through the principal points
-// (0.1 px there turns the left frame by 0.07 mrad, 0.07 mm at 1 m), which
-// the corners' remaining bias (0.004 px) moves: 20 pairs gave worst 0.044
-// mm on this set and 0.067 mm on the set clang used to render (see
-// PoseSetIsTheSameInEveryBuild), 30 pairs 0.032 and 0.038 mm (seeds 5 and
-// 11: 0.025, 0.025 mm); 40 pairs no better.
+// (0.1 px there turns the left frame by 0.07 mrad, 0.07 mm at 1 m): worst
+// 0.0066 mm on this set, 0.0065, 0.012, 0.028 mm on sets 5, 11, 12 (0.025
+// to 0.038 mm before).
 TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
   const auto T = board_calibration_poses(spec, 30, 3);
@@ -199,7 +199,9 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
               "alone (vector rms)\n",
               noise, rms, rms / noise);
   EXPECT_EQ(cal.stats.pairs_used, 30);
-  EXPECT_LE(rms, 0.008);
+  EXPECT_LE(rms, 0.0055);
+  // Issue 13 item 5: the residual within 1.2x of the pixel noise.
+  EXPECT_LE(rms, 1.2 * noise);
 
   const PoseDiff d = compare_poses(cal.params, 3);
   const double d_rms = std::sqrt(d.ss / std::max(1, d.n));
@@ -208,37 +210,42 @@ TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
               d.n, d.truth_poses, d_rms, d.worst);
   EXPECT_EQ(d.n, d.truth_poses);
   EXPECT_GE(d.n, 18);
-  // Issue 13 item 5.
-  EXPECT_LE(d.worst, 0.05);
+  // Issue 13 item 5 asks 0.05 mm.
+  EXPECT_LE(d.worst, 0.02);
 }
 
-// ChArUco 9x6 squares of 50 mm, 30 mm markers: the same route. The corner
-// disc must end before the markers (sqrt 2 x the 10 mm margin, 21 px) where
-// the chessboard's reaches the next corners, so corners are about 2.5x less
-// accurate (0.014 px against 0.0056) and poses further off: 0.043..0.087
-// mm worst over pose sets 7, 8, 9 and set 7 in clang's old order (was
-// 0.058..0.18 mm with the Gaussian-weighted window); 24 pairs no better.
+// ChArUco 9x6 squares of 50 mm, 30 mm markers: the same route. Along its
+// grid lines the print is clear for the 10 mm margin before the markers
+// (15 px), room for the lines' band, so the corners are as accurate as the
+// chessboard's (0.0036 px against the truth; 0.014 px with the corner disc
+// alone, which must end before the markers). Poses: worst 0.033 mm on this
+// set, 0.010, 0.011, 0.018 mm on sets 8, 9, 11 (0.043..0.087 mm before).
 TEST(BoardCalibration, CharucoRoute) {
   const BoardSpec spec = parse_board_spec("charuco:9x6:50:30:DICT_5X5_100");
   const auto T = board_calibration_poses(spec, 16, 7);
   CornerError vs_truth[2];
   const auto pairs = rendered_pairs(spec, T, vs_truth);
+  const double noise = two_seed_noise_px(spec, T, 3);
   const BoardCalibration cal =
       calibrate_boards(pairs, options_for(spec), "rendered charuco");
   const auto truth = std::static_pointer_cast<const PinholeStereoModel>(
       true_model(make_default_cell()));
   print_calibration("charuco 9x6", cal, truth->params());
   const double rms = check_rms("charuco", cal, vs_truth);
+  std::printf("[ figures  ] charuco: sensor noise (two seeds) %.4f px; "
+              "calibration rms %.4f px = %.2fx\n",
+              noise, rms, rms / noise);
   EXPECT_GE(cal.stats.pairs_used, 14);
-  EXPECT_LE(rms, 0.02);
+  EXPECT_LE(rms, 0.005);
+  EXPECT_LE(rms, 1.2 * noise);
   EXPECT_NEAR(cal.params.left.K(0, 0), 1500, 1.0);
   EXPECT_NEAR(cal.params.T.norm(), 300, 0.1);
   const PoseDiff d = compare_poses(cal.params, 1);
   std::printf("[ figures  ] charuco: default cell, position difference rms "
               "%.4f mm, worst %.4f mm (%d poses)\n",
               std::sqrt(d.ss / std::max(1, d.n)), d.worst, d.n);
-  // Issue 13's 0.05 mm is not reached on every set (open).
-  EXPECT_LE(d.worst, 0.1);
+  // Issue 13 item 5.
+  EXPECT_LE(d.worst, 0.05);
 }
 
 TEST(BoardCalibration, BadBoardStrings) {
@@ -305,4 +312,95 @@ TEST(BoardCalibration, PoseSetIsTheSameInEveryBuild) {
   EXPECT_NEAR(T[0].translation().y(), -234.054094967, 1e-6);
   EXPECT_NEAR(T[1].translation().x(), -188.823358606, 1e-6);
   EXPECT_NEAR(T[1].translation().y(), -244.790693182, 1e-6);
+}
+
+namespace {
+
+/// Each detected corner's error against its true projection, per corner id
+/// (NaN where not detected), for one noise-free view of the board at T.
+std::vector<Eigen::Vector2d> corner_errors(const BoardSpec &spec,
+                                           const Eigen::Isometry3d &T,
+                                           double blur_px,
+                                           BoardDetection *out = nullptr) {
+  Scene s = board_scene(spec, T, 1);
+  s.conditions.read_noise_dn = 0;
+  s.conditions.blur_sigma_px = blur_px;
+  // 16 bits: rounding to 8 bits is the same in every row along a line
+  // square to the grid, so it does not average out (noise-free 8-bit
+  // renders: up to 0.007 px at a corner); a camera's noise dithers it.
+  s.conditions.bit_depth = 16;
+  const BoardDetection d = detect_board(render_view(s, 0).image, spec);
+  const auto truth = board_corners_px(s.boards[0], s.cameras[0]);
+  std::vector<Eigen::Vector2d> e(truth.size(),
+                                 Eigen::Vector2d::Constant(std::nan("")));
+  for (size_t k = 0; k < d.ids.size(); ++k)
+    e[size_t(d.ids[k])] =
+        Eigen::Vector2d(d.px[k].x, d.px[k].y) - truth[size_t(d.ids[k])];
+  if (out)
+    *out = d;
+  return e;
+}
+
+} // namespace
+
+// A board almost square to the pixel grid (pose 3 of the set: its edges
+// within 2 deg of the rows and columns) moved across one pixel in steps of
+// 0.2 px. The first stage's gradient-squared corner alone moves with the
+// sub-pixel phase by up to 0.017 px at one corner; on the grid lines the
+// worst corner moves by 0.0043 px (the band's taper reaches into the
+// profile: with 3 px of full weight 0.0005 px, but 1.4x the noise).
+TEST(BoardCalibration, GridLineCornersDoNotLockToThePixelGrid) {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
+  const Eigen::Isometry3d T0 = board_calibration_poses(spec, 30, 3)[3];
+  const double z_mm = (T0 * Eigen::Vector3d(180, 100, 0)).z();
+  std::vector<Eigen::Vector2d> lo(size_t(spec.corner_count()),
+                                  Eigen::Vector2d::Constant(1e9)),
+      hi(lo.size(), Eigen::Vector2d::Constant(-1e9));
+  for (int step = 0; step < 6; ++step) {
+    Eigen::Isometry3d T = T0;
+    // 0.2 px along the image's x at the board's depth (f 1500 px).
+    T.pretranslate(Eigen::Vector3d(0.2 * step * z_mm / 1500, 0, 0));
+    const auto e = corner_errors(spec, T, kBlurPx);
+    for (size_t k = 0; k < e.size(); ++k) {
+      ASSERT_TRUE(e[k].allFinite()) << "corner " << k << " step " << step;
+      lo[k] = lo[k].cwiseMin(e[k]);
+      hi[k] = hi[k].cwiseMax(e[k]);
+    }
+  }
+  double worst = 0;
+  for (size_t k = 0; k < lo.size(); ++k) {
+    worst = std::max(worst, (hi[k] - lo[k]).maxCoeff());
+  }
+  std::printf("[ figures  ] grid lines: worst corner's error range over a "
+              "pixel of shift %.4f px\n",
+              worst);
+  EXPECT_LE(worst, 0.005);
+}
+
+// The lines' band follows the edges' blur, measured from their gradient
+// profiles: noise-free renders at blur 0, 0.6 and 1.5 px (two poses each)
+// give blur 0.000, 0.59, 1.50 px and corners 0.0001, 0.0015, 0.0015 px rms
+// off the truth (the first stage alone, 8 poses: 0.005, 0.005, 0.004 px).
+TEST(BoardCalibration, GridLinesMeasureTheBlur) {
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
+  const auto T = board_calibration_poses(spec, 30, 3);
+  for (double blur : {0.0, 0.6, 1.5}) {
+    CornerError err;
+    for (int i : {0, 3}) {
+      BoardDetection d;
+      for (const Eigen::Vector2d &e :
+           corner_errors(spec, T[size_t(i)], blur, &d))
+        err.add(e);
+      std::printf("[ figures  ] blur %.1f px, pose %d: measured blur %.3f px, "
+                  "band %.2f px, %d corners on their lines, %d kept\n",
+                  blur, i, d.lines.blur_px, d.lines.band_px, d.lines.refined,
+                  d.lines.kept);
+      EXPECT_NEAR(d.lines.blur_px, blur, 0.06);
+      EXPECT_EQ(d.lines.refined, spec.corner_count());
+    }
+    std::printf("[ figures  ] blur %.1f px: corners %.4f px rms off the "
+                "truth\n",
+                blur, err.rms());
+    EXPECT_LE(err.rms(), 0.002) << "blur " << blur;
+  }
 }

@@ -83,16 +83,12 @@ cv::Point2f gradient_corner(const cv::Mat &gx, const cv::Mat &gy,
 /// disc filling 90 % of `free_fraction` of the corner spacing (how far from
 /// a corner the image shows only its four squares: a chessboard's whole
 /// spacing; ChArUco: to the nearest marker corner, sqrt 2 times the margin)
-/// less the blur's reach. On the rendered pairs of test_board_calibration
-/// (blur 0.6 px, 1 DN noise) the corners are 0.0056 px off the true ones,
-/// 0.0036 px of it sensor noise (ChArUco 0.015 / 0.007 px); the former
-/// Gaussian-weighted square window (a quarter of the spacing, truncated
-/// about the rounded estimate) was 0.013 / 0.0065 px (ChArUco 0.032 /
-/// 0.0085), cv::cornerSubPix 5x5 0.049 px. A wider disc lowers noise and
-/// bias (0.3 of the spacing: 0.016 px, 0.45: 0.010 px); where the 0.004 px
-/// of bias left comes from is not known (not the lens distortion: 0.004
-/// without it). A disc cut by the image border is not symmetric: corners
-/// there keep a bias.
+/// less the blur's reach. This is the start of refine_on_grid_lines(): on
+/// the rendered pairs of test_board_calibration (blur 0.6 px, 1 DN noise)
+/// it leaves the corners 0.0056 px off the true ones (0.0036 px of it
+/// sensor noise, the rest locked to the pixel grid: see board_grid_lines.h),
+/// and it is the result where the grid lines cannot be fitted. A disc cut
+/// by the image border is not symmetric: corners there keep a bias.
 void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
                     double free_fraction) {
   if (px.size() < 2)
@@ -113,7 +109,8 @@ void refine_corners(const cv::Mat &g8, std::vector<cv::Point2f> &px,
     p = gradient_corner(gx, gy, p, R);
 }
 
-BoardDetection detect_chessboard(const cv::Mat &g8, const BoardSpec &b) {
+BoardDetection detect_chessboard(const cv::Mat &gray, const cv::Mat &g8,
+                                 const BoardSpec &b) {
   BoardDetection d;
   const cv::Size grid(b.cols, b.rows);
   // The classic detector takes ~10 ms on a 1280x1024 image, the sector
@@ -134,12 +131,13 @@ BoardDetection detect_chessboard(const cv::Mat &g8, const BoardSpec &b) {
   d.ids.resize(d.px.size());
   for (size_t k = 0; k < d.ids.size(); ++k)
     d.ids[k] = int(k);
+  d.lines = refine_on_grid_lines(gray, b.cols, d.ids, d.px);
   d.found = true;
   return d;
 }
 
-BoardDetection detect_charuco(const cv::Mat &g8, const BoardSpec &b,
-                              int min_corners) {
+BoardDetection detect_charuco(const cv::Mat &gray, const cv::Mat &g8,
+                              const BoardSpec &b, int min_corners) {
   const auto board = charuco_board(b);
   std::vector<std::vector<cv::Point2f>> markers;
   std::vector<int> marker_ids;
@@ -150,6 +148,9 @@ BoardDetection detect_charuco(const cv::Mat &g8, const BoardSpec &b,
   cv::aruco::interpolateCornersCharuco(markers, marker_ids, g8, board, d.px,
                                        d.ids);
   refine_corners(g8, d.px, std::sqrt(0.5) * (1 - b.marker_mm / b.square_mm));
+  GridLineOptions lines;
+  lines.free_fraction = 0.5 * (1 - b.marker_mm / b.square_mm);
+  d.lines = refine_on_grid_lines(gray, b.squares_x() - 1, d.ids, d.px, lines);
   d.found = int(d.ids.size()) >= min_corners;
   return d;
 }
@@ -365,8 +366,8 @@ BoardDetection detect_board(const cv::Mat &gray, const BoardSpec &board,
   const cv::Mat g8 = to_8bit(gray);
   try {
     return board.kind == BoardSpec::Kind::kChessboard
-               ? detect_chessboard(g8, board)
-               : detect_charuco(g8, board, min_corners);
+               ? detect_chessboard(gray, g8, board)
+               : detect_charuco(gray, g8, board, min_corners);
   } catch (const cv::Exception &e) {
     throw Error("image: board detection: OpenCV failed (" + std::string(e.err) +
                 ")");

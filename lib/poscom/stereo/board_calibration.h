@@ -1,13 +1,15 @@
 // Stereo calibration of the pinhole model from images of a chessboard or a
 // ChArUco board (poscom/core/board.h), for rigs without measured target
 // positions. Stages: detect_board() per image (cv::findChessboardCornersSB,
-// or cv::aruco markers + interpolateCornersCharuco), cv::calibrateCamera
+// or cv::aruco markers + interpolateCornersCharuco; the corners put on
+// their grid lines, board_grid_lines.h), cv::calibrateCamera
 // per camera, cv::stereoCalibrate from those intrinsics, then every
 // board's pose refined on both views so that the report (same as
 // calibrate_pinhole's) holds the stereo-consistent residuals.
 #pragma once
 
 #include "poscom/core/board.h"
+#include "poscom/stereo/board_grid_lines.h"
 #include "poscom/stereo/calibration_report.h"
 #include "poscom/stereo/correspondences.h"
 #include "poscom/stereo/pinhole_model.h"
@@ -24,6 +26,8 @@ struct BoardDetection {
   bool found = false;
   std::vector<int> ids; ///< index into board_corners_mm()
   std::vector<cv::Point2f> px;
+  /// The last sub-pixel stage: corners on their grid lines, the edges' blur.
+  GridLineStats lines;
 };
 
 struct BoardCalibrationOptions {

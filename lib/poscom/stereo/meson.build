@@ -3,6 +3,7 @@
 poscom_stereo_sources = files(
   'calibration_io.cpp',
   'board_calibration.cpp',
+  'board_grid_lines.cpp',
   'calibration_report.cpp',
   'camera_fit.cpp',
   'collect.cpp',
