@@ -30,6 +30,11 @@
  * #GstPoscomDetect:threads shares one frame's work out over cores (same
  * results); each view's detector already runs on its own streaming thread.
  *
+ * With no #GstPoscomDetect:calibration, targets whose edges the lens bends
+ * are refined with their own radial lens term; once that is plainly the
+ * case (10 targets, a quarter of those found) one warning says to set the
+ * calibration, which corrects the lens exactly.
+ *
  * #GstPoscomDetect:processing-latency is reported in the LATENCY query, so
  * live pipelines (poscomstereo's timeout, synchronised sinks) wait for the
  * detection without a hand-set latency.
@@ -272,6 +277,8 @@ static gboolean gst_poscom_detect_start(GstBaseTransform *trans) {
         self->saturated = self->dim = 0;
         self->tracked_frames = self->full_scan_frames = 0;
         self->response_established = FALSE;
+        self->state->lens_targets = self->state->lens_curved = 0;
+        self->state->lens_hint_posted = false;
       },
       "detector", "check the catalog / calibration / response-file properties");
 }
@@ -336,6 +343,32 @@ static void warn_exposure(GstPoscomDetect *self,
                        stats.targets));
 }
 
+// Without a calibration the detector gives each target whose edges the
+// lens bends its own radial term (vertices 0.015 px off on k1 +-0.25
+// against 0.005 px with the lens known). Said once per start, when the
+// lens is plainly there: a lens with k1 up to +-0.25 bends 60 % of the
+// targets; a straight one 1 % by chance (recall classes of test_recall).
+static constexpr guint64 kLensHintMinCurved = 10;
+
+static void hint_lens(GstPoscomDetect *self,
+                      const poscom::DetectorStats &stats) {
+  GstPoscomDetectState &st = *self->state;
+  st.lens_targets += guint64(stats.targets);
+  st.lens_curved += guint64(stats.curved_targets);
+  if (st.lens_hint_posted || st.lens_curved < kLensHintMinCurved ||
+      4 * st.lens_curved < st.lens_targets)
+    return;
+  st.lens_hint_posted = true;
+  GST_ELEMENT_WARNING(
+      self, STREAM, FAILED,
+      ("%" G_GUINT64_FORMAT " of %" G_GUINT64_FORMAT
+       " targets on edges the lens bends: set calibration= to correct the "
+       "lens exactly",
+       st.lens_curved, st.lens_targets),
+      ("with no calibration each such target is refined with its own radial "
+       "lens term, about 3x less accurate than with the lens known"));
+}
+
 static GstFlowReturn
 gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
                                      GstVideoFrame *frame) {
@@ -398,6 +431,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->full_scan_frames += !r.tracked_only;
   GST_OBJECT_UNLOCK(self);
   warn_exposure(self, stats);
+  hint_lens(self, stats);
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
     gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",

@@ -39,6 +39,10 @@ struct _GstPoscomDetectState
   bool limited_range = false;
   /// Monotonic time (us) of the last exposure warning; streaming thread.
   gint64 last_exposure_warning_us = 0;
+  /// Targets found and of them refined with their own radial term since the
+  /// last start, and whether the lens hint was posted; streaming thread.
+  guint64 lens_targets = 0, lens_curved = 0;
+  bool lens_hint_posted = false;
   /// A flush, a new stream or new caps broke the motion: the streaming
   /// thread forgets the tracks before its next frame.
   std::atomic<bool> reset_tracks{false};

@@ -70,15 +70,21 @@ inline double px_per_mm(const TargetTruth &t, const TargetGeometry &g) {
   return len / g.stripe_length_mm;
 }
 
-/// Shadows of thin objects: one to three strips 10-24 mm wide at half the
-/// light, at any angle across random cards (sometimes two over one card,
-/// sometimes one along the gap), tilt to 60 deg, gain 0.3-0.95.
-inline RecallFrame shadows_frame(std::mt19937_64 &rng) {
+/// Shadows of thin objects: strips 10-24 mm wide at half the light, at
+/// any angle across random cards (sometimes two over one card, sometimes
+/// one along the gap), tilt to 60 deg, gain 0.3-0.95. One to three
+/// shadowing events a frame, an event one strip or two over one card (up
+/// to six strips, three over one card when events meet), or with
+/// `strips_in_all` one to three strips a frame in all, as issue 14 states
+/// the condition.
+inline RecallFrame shadows_frame(std::mt19937_64 &rng,
+                                 bool strips_in_all = false) {
   RecallFrame f = seven_frame(test_camera(false), rng, 60, 0.3, 0.95);
   const auto truth = project_truth(f.scene, 0);
   const int strips = 1 + static_cast<int>(rng() % 3);
   const TargetGeometry g;
-  for (int k = 0; k < strips; ++k) {
+  for (int k = 0, placed = 0; strips_in_all ? placed < strips : k < strips;
+       ++k) {
     const TargetTruth &t = truth[rng() % truth.size()];
     const double ppm = px_per_mm(t, g);
     const auto &v = t.vertices_px;
@@ -91,8 +97,11 @@ inline RecallFrame shadows_frame(std::mt19937_64 &rng) {
       f.scene.conditions.shadows.push_back(shadow_band(
           0.5 * (a + b), std::atan2(d.y(), d.x()) + uniform(rng, -0.05, 0.05),
           width, length));
+      ++placed;
     } else { // across, at any angle, through a random point of the target
-      const int strips_here = kind == 1 ? 2 : 1;
+      const int strips_here =
+          kind == 1 && !(strips_in_all && strips - placed < 2) ? 2 : 1;
+      placed += strips_here;
       for (int j = 0; j < strips_here; ++j) {
         const Eigen::Vector2d c =
             t.center_px +
@@ -212,8 +221,12 @@ inline RecallFrame plain_frame(std::mt19937_64 &rng) {
 inline std::vector<RecallClass> recall_classes() {
   return {
       {"plain", "tilt to 40 deg, gain 0.8-1, noise 1 DN", plain_frame},
-      {"shadows", "1-3 half-light strips 10-24 mm, tilt to 60, gain 0.3-0.95",
-       shadows_frame},
+      {"shadows",
+       "1-3 events of 1-2 half-light strips 10-24 mm, tilt to 60, gain "
+       "0.3-0.95",
+       [](std::mt19937_64 &rng) { return shadows_frame(rng); }},
+      {"shadows-3", "the same with 1-3 strips a frame in all (issue 14)",
+       [](std::mt19937_64 &rng) { return shadows_frame(rng, true); }},
       {"close", "thesis camera 768x494, k1 -0.2, 550-700 mm, yaw 17 deg",
        close_frame},
       {"low-contrast", "gamma 0.45 given, read noise 3 DN", low_contrast_frame},

@@ -27,8 +27,9 @@ Scene lit_scene(uint64_t seed, double gain) {
 
 // Gain 1.2: every card clips (0.85 x 1.2 > 1), no stripe does. The targets
 // are still found by their shape, reported as saturated, and none is named.
-// Gain 1.5 clips the light stripes too (id 14 entirely): fewer are found,
-// none is named.
+// Gain 1.5 clips the light stripes too (id 14 entirely): fewer are found
+// (24 of 42), none is named. The user must be told there too, so at least
+// half are reported.
 TEST(Exposure, SaturatedCardsAreReportedNotNamed) {
   for (double gain : {1.2, 1.5}) {
     const Detector det(Catalog::thesis_default());
@@ -55,9 +56,7 @@ TEST(Exposure, SaturatedCardsAreReportedNotNamed) {
     std::printf("gain %.1f: %d of %d targets reported saturated, %d named\n",
                 gain, saturated, in_view, named);
     EXPECT_EQ(named, 0);
-    if (gain < 1.3) {
-      EXPECT_GE(saturated, 0.9 * in_view);
-    }
+    EXPECT_GE(saturated, (gain < 1.3 ? 0.9 : 0.5) * in_view) << "gain " << gain;
   }
 }
 

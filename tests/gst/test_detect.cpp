@@ -600,6 +600,54 @@ TEST(Detect, SaturatedTargetsWarnOnce) {
 
 namespace {
 
+/// Lens-hint warnings posted over `frames` pushes of the default cell's
+/// left view with k1 as given (no calibration on the element).
+int lens_warnings(double k1, int frames) {
+  poscom::Scene scene = poscom::make_default_cell();
+  scene.cameras[0].intrinsics.D.setZero();
+  scene.cameras[0].intrinsics.D(0) = k1;
+  const poscom::RenderedView view = poscom::render_view(scene, 0);
+  GstElement *e = gst_element_factory_make("poscomdetect", nullptr);
+  GstHarness *h = gst_harness_new_with_element(e, "sink", "src");
+  gst_harness_set_src_caps_str(
+      h, gray_caps(view.image.cols, view.image.rows).c_str());
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  for (int i = 0; i < frames; ++i) {
+    EXPECT_EQ(gst_harness_push(h, buffer_from_mat(view.image, i)), GST_FLOW_OK);
+    gst_buffer_unref(gst_harness_pull(h));
+  }
+  int warnings = 0;
+  GstMessage *msg = nullptr;
+  while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING))) {
+    GError *err = nullptr;
+    gst_message_parse_warning(msg, &err, nullptr);
+    EXPECT_NE(std::string(err->message).find("set calibration="),
+              std::string::npos)
+        << err->message;
+    g_error_free(err);
+    gst_message_unref(msg);
+    ++warnings;
+  }
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  return warnings;
+}
+
+} // namespace
+
+// With no calibration a lens that bends the edges is said once (the
+// targets are refined with their own radial term, 3x less accurate than
+// the lens known); a straight lens is not.
+TEST(Detect, BentEdgesHintTheCalibrationOnce) {
+  gst_setup();
+  EXPECT_EQ(lens_warnings(-0.25, 4), 1);
+  EXPECT_EQ(lens_warnings(0.0, 4), 0);
+}
+
+namespace {
+
 struct Rgb {
   int r, g, b;
 };

@@ -231,6 +231,17 @@ TEST(BoardCalibration, CharucoRoute) {
   const auto truth = std::static_pointer_cast<const PinholeStereoModel>(
       true_model(make_default_cell()));
   print_calibration("charuco 9x6", cal, truth->params());
+  // Every corner has room for the lines' band between the markers here.
+  int kept = 0, refined = 0;
+  for (const auto &p : pairs)
+    for (int v = 0; v < 2; ++v) {
+      kept += p.view[v].lines.kept;
+      refined += p.view[v].lines.refined;
+    }
+  std::printf("[ figures  ] charuco: %d corners on their grid lines, %d "
+              "kept\n",
+              refined, kept);
+  EXPECT_LE(kept, refined / 100);
   const double rms = check_rms("charuco", cal, vs_truth);
   std::printf("[ figures  ] charuco: sensor noise (two seeds) %.4f px; "
               "calibration rms %.4f px = %.2fx\n",
@@ -377,19 +388,45 @@ TEST(BoardCalibration, GridLineCornersDoNotLockToThePixelGrid) {
   EXPECT_LE(worst, 0.005);
 }
 
+// Ids the grid does not have, or has twice, keep their corners where they
+// are (and never index outside the grid).
+TEST(BoardCalibration, GridLinesKeepCornersOfBadIds) {
+  const cv::Mat blank(200, 200, CV_8UC1, cv::Scalar(128));
+  std::vector<cv::Point2f> px = {{50, 50}, {100, 50}, {50, 100}, {100, 100}};
+  const std::vector<cv::Point2f> start = px;
+  for (const std::vector<int> &ids :
+       {std::vector<int>{0, 1, 2, 3}, std::vector<int>{-5, 1, 2, 3},
+        std::vector<int>{0, 0, 2, 3}, std::vector<int>{0, 1, 2, 2000000000},
+        std::vector<int>{-2000000000, -1, -7, -9}}) {
+    const GridLineStats st = refine_on_grid_lines(blank, 2, 2, ids, px);
+    EXPECT_EQ(st.refined, 0);
+    EXPECT_EQ(st.kept, 4);
+    for (size_t k = 0; k < px.size(); ++k)
+      EXPECT_EQ(px[k], start[k]);
+  }
+  EXPECT_EQ(refine_on_grid_lines(blank, 2, 2, {0, 1}, px).kept, 4);
+  EXPECT_EQ(refine_on_grid_lines(blank, 0, 2, {0, 1, 2, 3}, px).refined, 0);
+}
+
 // The lines' band follows the edges' blur, measured from their gradient
-// profiles: noise-free renders at blur 0, 0.6 and 1.5 px (two poses each)
-// give blur 0.000, 0.59, 1.50 px and corners 0.0001, 0.0015, 0.0015 px rms
-// off the truth (the first stage alone, 8 poses: 0.005, 0.005, 0.004 px).
+// profiles: noise-free renders at blur 0, 0.6 and 1.5 px (two poses, and
+// the second turned by 30 deg in its plane) give blur 0.000, 0.59, 1.50 px
+// and corners 0.0001, 0.0012, 0.0012 px rms off the truth (the first stage
+// alone, 8 poses: 0.005, 0.005, 0.004 px).
 TEST(BoardCalibration, GridLinesMeasureTheBlur) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
   const auto T = board_calibration_poses(spec, 30, 3);
+  const Eigen::Vector3d centre(200, 140, 0);
+  const Eigen::Isometry3d turned =
+      T[3] * Eigen::Translation3d(centre) *
+      Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()) *
+      Eigen::Translation3d(-centre);
   for (double blur : {0.0, 0.6, 1.5}) {
     CornerError err;
-    for (int i : {0, 3}) {
+    for (int i : {0, 3, 30}) {
       BoardDetection d;
       for (const Eigen::Vector2d &e :
-           corner_errors(spec, T[size_t(i)], blur, &d))
+           corner_errors(spec, i == 30 ? turned : T[size_t(i)], blur, &d))
         err.add(e);
       std::printf("[ figures  ] blur %.1f px, pose %d: measured blur %.3f px, "
                   "band %.2f px, %d corners on their lines, %d kept\n",

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace poscom {
 
@@ -427,6 +428,11 @@ find_saturated(const Catalog &catalog, const DetectorOptions &o,
   DetectorOptions so = o;
   so.saturation_level = 2.0;
   so.defer_identification = true;
+  // A clipped bright side is no blurred step, so the edge model leaves a
+  // residual the noise does not explain; that test is for targets to be
+  // named, and these never are (gain 1.5: 0 of 42 found with it, 24
+  // without).
+  so.residual_floor_px = std::numeric_limits<double>::infinity();
   DetectorStats ignored;
   std::vector<TargetDetection> out;
   for (const Accepted &c :

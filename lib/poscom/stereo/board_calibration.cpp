@@ -131,7 +131,7 @@ BoardDetection detect_chessboard(const cv::Mat &gray, const cv::Mat &g8,
   d.ids.resize(d.px.size());
   for (size_t k = 0; k < d.ids.size(); ++k)
     d.ids[k] = int(k);
-  d.lines = refine_on_grid_lines(gray, b.cols, d.ids, d.px);
+  d.lines = refine_on_grid_lines(gray, b.cols, b.rows, d.ids, d.px);
   d.found = true;
   return d;
 }
@@ -150,7 +150,8 @@ BoardDetection detect_charuco(const cv::Mat &gray, const cv::Mat &g8,
   refine_corners(g8, d.px, std::sqrt(0.5) * (1 - b.marker_mm / b.square_mm));
   GridLineOptions lines;
   lines.free_fraction = 0.5 * (1 - b.marker_mm / b.square_mm);
-  d.lines = refine_on_grid_lines(gray, b.squares_x() - 1, d.ids, d.px, lines);
+  d.lines = refine_on_grid_lines(gray, b.squares_x() - 1, b.squares_y() - 1,
+                                 d.ids, d.px, lines);
   d.found = int(d.ids.size()) >= min_corners;
   return d;
 }

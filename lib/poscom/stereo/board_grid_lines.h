@@ -19,10 +19,10 @@
 namespace poscom {
 
 struct GridLineOptions {
-  /// Half-width (px) of the band about a grid line whose gradients locate
-  /// it: full weight to 2 px, none past 2 band - 2 (a cosine taper). 0:
-  /// from the edges' own blur sigma, 1.5 + 2 sigma and at least 3 (blur 0.6
-  /// px: 3; 1.5 px: 4.5).
+  /// Half-width (px, at least 3) of the band about a grid line whose
+  /// gradients locate it: full weight to 2 px, none past 2 band - 2 (a
+  /// cosine taper). 0: from the edges' own blur sigma, 1.5 + 2 sigma and at
+  /// least 3 (blur 0.6 px: 3; 1.5 px: 4.5).
   double band_px = 0;
   /// How far from a grid line the print is only the two squares' edge, as
   /// a fraction of the corner spacing: a chessboard's whole half square
@@ -32,9 +32,10 @@ struct GridLineOptions {
 
 struct GridLineStats {
   int refined = 0;
-  /// Kept where they started: a neighbour missing in both directions of a
-  /// line, lines that do not fit (image border, no edge), a crossing more
-  /// than 1 px from the start.
+  /// Kept where they started: an id outside the grid or given twice, a
+  /// neighbour missing in both directions of a line, too little room for
+  /// the band, a band leaving the image, lines that do not fit, a crossing
+  /// more than 1 px from the start.
   int kept = 0;
   /// The edges' blur (px, median over the lines' profiles, less the pixel
   /// and the central difference) and the band used.
@@ -42,12 +43,13 @@ struct GridLineStats {
   double band_px = 0, taper_px = 0;
 };
 
-/// Refines each corner in place. `ids[k]` is corner k's index in the grid
-/// of inner corners, row-major with `grid_cols` per row, so its grid
-/// neighbours give the two lines' directions and lengths. The starts must
-/// be within about a pixel (refine after cornerSubPix-like refinement).
+/// Refines each corner in place. `ids[k]` is corner k's index in the
+/// grid of inner corners, row-major with `grid_cols` per row and
+/// `grid_rows` rows, so its grid neighbours give the two lines' directions
+/// and lengths. The starts must be within about a pixel (refine after a
+/// cornerSubPix-like refinement).
 GridLineStats refine_on_grid_lines(const cv::Mat &gray, int grid_cols,
-                                   const std::vector<int> &ids,
+                                   int grid_rows, const std::vector<int> &ids,
                                    std::vector<cv::Point2f> &px,
                                    const GridLineOptions &o = {});
 
