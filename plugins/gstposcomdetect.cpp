@@ -350,10 +350,11 @@ static void warn_exposure(GstPoscomDetect *self,
 // targets; a straight one 1 % by chance (recall classes of test_recall).
 static constexpr guint64 kLensHintMinCurved = 10;
 
-static void hint_lens(GstPoscomDetect *self,
-                      const poscom::DetectorStats &stats) {
+static void hint_lens(GstPoscomDetect *self, const poscom::DetectorStats &stats,
+                      const poscom::ViewDetections &dets) {
   GstPoscomDetectState &st = *self->state;
-  st.lens_targets += guint64(stats.targets);
+  // curved_targets counts the unnamed targets too.
+  st.lens_targets += guint64(stats.targets) + dets.unidentified.size();
   st.lens_curved += guint64(stats.curved_targets);
   if (st.lens_hint_posted || st.lens_curved < kLensHintMinCurved ||
       4 * st.lens_curved < st.lens_targets)
@@ -431,7 +432,7 @@ gst_poscom_detect_transform_frame_ip(GstVideoFilter *filter,
   self->full_scan_frames += !r.tracked_only;
   GST_OBJECT_UNLOCK(self);
   warn_exposure(self, stats);
-  hint_lens(self, stats);
+  hint_lens(self, stats, dets);
   if (post && meta) {
     GstStructure *s = gst_poscom_detection_meta_to_structure(meta);
     gst_structure_set(s, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "truncated",

@@ -642,8 +642,8 @@ int lens_warnings(double k1, int frames) {
 // the lens known); a straight lens is not.
 TEST(Detect, BentEdgesHintTheCalibrationOnce) {
   gst_setup();
-  EXPECT_EQ(lens_warnings(-0.25, 4), 1);
-  EXPECT_EQ(lens_warnings(0.0, 4), 0);
+  EXPECT_EQ(lens_warnings(-0.25, 8), 1);
+  EXPECT_EQ(lens_warnings(0.0, 8), 0);
 }
 
 namespace {

@@ -371,7 +371,9 @@ TEST(BoardCalibration, GridLineCornersDoNotLockToThePixelGrid) {
     Eigen::Isometry3d T = T0;
     // 0.2 px along the image's x at the board's depth (f 1500 px).
     T.pretranslate(Eigen::Vector3d(0.2 * step * z_mm / 1500, 0, 0));
-    const auto e = corner_errors(spec, T, kBlurPx);
+    BoardDetection d;
+    const auto e = corner_errors(spec, T, kBlurPx, &d);
+    EXPECT_EQ(d.lines.refined, spec.corner_count()) << "step " << step;
     for (size_t k = 0; k < e.size(); ++k) {
       ASSERT_TRUE(e[k].allFinite()) << "corner " << k << " step " << step;
       lo[k] = lo[k].cwiseMin(e[k]);
@@ -389,23 +391,42 @@ TEST(BoardCalibration, GridLineCornersDoNotLockToThePixelGrid) {
 }
 
 // Ids the grid does not have, or has twice, keep their corners where they
-// are (and never index outside the grid).
+// are (and never index outside it); the other corners still move onto
+// their lines (the bad ones are inside rows 2-3, so every other corner keeps
+// a neighbour each way). The starts: a rendered board's corners moved by
+// (0.3, -0.2) px.
 TEST(BoardCalibration, GridLinesKeepCornersOfBadIds) {
-  const cv::Mat blank(200, 200, CV_8UC1, cv::Scalar(128));
-  std::vector<cv::Point2f> px = {{50, 50}, {100, 50}, {50, 100}, {100, 100}};
-  const std::vector<cv::Point2f> start = px;
-  for (const std::vector<int> &ids :
-       {std::vector<int>{0, 1, 2, 3}, std::vector<int>{-5, 1, 2, 3},
-        std::vector<int>{0, 0, 2, 3}, std::vector<int>{0, 1, 2, 2000000000},
-        std::vector<int>{-2000000000, -1, -7, -9}}) {
-    const GridLineStats st = refine_on_grid_lines(blank, 2, 2, ids, px);
-    EXPECT_EQ(st.refined, 0);
-    EXPECT_EQ(st.kept, 4);
-    for (size_t k = 0; k < px.size(); ++k)
-      EXPECT_EQ(px[k], start[k]);
+  const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
+  Scene s =
+      board_scene(spec, board_calibration_poses(spec, 30, 3)[3], /*seed=*/1);
+  s.conditions.read_noise_dn = 0;
+  const cv::Mat image = render_view(s, 0).image;
+  const BoardDetection d = detect_board(image, spec);
+  ASSERT_EQ(int(d.px.size()), spec.corner_count());
+  std::vector<cv::Point2f> start = d.px;
+  for (cv::Point2f &p : start)
+    p += cv::Point2f(0.3f, -0.2f);
+  std::vector<int> ids = d.ids;
+  ids[20] = ids[21];    // twice: neither is known
+  ids[30] = 54;         // past the grid
+  ids[31] = -3;         // negative
+  ids[24] = 2000000000; // far past it
+  std::vector<cv::Point2f> px = start;
+  const GridLineStats st = refine_on_grid_lines(image, 9, 6, ids, px);
+  EXPECT_EQ(st.kept, 5);
+  EXPECT_EQ(st.refined, spec.corner_count() - 5);
+  for (size_t k = 0; k < px.size(); ++k) {
+    const bool bad = k == 20 || k == 21 || k == 30 || k == 31 || k == 24;
+    if (bad)
+      EXPECT_EQ(px[k], start[k]) << "corner " << k;
+    else
+      EXPECT_LT(cv::norm(px[k] - d.px[k]), 0.01) << "corner " << k;
   }
-  EXPECT_EQ(refine_on_grid_lines(blank, 2, 2, {0, 1}, px).kept, 4);
-  EXPECT_EQ(refine_on_grid_lines(blank, 0, 2, {0, 1, 2, 3}, px).refined, 0);
+  // Nothing to refine: a grid of no rows, starts at infinity.
+  EXPECT_EQ(refine_on_grid_lines(image, 9, 0, d.ids, px).refined, 0);
+  std::vector<cv::Point2f> far = d.px;
+  far[0] = {INFINITY, 5};
+  EXPECT_EQ(refine_on_grid_lines(image, 9, 6, d.ids, far).kept, 3);
 }
 
 // The lines' band follows the edges' blur, measured from their gradient

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 namespace poscom {
@@ -42,6 +43,9 @@ constexpr double kMaxShiftPx = 1.0;
 struct GridLine {
   Eigen::Vector2d u;
   double length[2];
+  /// Where the stretch starts at the earliest: past the other line's band
+  /// and blur, further on a skewed grid (refine_on_grid_lines).
+  double t0_px = 0;
   Eigen::Vector2d normal() const { return {-u.y(), u.x()}; }
 };
 
@@ -83,7 +87,8 @@ struct GridIndex {
 /// neighbours; a line with a neighbour on one side only takes that side's
 /// vector for both.
 bool grid_lines(const GridIndex &grid, int id, const cv::Point2f &q,
-                const std::vector<cv::Point2f> &px, GridLine out[2]) {
+                const std::vector<cv::Point2f> &px, double max_length_px,
+                GridLine out[2]) {
   const int r = id / grid.cols, c = id % grid.cols;
   for (int l = 0; l < 2; ++l) {
     const int dr = l, dc = 1 - l;
@@ -93,8 +98,9 @@ bool grid_lines(const GridIndex &grid, int id, const cv::Point2f &q,
       return false;
     const cv::Point2f vp = p ? *p - q : q - *m, vm = m ? q - *m : vp;
     const Eigen::Vector2d a(vp.x, vp.y), b(vm.x, vm.y);
-    if (!(a.norm() > 0 && b.norm() > 0))
-      return false;
+    if (!(a.norm() > 0 && b.norm() > 0 && a.norm() < max_length_px &&
+          b.norm() < max_length_px))
+      return false; // also NaN and infinite starts
     out[l].u = (a.normalized() + b.normalized()).normalized();
     out[l].length[0] = a.norm();
     out[l].length[1] = b.norm();
@@ -139,13 +145,17 @@ bool half_line_sums(const Gradients &g, const Eigen::Vector2d &q,
                     HalfLineSums &out) {
   const Eigen::Vector2d u = line.u, n = line.normal();
   const double reach = band.half + band.taper,
-               t0 = std::max(band.half + 2, reach);
+               t0 = std::max({band.half + 2, reach, line.t0_px});
   const double s = side == 0 ? 1 : -1;
   const cv::Rect image(1, 1, g.gx.cols - 2, g.gx.rows - 2);
   double t1 = line.length[side] - t0;
-  cv::Rect box = band_box(q, s * u, t0, t1, reach);
+  // The band follows the curve: the box takes its bend too.
+  auto box_to = [&](double t) {
+    return band_box(q, s * u, t0, t, reach + std::abs(centre(2)) * t * t);
+  };
+  cv::Rect box = box_to(t1);
   while (t1 - t0 >= 4 && (box & image) != box)
-    box = band_box(q, s * u, t0, --t1, reach);
+    box = box_to(--t1);
   if (!(t1 - t0 >= 4))
     return false;
   const double mid = 0.5 * (t0 + t1), half = 0.5 * (t1 - t0);
@@ -297,8 +307,11 @@ GridLineStats refine_on_grid_lines(const cv::Mat &gray, int grid_cols,
   GridLineStats st;
   st.kept = int(px.size());
   if (px.empty() || px.size() != ids.size() || grid_cols < 1 || grid_rows < 1 ||
-      long(grid_cols) * grid_rows > 1000000)
+      int64_t(grid_cols) * grid_rows > 1000000)
     return st;
+  // A neighbour further than the image's diagonal is no neighbour (and
+  // bounds the stretches' lengths).
+  const double max_length_px = std::hypot(gray.cols, gray.rows);
   GridIndex grid{grid_cols, grid_rows,
                  std::vector<int>(size_t(grid_cols * grid_rows), -1)};
   for (size_t k = 0; k < ids.size(); ++k)
@@ -317,7 +330,8 @@ GridLineStats refine_on_grid_lines(const cv::Mat &gray, int grid_cols,
   for (size_t k = 0; k < px.size(); ++k)
     if (ids[k] >= 0 && ids[k] < grid_cols * grid_rows &&
         grid.corner[size_t(ids[k])] == int(k) &&
-        grid_lines(grid, ids[k], px[k], px, &lines[2 * with_lines.size()])) {
+        grid_lines(grid, ids[k], px[k], px, max_length_px,
+                   &lines[2 * with_lines.size()])) {
       with_lines.push_back(k);
       q.emplace_back(px[k].x, px[k].y);
       room.push_back(
@@ -338,8 +352,17 @@ GridLineStats refine_on_grid_lines(const cv::Mat &gray, int grid_cols,
     // other edges (ChArUco: the markers).
     if (band.half + band.taper + 2 * st.blur_px + 1 > room[i])
       continue;
+    // The other line's band and blur cross this one's within reach cot(a)
+    // of the corner, a the angle between the lines.
+    GridLine *line = &lines[2 * i];
+    const double sin_a = std::abs(line[0].u.x() * line[1].u.y() -
+                                  line[0].u.y() * line[1].u.x()),
+                 cos_a = std::abs(line[0].u.dot(line[1].u));
+    line[0].t0_px = line[1].t0_px =
+        (band.half + band.taper) * cos_a / std::max(sin_a, 0.1) +
+        2 * st.blur_px + 1;
     Eigen::Vector2d c = q[i];
-    if (refine_corner(g, &lines[2 * i], band, c)) {
+    if (refine_corner(g, line, band, c)) {
       px[with_lines[i]] = {float(c.x()), float(c.y())};
       ++st.refined;
       --st.kept;
