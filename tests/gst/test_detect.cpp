@@ -554,6 +554,25 @@ TEST(Detect, AutoResponseOfAVideoModeCamera) {
   gst_harness_teardown(h);
 }
 
+namespace {
+
+/// Pops the bus's warnings, each expected to contain `text`; their count.
+int pop_warnings(GstBus *bus, const char *text) {
+  int warnings = 0;
+  while (GstMessage *msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+    GError *err = nullptr;
+    gst_message_parse_warning(msg, &err, nullptr);
+    EXPECT_NE(std::string(err->message).find(text), std::string::npos)
+        << err->message;
+    g_error_free(err);
+    gst_message_unref(msg);
+    ++warnings;
+  }
+  return warnings;
+}
+
+} // namespace
+
 // Too much exposure: the cards clip, nothing is named, the counter and one
 // warning (not one per frame) say what to change.
 TEST(Detect, SaturatedTargetsWarnOnce) {
@@ -578,21 +597,7 @@ TEST(Detect, SaturatedTargetsWarnOnce) {
   guint64 saturated = 0;
   g_object_get(e, "saturated", &saturated, nullptr);
   EXPECT_GE(saturated, 3u * 6u); // six or seven targets in each frame
-  int warnings = 0;
-  GstMessage *msg = nullptr;
-  while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING))) {
-    GError *err = nullptr;
-    gst_message_parse_warning(msg, &err, nullptr);
-    EXPECT_NE(std::string(err->message)
-                  .find("saturated: lower exposure or "
-                        "gain"),
-              std::string::npos)
-        << err->message;
-    g_error_free(err);
-    gst_message_unref(msg);
-    ++warnings;
-  }
-  EXPECT_EQ(warnings, 1);
+  EXPECT_EQ(pop_warnings(bus, "saturated: lower exposure or gain"), 1);
   gst_element_set_bus(e, nullptr);
   gst_object_unref(bus);
   gst_harness_teardown(h);
@@ -617,18 +622,7 @@ int lens_warnings(double k1, int frames) {
     EXPECT_EQ(gst_harness_push(h, buffer_from_mat(view.image, i)), GST_FLOW_OK);
     gst_buffer_unref(gst_harness_pull(h));
   }
-  int warnings = 0;
-  GstMessage *msg = nullptr;
-  while ((msg = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING))) {
-    GError *err = nullptr;
-    gst_message_parse_warning(msg, &err, nullptr);
-    EXPECT_NE(std::string(err->message).find("set calibration="),
-              std::string::npos)
-        << err->message;
-    g_error_free(err);
-    gst_message_unref(msg);
-    ++warnings;
-  }
+  const int warnings = pop_warnings(bus, "set calibration=");
   gst_element_set_bus(e, nullptr);
   gst_object_unref(bus);
   gst_harness_teardown(h);
