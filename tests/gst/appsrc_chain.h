@@ -15,12 +15,14 @@ inline std::string appsrc_chain(const std::string &tail,
   const auto &pair = default_pair();
   const std::string caps =
       gray_caps(pair.left.image.cols, pair.left.image.rows, "GRAY8", fps);
-  return "appsrc name=l format=time caps=" + caps +
-         " ! poscomdetect ! queue ! s.sink_0 appsrc name=r format=time caps=" +
-         caps +
-         " ! poscomdetect view=right ! queue ! s.sink_1 poscomstereo name=s "
-         "mode=left ! poscomlocate calibration=" +
-         default_calibration() + " " + tail;
+  // The detectors take the calibration too, as the shipped pipelines'
+  // do: without it they warn (once) that the lens bends the edges.
+  const std::string cal = " calibration=" + default_calibration();
+  return "appsrc name=l format=time caps=" + caps + " ! poscomdetect" + cal +
+         " ! queue ! s.sink_0 appsrc name=r format=time caps=" + caps +
+         " ! poscomdetect view=right" + cal +
+         " ! queue ! s.sink_1 poscomstereo name=s mode=left ! poscomlocate" +
+         cal + " " + tail;
 }
 
 /// Queues `n` pairs up front (shallow copies share the frame memory), PTS
