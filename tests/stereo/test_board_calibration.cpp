@@ -180,7 +180,7 @@ double check_rms(const char *what, const BoardCalibration &cal,
 // 1.09x; 1.51x before the corners were put on their grid lines). Positions
 // differ from the true calibration's mostly through the principal points
 // (0.1 px there turns the left frame by 0.07 mrad, 0.07 mm at 1 m): worst
-// 0.0066 mm on this set, 0.0065, 0.012, 0.028 mm on sets 5, 11, 12 (0.025
+// 0.0066 mm on this set, 0.0064, 0.011, 0.028 mm on sets 5, 11, 12 (0.025
 // to 0.038 mm before).
 TEST(BoardCalibration, ChessboardResidualAtCornerNoiseAndPoses) {
   const BoardSpec spec = parse_board_spec("chessboard:9x6:40");
