@@ -27,6 +27,13 @@ struct DetectEngine {
   const poscom::DetectorOptions &options() const { return fixed->options(); }
 };
 
+/// Targets found, and of them refined with their own radial term, since
+/// the last start; whether the lens hint was posted.
+struct LensHint {
+  guint64 targets = 0, curved = 0;
+  bool posted = false;
+};
+
 } // namespace poscom::gstelement
 
 struct _GstPoscomDetectState
@@ -39,10 +46,8 @@ struct _GstPoscomDetectState
   bool limited_range = false;
   /// Monotonic time (us) of the last exposure warning; streaming thread.
   gint64 last_exposure_warning_us = 0;
-  /// Targets found and of them refined with their own radial term since the
-  /// last start, and whether the lens hint was posted; streaming thread.
-  guint64 lens_targets = 0, lens_curved = 0;
-  bool lens_hint_posted = false;
+  /// The lens hint's counts since the last start; streaming thread.
+  poscom::gstelement::LensHint lens_hint;
   /// A flush, a new stream or new caps broke the motion: the streaming
   /// thread forgets the tracks before its next frame.
   std::atomic<bool> reset_tracks{false};

@@ -287,12 +287,17 @@ double measured_blur_px(const Gradients &g, const std::vector<GridLine> &lines,
   return std::sqrt(std::max(0.0, blur2[blur2.size() / 2]));
 }
 
+/// |sin| of the angle between a corner's two lines.
+double sin_between(const GridLine line[2]) {
+  return std::abs(line[0].u.x() * line[1].u.y() -
+                  line[0].u.y() * line[1].u.x());
+}
+
 /// How far (px) from each of its lines the corner's squares show only
 /// that line's edge: `free_fraction` of the spacing along the other line,
 /// times the sine of the angle between them (a skewed grid has less room).
 double room_px(const GridLine line[2], double free_fraction) {
-  const double sin_angle =
-      std::abs(line[0].u.x() * line[1].u.y() - line[0].u.y() * line[1].u.x());
+  const double sin_angle = sin_between(line);
   const double shortest = std::min({line[0].length[0], line[0].length[1],
                                     line[1].length[0], line[1].length[1]});
   return free_fraction * shortest * sin_angle;
@@ -355,8 +360,7 @@ GridLineStats refine_on_grid_lines(const cv::Mat &gray, int grid_cols,
     // The other line's band and blur cross this one's within reach cot(a)
     // of the corner, a the angle between the lines.
     GridLine *line = &lines[2 * i];
-    const double sin_a = std::abs(line[0].u.x() * line[1].u.y() -
-                                  line[0].u.y() * line[1].u.x()),
+    const double sin_a = sin_between(line),
                  cos_a = std::abs(line[0].u.dot(line[1].u));
     line[0].t0_px = line[1].t0_px =
         (band.half + band.taper) * cos_a / std::max(sin_a, 0.1) +
